@@ -1,0 +1,50 @@
+#include "aggregator/candidates.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace maskfarm {
+
+namespace {
+
+Candidate MakeCandidate(int cls, std::vector<uint8_t> column, bool fallback) {
+  Candidate candidate;
+  candidate.class_index = cls;
+  candidate.masked_frames = std::accumulate(column.begin(), column.end(), 0);
+  candidate.column = std::move(column);
+  candidate.fallback = fallback;
+  return candidate;
+}
+
+}  // namespace
+
+std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds) {
+  std::vector<Candidate> candidates;
+  const auto frames = static_cast<size_t>(r.values.rows());
+  for (int c = 0; c < static_cast<int>(r.values.cols()); ++c) {
+    if (!r.informative[static_cast<size_t>(c)]) {
+      candidates.push_back(MakeCandidate(c, std::vector<uint8_t>(frames, 0), true));
+      candidates.push_back(MakeCandidate(c, std::vector<uint8_t>(frames, 1), true));
+      continue;
+    }
+    const size_t class_begin = candidates.size();
+    for (double t : thresholds) {
+      std::vector<uint8_t> column(frames);
+      for (size_t f = 0; f < frames; ++f) {
+        column[f] = r.values(static_cast<Eigen::Index>(f), c) >= t ? 1 : 0;
+      }
+      auto same = std::find_if(candidates.begin() + static_cast<std::ptrdiff_t>(class_begin),
+                               candidates.end(),
+                               [&](const Candidate& other) { return other.column == column; });
+      if (same != candidates.end()) {
+        same->thresholds.push_back(t);
+        continue;
+      }
+      candidates.push_back(MakeCandidate(c, std::move(column), false));
+      candidates.back().thresholds.push_back(t);
+    }
+  }
+  return candidates;
+}
+
+}  // namespace maskfarm

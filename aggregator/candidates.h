@@ -1,0 +1,28 @@
+#pragma once
+// Per-class candidate labels from the normalised R (paper, Sec. 3.2, multi-class).
+
+#include "aggregator/normalized_r.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace maskfarm {
+
+struct Candidate {
+  int class_index = 0;
+  // Every threshold that gives this column; thresholds that binarise a column identically share
+  // one candidate, so the SLAM evaluates each distinct mask once.
+  std::vector<double> thresholds;
+  // The candidate's column for its class (frames, 0/1); all other classes are 0 (never masked).
+  std::vector<uint8_t> column;
+  int masked_frames = 0;
+  // True for the fallback pair (never / always) offered when R's column carries no evidence.
+  bool fallback = false;
+};
+
+// For each class c and threshold t, column c = [R_c >= t]. For a class whose R column is
+// constant, thresholds mean nothing, so the candidates are "never mask" and "always mask" (marked
+// fallback) and the SLAM decides between them. Result: grouped by class, ascending class index.
+std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds);
+
+}  // namespace maskfarm

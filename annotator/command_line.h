@@ -1,0 +1,42 @@
+#pragma once
+// The maskfarm command line: `maskfarm <command> [options]`, like git or colmap.
+//
+// Exit codes: 0 success, 1 the command failed (bad input data, an empty sample space, ...),
+// 2 usage error (unknown command or option, missing or malformed value).
+
+#include <boost/program_options.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+struct Command {
+  std::string name;
+  std::string summary;
+  int (*run)(const std::vector<std::string>& args);
+};
+
+const std::vector<Command>& Commands();
+
+// Entry point of the executable.
+int MaskfarmMain(int argc, char** argv);
+
+// Parses `args` against `options` (with --help added), then runs `body` on the parsed values.
+// Handles --help, prints usage errors as one line plus the usage (exit 2), and failures of
+// `body` as one line (exit 1).
+int RunCommand(const std::string& name, const std::string& synopsis,
+               boost::program_options::options_description options,
+               const std::vector<std::string>& args,
+               const std::function<int(const boost::program_options::variables_map&)>& body);
+
+// Command implementations.
+int CountCommand(const std::vector<std::string>& args);
+int SampleCommand(const std::vector<std::string>& args);
+
+}  // namespace maskfarm

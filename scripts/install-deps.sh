@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs exactly what maskfarm's build needs, from Debian 12 packages. Idempotent: packages that
+# are already present are not downloaded again, and apt's index is refreshed only when needed.
+set -euo pipefail
+
+packages=(
+  cmake g++ make
+  libopencv-dev libopencv-contrib-dev
+  libeigen3-dev
+  libboost-dev libboost-program-options-dev
+  libtbb-dev
+  nlohmann-json3-dev
+  libsqlite3-dev
+  catch2
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
