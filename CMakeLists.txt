@@ -29,8 +29,7 @@ endfunction()
 
 add_subdirectory(sampler)
 add_subdirectory(aggregator)
-# evaluation: trajectory metrics (issue 3)
-#add_subdirectory(evaluation)
+add_subdirectory(evaluation)
 add_subdirectory(db)
 add_subdirectory(annotator)
 

@@ -1,10 +1,11 @@
 maskfarm_library(maskfarm_cli
   command_line.cc
   count_command.cc
-  sample_command.cc)
+  sample_command.cc
+  eval_command.cc)
 target_link_libraries(maskfarm_cli
   PUBLIC Boost::program_options
-  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_db nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation maskfarm_db nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(maskfarm_cli PRIVATE MASKFARM_VERSION="${PROJECT_VERSION}")
 
 add_executable(maskfarm main.cc)

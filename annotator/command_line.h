@@ -38,5 +38,6 @@ int RunCommand(const std::string& name, const std::string& synopsis,
 // Command implementations.
 int CountCommand(const std::vector<std::string>& args);
 int SampleCommand(const std::vector<std::string>& args);
+int EvalCommand(const std::vector<std::string>& args);
 
 }  // namespace maskfarm

@@ -7,9 +7,11 @@ add_executable(maskfarm_tests
   sampler_uniform_test.cc
   aggregator_test.cc
   database_test.cc
-  cli_test.cc)
+  cli_test.cc
+  evaluation_test.cc
+  evaluation_refdata_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
-  maskfarm_sampler maskfarm_aggregator maskfarm_db Catch2::Catch2 TBB::tbb Boost::boost)
+  maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json)
 target_compile_definitions(maskfarm_tests PRIVATE
   MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

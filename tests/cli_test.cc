@@ -2,8 +2,12 @@
 #include "sampler/temporal_mask.h"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -96,4 +100,52 @@ TEST_CASE("maskfarm sample prints Q JSON lines of P strings of length L, all in 
   // Same seed, same output; another seed, other masks.
   REQUIRE(Run("sample --length 120 --k0 10 --k1 15 --classes 3 --count 25 --seed 9").out == r.out);
   REQUIRE(Run("sample --length 120 --k0 10 --k1 15 --classes 3 --count 25 --seed 10").out != r.out);
+}
+
+TEST_CASE("maskfarm eval --json reports ATE, tracking rate and USM", "[cli][evaluation]") {
+  const std::string dir = "/tmp/maskfarm_cli_eval";
+  std::system(("mkdir -p " + dir).c_str());
+  FILE* gt = std::fopen((dir + "/gt.txt").c_str(), "w");
+  FILE* est = std::fopen((dir + "/est.txt").c_str(), "w");
+  FILE* frames = std::fopen((dir + "/rgb.txt").c_str(), "w");
+  for (int i = 0; i < 100; ++i) {
+    const double t = 10.0 + 0.05 * i, x = 0.01 * i, y = 0.1 * std::sin(0.1 * i), z = 0.02 * std::cos(0.2 * i);
+    std::fprintf(gt, "%.4f %.6f %.6f %.6f 0 0 0 1\n", t, x, y, z);
+    std::fprintf(frames, "%.4f rgb/%d.png\n", t + 0.001, i);
+    // The estimate tracks 80 of 100 frames, shifted by 1 m (SE(3) alignment removes that).
+    if (i < 80) std::fprintf(est, "%.4f %.6f %.6f %.6f 0 0 0 1\n", t + 0.003, x + 1.0, y, z);
+  }
+  std::fclose(gt);
+  std::fclose(est);
+  std::fclose(frames);
+  const Result r = Run("eval --gt " + dir + "/gt.txt --est " + dir + "/est.txt --frames " + dir +
+                       "/rgb.txt --json --plot " + dir + "/top.png");
+  REQUIRE(r.exit_code == 0);
+  const auto json = nlohmann::json::parse(r.out);
+  REQUIRE(json["matched"] == 80);
+  REQUIRE(json["tracked"] == 80);
+  REQUIRE(json["frames"] == 100);
+  REQUIRE(json["tracking_rate"].get<double>() == Approx(0.8));
+  REQUIRE(json["ate_rmse"].get<double>() < 1e-9);
+  REQUIRE(json["usm"].get<double>() == Approx(0.8));  // ATE ~ 0, so USM ~ TR
+  REQUIRE(json["scale"].get<double>() == 1.0);
+  REQUIRE(std::ifstream(dir + "/top.png").good());
+
+  // An estimate with no pose at all: TR = 0, USM = 0, ATE null.
+  std::fclose(std::fopen((dir + "/none.txt").c_str(), "w"));
+  const Result none = Run("eval --gt " + dir + "/gt.txt --est " + dir + "/none.txt --frames " +
+                          dir + "/rgb.txt --json");
+  REQUIRE(none.exit_code == 0);
+  const std::string none_json = none.out.substr(none.out.find('{'));
+  const auto empty = nlohmann::json::parse(none_json);
+  REQUIRE(empty["ate_rmse"].is_null());
+  REQUIRE(empty["matched"] == 0);
+  REQUIRE(empty["tracking_rate"].get<double>() == 0.0);
+  REQUIRE(empty["usm"].get<double>() == 0.0);
+
+  // A broken ground truth: one line naming the file, exit 1.
+  const Result bad = Run("eval --gt " + dir + "/none.txt --est " + dir + "/est.txt");
+  REQUIRE(bad.exit_code == 1);
+  REQUIRE_THAT(bad.out, Catch::Contains("none.txt: no data lines"));
+  REQUIRE(Run("eval --gt " + dir + "/gt.txt --est " + dir + "/est.txt --align affine").exit_code == 1);
 }
