@@ -18,7 +18,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 
 # Every module is a library with a small public header; includes are written
 # "module/header.h" relative to the repository root.
@@ -30,6 +30,9 @@ endfunction()
 add_subdirectory(sampler)
 add_subdirectory(aggregator)
 add_subdirectory(evaluation)
+add_subdirectory(synth)
+add_subdirectory(dataset)
+add_subdirectory(slam_runner)
 add_subdirectory(db)
 add_subdirectory(annotator)
 

@@ -2,10 +2,12 @@ maskfarm_library(maskfarm_cli
   command_line.cc
   count_command.cc
   sample_command.cc
-  eval_command.cc)
+  eval_command.cc
+  synth_command.cc
+  slam_command.cc)
 target_link_libraries(maskfarm_cli
   PUBLIC Boost::program_options
-  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation maskfarm_db nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation maskfarm_synth maskfarm_dataset maskfarm_slam_runner maskfarm_db nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(maskfarm_cli PRIVATE MASKFARM_VERSION="${PROJECT_VERSION}")
 
 add_executable(maskfarm main.cc)

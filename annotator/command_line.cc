@@ -28,6 +28,8 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"count", "print |E(l, k0, k1)|, the number of valid temporal masks", CountCommand},
       {"sample", "draw temporal masks uniformly from E(l, k0, k1)^p", SampleCommand},
+      {"synth", "render a synthetic dynamic sequence (the embedded default dataset)", SynthCommand},
+      {"slam", "run the embedded SLAM (orbvo) on a sequence, with or without masks", SlamCommand},
       {"eval", "ATE, tracking rate and USM of a trajectory against ground truth", EvalCommand},
   };
   return commands;

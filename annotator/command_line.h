@@ -39,5 +39,7 @@ int RunCommand(const std::string& name, const std::string& synopsis,
 int CountCommand(const std::vector<std::string>& args);
 int SampleCommand(const std::vector<std::string>& args);
 int EvalCommand(const std::vector<std::string>& args);
+int SynthCommand(const std::vector<std::string>& args);
+int SlamCommand(const std::vector<std::string>& args);
 
 }  // namespace maskfarm

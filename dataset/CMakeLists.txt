@@ -1,0 +1,11 @@
+maskfarm_library(maskfarm_dataset
+  sequence.cc
+  sequence_reader.cc
+  tum_reader.cc
+  kitti_reader.cc
+  euroc_reader.cc
+  semantic_masks.cc)
+target_link_libraries(maskfarm_dataset
+  PUBLIC maskfarm_evaluation ${OpenCV_LIBS}
+  PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(maskfarm_dataset PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,101 @@
+// EuRoC ASL: mav0/cam0/{data.csv,sensor.yaml,data/}, cam1, state_groundtruth_estimate0/data.csv.
+#include "dataset/sequence_reader.h"
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The numbers of a `key: [a, b, ...]` entry of a sensor.yaml (the list may span lines).
+std::vector<double> YamlNumbers(const std::string& text, const std::string& key,
+                                const fs::path& path) {
+  const size_t at = text.find(key + ":");
+  if (at == std::string::npos) throw std::runtime_error(path.string() + ": no '" + key + "'");
+  const size_t open = text.find('[', at), close = text.find(']', at);
+  if (open == std::string::npos || close == std::string::npos || close < open) {
+    throw std::runtime_error(path.string() + ": '" + key + "' is not a [list]");
+  }
+  std::string list = text.substr(open + 1, close - open - 1);
+  for (char& ch : list) {
+    if (ch == ',' || ch == '\n') ch = ' ';
+  }
+  std::istringstream tokens(list);
+  std::vector<double> values;
+  double v;
+  while (tokens >> v) values.push_back(v);
+  return values;
+}
+
+Calibration ReadSensorYaml(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": calibration missing");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto intrinsics = YamlNumbers(text, "intrinsics", path);
+  const auto resolution = YamlNumbers(text, "resolution", path);
+  if (intrinsics.size() != 4 || resolution.size() != 2) {
+    throw std::runtime_error(path.string() + ": intrinsics needs 4 and resolution 2 numbers");
+  }
+  Calibration c;
+  c.fx = intrinsics[0], c.fy = intrinsics[1], c.cx = intrinsics[2], c.cy = intrinsics[3];
+  c.width = static_cast<int>(resolution[0]);
+  c.height = static_cast<int>(resolution[1]);
+  c.distortion = YamlNumbers(text, "distortion_coefficients", path);
+  return c;
+}
+
+}  // namespace
+
+Sequence ReadEurocSequence(const std::string& directory) {
+  const fs::path dir = fs::absolute(directory).lexically_normal();
+  const fs::path cam0 = dir / "mav0" / "cam0";
+  Sequence sequence;
+  sequence.root = dir.string();
+  sequence.name = dir.filename().string();
+  sequence.layout = SequenceLayout::kEuroc;
+  std::ifstream in(cam0 / "data.csv");
+  std::string line;
+  int number = 0;
+  std::vector<std::string> stems;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const size_t comma = line.find(',');
+    if (comma == std::string::npos) {
+      throw std::runtime_error((cam0 / "data.csv").string() + ":" + std::to_string(number) +
+                               ": expected 'timestamp [ns],filename'");
+    }
+    SequenceFrame frame;
+    frame.stamp = std::stod(line.substr(0, comma)) / 1e9;
+    frame.image = (cam0 / "data" / line.substr(comma + 1)).string();
+    if (!fs::exists(frame.image)) throw std::runtime_error(frame.image + ": missing image");
+    if (!sequence.frames.empty() && frame.stamp <= sequence.frames.back().stamp) {
+      throw std::runtime_error((cam0 / "data.csv").string() + ":" + std::to_string(number) +
+                               ": timestamp is not after the previous one");
+    }
+    sequence.frames.push_back(frame);
+    stems.push_back(fs::path(frame.image).stem().string());
+  }
+  if (sequence.frames.empty()) {
+    throw std::runtime_error((cam0 / "data.csv").string() + ": lists no frame");
+  }
+  sequence.calibration = ReadSensorYaml(cam0 / "sensor.yaml");
+  // EuRoC's stereo pair is not rectified; the embedded SLAM runs it monocular.
+  sequence.default_mode = SensorMode::kMono;
+  const fs::path gt = dir / "mav0" / "state_groundtruth_estimate0" / "data.csv";
+  if (fs::exists(gt)) {
+    sequence.groundtruth = gt.string();
+    sequence.groundtruth_format = TrajectoryFormat::kEuroc;
+  }
+  AttachSemanticMasks(sequence, stems);
+  return sequence;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,74 @@
+#pragma once
+// A sequence as the farm sees it, whatever layout it came in: frames with their image files,
+// the camera calibration, semantic masks per class, and ground truth when there is some.
+
+#include "evaluation/trajectory.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+enum class SequenceLayout { kTum, kKitti, kEuroc, kSynthetic };
+std::string LayoutName(SequenceLayout layout);
+
+enum class SensorMode { kRgbd, kStereo, kMono };
+SensorMode ParseSensorMode(const std::string& name);  // "rgbd", "stereo", "mono"
+std::string SensorModeName(SensorMode mode);
+
+struct Calibration {
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::vector<double> distortion;  // OpenCV order (k1 k2 p1 p2 [k3]); empty: none
+  double depth_factor = 5000.0;    // depth PNG value per metre
+  double baseline = 0.0;           // stereo, metres (rectified pair)
+};
+
+struct SequenceFrame {
+  double stamp = 0;
+  std::string image;  // absolute paths; empty when the frame has no such file
+  std::string depth;
+  std::string right;
+};
+
+// Where a frame's semantic mask for a class comes from.
+enum class MaskSource {
+  kNone,        // the sequence has no masks
+  kClassFiles,  // masks/<class>/<frame stem>.png, nonzero = class
+  kLabelImage,  // labels/<frame stem>.png + classes.json (label id -> class name)
+};
+
+struct Sequence {
+  std::string name;
+  std::string root;
+  SequenceLayout layout = SequenceLayout::kTum;
+  SensorMode default_mode = SensorMode::kRgbd;  // the richest mode the files support
+  Calibration calibration;
+  std::vector<SequenceFrame> frames;
+
+  std::vector<std::string> classes;  // column order of temporal masks
+  MaskSource mask_source = MaskSource::kNone;
+  // kClassFiles: mask_files[c][f] (empty: no mask, the class is absent from that frame).
+  std::vector<std::vector<std::string>> mask_files;
+  // kLabelImage: label_files[f] and, per class, the label ids that belong to it.
+  std::vector<std::string> label_files;
+  std::vector<std::vector<int>> class_labels;
+  size_t frames_without_masks = 0;  // frames that lack a mask file for at least one class
+
+  std::string groundtruth;  // path, empty when absent
+  TrajectoryFormat groundtruth_format = TrajectoryFormat::kTum;
+  std::string groundtruth_times;  // KITTI times.txt when the ground truth is a KITTI pose file
+  std::string oracle;             // synthetic: oracle.txt
+
+  int Frames() const { return static_cast<int>(frames.size()); }
+  int Classes() const { return static_cast<int>(classes.size()); }
+  std::vector<double> Stamps() const;
+  bool Supports(SensorMode mode) const;
+};
+
+// Per frame and class, 1 when the class moves (synthetic oracle.txt), in the sequence's class
+// order. Throws std::runtime_error naming the file when it does not match the sequence.
+std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence);
+
+}  // namespace maskfarm

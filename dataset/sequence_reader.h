@@ -1,0 +1,35 @@
+#pragma once
+// Finding and reading sequences. Every error names the file and the problem.
+
+#include "dataset/sequence.h"
+
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+// The layout of one sequence folder: TUM RGB-D (rgb.txt), the synthetic layout (rgb.txt plus
+// oracle.txt or synth.json), KITTI odometry (times.txt and image_0/), EuRoC ASL (mav0/).
+// Throws std::runtime_error when the folder is none of these.
+SequenceLayout DetectLayout(const std::string& directory);
+
+// Reads one sequence folder: frame lists, calibration, masks, ground truth. Checks that every
+// listed image exists (it does not decode them: the feature cache does, and checks sizes).
+Sequence ReadSequence(const std::string& directory);
+
+// The sequences of a dataset folder: the folder itself when it is a sequence, else every
+// sub-folder (recursively, two levels, so `dataset/sequences/00` is found) that is one, sorted by
+// name. Throws when none is found.
+std::vector<Sequence> FindSequences(const std::string& dataset);
+
+// Layout readers, used by ReadSequence.
+Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout);
+Sequence ReadKittiSequence(const std::string& directory);
+Sequence ReadEurocSequence(const std::string& directory);
+
+// Semantic masks beside the frames (masks/<class>/<stem>.png or labels/ with classes.json); fills
+// classes, mask_source, mask_files / label_files, frames_without_masks. `stems` are the frames'
+// image file names without extension.
+void AttachSemanticMasks(Sequence& sequence, const std::vector<std::string>& stems);
+
+}  // namespace maskfarm

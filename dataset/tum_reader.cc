@@ -1,0 +1,178 @@
+// TUM RGB-D folders and the synthetic layout (TUM plus calibration.json, masks/, oracle.txt).
+#include "dataset/sequence_reader.h"
+#include "evaluation/association.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ListedFile {
+  double stamp;
+  std::string path;
+};
+
+// `timestamp filename` lines, as TUM's rgb.txt and depth.txt; comments and header lines skipped.
+std::vector<ListedFile> ReadFileList(const fs::path& list) {
+  std::ifstream in(list);
+  if (!in) throw std::runtime_error(list.string() + ": cannot open file");
+  std::vector<ListedFile> files;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream tokens(line);
+    std::string stamp_text, path;
+    tokens >> stamp_text >> path;
+    char* end = nullptr;
+    const double stamp = std::strtod(stamp_text.c_str(), &end);
+    if (end == stamp_text.c_str() || *end != '\0') {
+      if (files.empty() && stamp_text.find_first_of("0123456789") == std::string::npos) continue;
+      throw std::runtime_error(list.string() + ":" + std::to_string(number) +
+                               ": expected 'timestamp filename'");
+    }
+    if (path.empty()) {
+      throw std::runtime_error(list.string() + ":" + std::to_string(number) + ": no file name");
+    }
+    if (!files.empty() && stamp <= files.back().stamp) {
+      throw std::runtime_error(list.string() + ":" + std::to_string(number) + ": timestamp " +
+                               stamp_text + " is not after the previous one");
+    }
+    files.push_back({stamp, (list.parent_path() / path).lexically_normal().string()});
+  }
+  if (files.empty()) throw std::runtime_error(list.string() + ": lists no frame");
+  return files;
+}
+
+// The published intrinsics of the TUM RGB-D cameras, for folders without calibration.json.
+bool TumIntrinsics(const std::string& name, Calibration& c) {
+  c.width = 640;
+  c.height = 480;
+  c.depth_factor = 5000.0;
+  if (name.find("freiburg1") != std::string::npos) {
+    c.fx = 517.3, c.fy = 516.5, c.cx = 318.6, c.cy = 255.3;
+    c.distortion = {0.2624, -0.9531, -0.0054, 0.0026, 1.1633};
+  } else if (name.find("freiburg2") != std::string::npos) {
+    c.fx = 520.9, c.fy = 521.0, c.cx = 325.1, c.cy = 249.7;
+    c.distortion = {0.2312, -0.7849, -0.0033, -0.0001, 0.9172};
+  } else if (name.find("freiburg3") != std::string::npos) {
+    c.fx = 535.4, c.fy = 539.2, c.cx = 320.1, c.cy = 247.6;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+Calibration ReadCalibrationJson(const fs::path& path, std::string& mode) {
+  std::ifstream in(path);
+  nlohmann::json j;
+  try {
+    in >> j;
+    Calibration c;
+    c.fx = j.at("fx").get<double>();
+    c.fy = j.at("fy").get<double>();
+    c.cx = j.at("cx").get<double>();
+    c.cy = j.at("cy").get<double>();
+    c.width = j.at("width").get<int>();
+    c.height = j.at("height").get<int>();
+    c.depth_factor = j.value("depth_factor", 5000.0);
+    c.baseline = j.value("baseline", 0.0);
+    c.distortion = j.value("distortion", std::vector<double>{});
+    mode = j.value("mode", std::string());
+    if (!(c.fx > 0 && c.fy > 0 && c.width > 0 && c.height > 0)) {
+      throw std::runtime_error("fx, fy, width and height must be positive");
+    }
+    return c;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path.string() + ": bad calibration: " + e.what());
+  }
+}
+
+void RequireFile(const std::string& path, const char* what) {
+  if (!fs::exists(path)) throw std::runtime_error(path + ": missing " + std::string(what));
+}
+
+}  // namespace
+
+Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
+  const fs::path dir = fs::absolute(directory).lexically_normal();
+  Sequence sequence;
+  sequence.root = dir.string();
+  sequence.name = dir.filename().string();
+  sequence.layout = layout;
+
+  const std::vector<ListedFile> rgb = ReadFileList(dir / "rgb.txt");
+  std::vector<ListedFile> depth, right;
+  if (fs::exists(dir / "depth.txt")) depth = ReadFileList(dir / "depth.txt");
+  if (fs::exists(dir / "right.txt")) right = ReadFileList(dir / "right.txt");
+
+  // rgb and depth are paired as TUM's associate.py does (one to one, closest first, 0.02 s);
+  // only paired frames are kept, as in every TUM RGB-D evaluation.
+  std::vector<double> rgb_stamps, depth_stamps, right_stamps;
+  for (const auto& f : rgb) rgb_stamps.push_back(f.stamp);
+  for (const auto& f : depth) depth_stamps.push_back(f.stamp);
+  for (const auto& f : right) right_stamps.push_back(f.stamp);
+  std::vector<long> depth_of(rgb.size(), -1), right_of(rgb.size(), -1);
+  for (auto [r, d] : AssociateTum(rgb_stamps, depth_stamps, 0.02)) depth_of[r] = static_cast<long>(d);
+  for (auto [r, s] : AssociateTum(rgb_stamps, right_stamps, 0.005)) right_of[r] = static_cast<long>(s);
+  if (!right.empty() && right.size() != rgb.size()) {
+    throw std::runtime_error((dir / "right.txt").string() + ": " + std::to_string(right.size()) +
+                             " frames, rgb.txt has " + std::to_string(rgb.size()));
+  }
+  std::vector<std::string> stems;
+  for (size_t i = 0; i < rgb.size(); ++i) {
+    if (!depth.empty() && depth_of[i] < 0) continue;
+    SequenceFrame frame;
+    frame.stamp = rgb[i].stamp;
+    frame.image = rgb[i].path;
+    RequireFile(frame.image, "image");
+    if (depth_of[i] >= 0) {
+      frame.depth = depth[static_cast<size_t>(depth_of[i])].path;
+      RequireFile(frame.depth, "depth image");
+    }
+    if (!right.empty()) {
+      if (right_of[i] < 0) {
+        throw std::runtime_error((dir / "right.txt").string() + ": no right image for " +
+                                 rgb[i].path);
+      }
+      frame.right = right[static_cast<size_t>(right_of[i])].path;
+      RequireFile(frame.right, "right image");
+    }
+    sequence.frames.push_back(frame);
+    stems.push_back(fs::path(rgb[i].path).stem().string());
+  }
+  if (sequence.frames.empty()) {
+    throw std::runtime_error((dir / "depth.txt").string() + ": no depth image within 0.02 s of any "
+                             "rgb frame");
+  }
+
+  std::string mode;
+  if (fs::exists(dir / "calibration.json")) {
+    sequence.calibration = ReadCalibrationJson(dir / "calibration.json", mode);
+  } else if (!TumIntrinsics(sequence.name, sequence.calibration)) {
+    throw std::runtime_error((dir / "calibration.json").string() +
+                             ": calibration missing (and the folder name names no TUM camera "
+                             "freiburg1/2/3)");
+  }
+  sequence.default_mode = !mode.empty()      ? ParseSensorMode(mode)
+                          : !depth.empty()   ? SensorMode::kRgbd
+                          : !right.empty()   ? SensorMode::kStereo
+                                             : SensorMode::kMono;
+  if (fs::exists(dir / "groundtruth.txt")) sequence.groundtruth = (dir / "groundtruth.txt").string();
+  if (fs::exists(dir / "oracle.txt")) sequence.oracle = (dir / "oracle.txt").string();
+  AttachSemanticMasks(sequence, stems);
+  return sequence;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,11 @@
+maskfarm_library(maskfarm_slam_runner
+  feature_cache.cc
+  feature_selection.cc
+  pnp_ransac.cc
+  orbvo_map.cc
+  orbvo.cc
+  run_scoring.cc)
+target_link_libraries(maskfarm_slam_runner
+  PUBLIC maskfarm_dataset maskfarm_evaluation Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE TBB::tbb)
+target_include_directories(maskfarm_slam_runner PUBLIC ${OpenCV_INCLUDE_DIRS})

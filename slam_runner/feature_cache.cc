@@ -1,0 +1,405 @@
+#include "slam_runner/feature_cache.h"
+
+#include "dataset/semantic_masks.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace {
+
+constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '1'};
+
+struct Header {
+  char magic[8];
+  uint32_t frames;
+  int32_t grid_cols, grid_rows, levels, mode;
+  uint32_t reserved;
+  double scale_factor;
+};
+
+// One frame's pool while it is being built.
+struct Pool {
+  std::vector<float> x, y, depth;
+  std::vector<uint32_t> classes;
+  std::vector<uint16_t> cell;
+  std::vector<uint8_t> octave;
+  cv::Mat descriptors;
+};
+
+size_t Align(size_t n) { return (n + 7) & ~size_t{7}; }
+
+// Serialised size of a frame block: count, then arrays, each 8-byte aligned.
+size_t BlockSize(size_t n) {
+  return Align(sizeof(uint32_t)) + 4 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n);
+}
+
+void WriteBlock(const Pool& pool, uint8_t* out) {
+  const auto n = static_cast<uint32_t>(pool.x.size());
+  std::memset(out, 0, BlockSize(n));
+  std::memcpy(out, &n, sizeof n);
+  uint8_t* p = out + Align(sizeof(uint32_t));
+  auto put = [&](const void* src, size_t bytes) {
+    if (bytes) std::memcpy(p, src, bytes);
+    p += Align(bytes);
+  };
+  put(pool.x.data(), 4 * n);
+  put(pool.y.data(), 4 * n);
+  put(pool.depth.data(), 4 * n);
+  put(pool.classes.data(), 4 * n);
+  put(pool.cell.data(), 2 * n);
+  put(pool.octave.data(), n);
+  put(pool.descriptors.data, 32 * static_cast<size_t>(n));
+}
+
+FrameFeatures ReadBlock(const uint8_t* block) {
+  FrameFeatures f;
+  std::memcpy(&f.count, block, sizeof f.count);
+  const size_t n = f.count;
+  const uint8_t* p = block + Align(sizeof(uint32_t));
+  auto take = [&](size_t bytes) {
+    const uint8_t* here = p;
+    p += Align(bytes);
+    return here;
+  };
+  f.x = reinterpret_cast<const float*>(take(4 * n));
+  f.y = reinterpret_cast<const float*>(take(4 * n));
+  f.depth = reinterpret_cast<const float*>(take(4 * n));
+  f.classes = reinterpret_cast<const uint32_t*>(take(4 * n));
+  f.cell = reinterpret_cast<const uint16_t*>(take(2 * n));
+  f.octave = take(n);
+  f.descriptors = take(32 * n);
+  return f;
+}
+
+cv::Mat ReadGray(const std::string& path, const Calibration& calibration) {
+  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) throw std::runtime_error(path + ": missing or unreadable image");
+  if (image.cols != calibration.width || image.rows != calibration.height) {
+    throw std::runtime_error(path + ": image is " + std::to_string(image.cols) + "x" +
+                             std::to_string(image.rows) + ", calibration says " +
+                             std::to_string(calibration.width) + "x" +
+                             std::to_string(calibration.height));
+  }
+  return image;
+}
+
+int CellOf(const cv::Point2f& p, const FeatureCacheOptions& o, int cols, int rows) {
+  const int cx = std::clamp(static_cast<int>(p.x) / o.cell_size, 0, cols - 1);
+  const int cy = std::clamp(static_cast<int>(p.y) / o.cell_size, 0, rows - 1);
+  return cy * cols + cx;
+}
+
+// ORB keypoints kept per grid cell (the strongest `pool_per_cell`), with descriptors; sorted by
+// cell, then by decreasing response.
+void DetectPool(const cv::Mat& gray, const FeatureCacheOptions& o, int cols, int rows,
+                std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) {
+  auto orb = cv::ORB::create(cols * rows * o.pool_per_cell * 3, static_cast<float>(o.scale_factor),
+                             o.levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, o.fast_threshold);
+  std::vector<cv::KeyPoint> detected;
+  orb->detect(gray, detected);
+  for (auto& k : detected) k.class_id = CellOf(k.pt, o, cols, rows);
+  std::sort(detected.begin(), detected.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+    if (a.class_id != b.class_id) return a.class_id < b.class_id;
+    if (a.response != b.response) return a.response > b.response;
+    return std::tie(a.pt.y, a.pt.x, a.octave) < std::tie(b.pt.y, b.pt.x, b.octave);
+  });
+  keypoints.clear();
+  int current = -1, kept = 0;
+  for (const auto& k : detected) {
+    if (k.class_id != current) {
+      current = k.class_id;
+      kept = 0;
+    }
+    if (kept++ < o.pool_per_cell) keypoints.push_back(k);
+  }
+  orb->compute(gray, keypoints, descriptors);  // may drop a keypoint too close to the border
+}
+
+int Hamming(const uint8_t* a, const uint8_t* b) {
+  int d = 0;
+  for (int i = 0; i < 32; i += 8) {
+    uint64_t x, y;
+    std::memcpy(&x, a + i, 8);
+    std::memcpy(&y, b + i, 8);
+    d += __builtin_popcountll(x ^ y);
+  }
+  return d;
+}
+
+// Depth from a rectified stereo pair: each left keypoint is matched along its row (within the
+// pyramid's scale) against the right pool; depth = fx * baseline / disparity.
+std::vector<float> StereoDepth(const std::vector<cv::KeyPoint>& left, const cv::Mat& left_desc,
+                               const cv::Mat& right_gray, const Sequence& sequence,
+                               const FeatureCacheOptions& o, int cols, int rows) {
+  std::vector<cv::KeyPoint> right;
+  cv::Mat right_desc;
+  DetectPool(right_gray, o, cols, rows, right, right_desc);
+  const Calibration& c = sequence.calibration;
+  const double max_disparity = c.fx * c.baseline / 0.2;
+  std::vector<std::vector<int>> by_row(static_cast<size_t>(right_gray.rows));
+  for (size_t j = 0; j < right.size(); ++j) {
+    by_row[static_cast<size_t>(std::clamp(static_cast<int>(std::lround(right[j].pt.y)), 0,
+                                          right_gray.rows - 1))]
+        .push_back(static_cast<int>(j));
+  }
+  std::vector<float> depth(left.size(), 0.0f);
+  for (size_t i = 0; i < left.size(); ++i) {
+    const auto& k = left[i];
+    const int band = static_cast<int>(std::ceil(2.0 * std::pow(o.scale_factor, k.octave)));
+    int best = 256, second = 256, best_j = -1;
+    const int row = static_cast<int>(std::lround(k.pt.y));
+    for (int r = std::max(0, row - band); r <= std::min(right_gray.rows - 1, row + band); ++r) {
+      for (int j : by_row[static_cast<size_t>(r)]) {
+        const auto& q = right[static_cast<size_t>(j)];
+        const double disparity = k.pt.x - q.pt.x;
+        if (disparity < 0.5 || disparity > max_disparity || std::abs(q.octave - k.octave) > 1) continue;
+        const int d = Hamming(left_desc.ptr<uint8_t>(static_cast<int>(i)), right_desc.ptr<uint8_t>(j));
+        if (d < best) {
+          second = best;
+          best = d;
+          best_j = j;
+        } else if (d < second) {
+          second = d;
+        }
+      }
+    }
+    if (best_j >= 0 && best < 50 && best < 0.9 * second) {
+      const double disparity = k.pt.x - right[static_cast<size_t>(best_j)].pt.x;
+      const double z = c.fx * c.baseline / disparity;
+      if (z < o.max_depth) depth[i] = static_cast<float>(z);
+    }
+  }
+  return depth;
+}
+
+Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, int cols, int rows) {
+  const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
+  const Calibration& c = sequence.calibration;
+  const cv::Mat gray = ReadGray(frame.image, c);
+  std::vector<cv::KeyPoint> keypoints;
+  Pool pool;
+  DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
+  const size_t n = keypoints.size();
+  if (pool.descriptors.empty()) pool.descriptors = cv::Mat(0, 32, CV_8U);
+
+  pool.depth.assign(n, 0.0f);
+  if (o.mode == SensorMode::kRgbd) {
+    const cv::Mat depth = cv::imread(frame.depth, cv::IMREAD_UNCHANGED);
+    if (depth.empty()) throw std::runtime_error(frame.depth + ": missing or unreadable depth image");
+    if (depth.size() != gray.size() || depth.type() != CV_16U) {
+      throw std::runtime_error(frame.depth + ": depth must be a 16-bit " +
+                               std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+                               " PNG");
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const uint16_t raw = depth.at<uint16_t>(static_cast<int>(std::lround(keypoints[i].pt.y)),
+                                              static_cast<int>(std::lround(keypoints[i].pt.x)));
+      const double z = raw / c.depth_factor;
+      if (raw > 0 && z < o.max_depth) pool.depth[i] = static_cast<float>(z);
+    }
+  } else if (o.mode == SensorMode::kStereo) {
+    pool.depth = StereoDepth(keypoints, pool.descriptors, ReadGray(frame.right, c), sequence, o,
+                             cols, rows);
+  }
+
+  pool.classes.assign(n, 0u);
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_ELLIPSE, cv::Size(2 * o.mask_margin + 1, 2 * o.mask_margin + 1));
+  for (int cls = 0; cls < sequence.Classes(); ++cls) {
+    cv::Mat mask = LoadClassMask(sequence, f, cls);
+    if (mask.empty()) continue;
+    if (o.mask_margin > 0) cv::dilate(mask, mask, kernel);
+    for (size_t i = 0; i < n; ++i) {
+      if (mask.at<uint8_t>(static_cast<int>(std::lround(keypoints[i].pt.y)),
+                           static_cast<int>(std::lround(keypoints[i].pt.x)))) {
+        pool.classes[i] |= 1u << cls;
+      }
+    }
+  }
+
+  std::vector<cv::Point2f> points;
+  for (const auto& k : keypoints) points.push_back(k.pt);
+  if (!c.distortion.empty() && !points.empty()) {
+    const cv::Matx33d K(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+    cv::undistortPoints(std::vector<cv::Point2f>(points), points, K, c.distortion, cv::noArray(), K);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    pool.x.push_back(points[i].x);
+    pool.y.push_back(points[i].y);
+    pool.cell.push_back(static_cast<uint16_t>(keypoints[i].class_id));
+    pool.octave.push_back(static_cast<uint8_t>(keypoints[i].octave));
+  }
+  return pool;
+}
+
+}  // namespace
+
+void FeatureCacheOptions::Check() const {
+  if (cell_size < 8) throw std::invalid_argument("feature cache cell_size must be >= 8");
+  if (pool_per_cell < 1) throw std::invalid_argument("feature cache pool_per_cell must be >= 1");
+  if (levels < 1 || levels > 8) throw std::invalid_argument("feature cache levels must be 1..8");
+  if (!(scale_factor > 1.0)) throw std::invalid_argument("feature cache scale_factor must be > 1");
+  if (mask_margin < 0) throw std::invalid_argument("feature cache mask_margin must be >= 0");
+}
+
+FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOptions& options,
+                                 const Progress& progress) {
+  options.Check();
+  if (!sequence.Supports(options.mode)) {
+    throw std::runtime_error(sequence.root + ": the sequence has no " +
+                             SensorModeName(options.mode) + " data");
+  }
+  if (sequence.Classes() > 32) {
+    throw std::runtime_error(sequence.root + ": more than 32 classes are not supported");
+  }
+  const Calibration& c = sequence.calibration;
+  FeatureCache cache;
+  cache.grid_cols_ = (c.width + options.cell_size - 1) / options.cell_size;
+  cache.grid_rows_ = (c.height + options.cell_size - 1) / options.cell_size;
+  cache.levels_ = options.levels;
+  cache.scale_factor_ = options.scale_factor;
+  cache.mode_ = options.mode;
+  const int frames = sequence.Frames();
+  std::vector<Pool> pools(static_cast<size_t>(frames));
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  tbb::parallel_for(0, frames, [&](int f) {
+    pools[static_cast<size_t>(f)] =
+        BuildPool(sequence, f, options, cache.grid_cols_, cache.grid_rows_);
+    const int finished = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(finished, frames);
+    }
+  });
+
+  std::vector<uint64_t> offsets(static_cast<size_t>(frames) + 1);
+  offsets[0] = Align(sizeof(Header)) + Align(8 * offsets.size());
+  for (int f = 0; f < frames; ++f) {
+    offsets[static_cast<size_t>(f) + 1] =
+        offsets[static_cast<size_t>(f)] + BlockSize(pools[static_cast<size_t>(f)].x.size());
+  }
+  cache.owned_.assign(offsets.back(), 0);
+  Header header{};
+  std::memcpy(header.magic, kMagic, sizeof kMagic);
+  header.frames = static_cast<uint32_t>(frames);
+  header.grid_cols = cache.grid_cols_;
+  header.grid_rows = cache.grid_rows_;
+  header.levels = cache.levels_;
+  header.mode = static_cast<int32_t>(cache.mode_);
+  header.scale_factor = cache.scale_factor_;
+  std::memcpy(cache.owned_.data(), &header, sizeof header);
+  std::memcpy(cache.owned_.data() + Align(sizeof(Header)), offsets.data(), 8 * offsets.size());
+  tbb::parallel_for(0, frames, [&](int f) {
+    WriteBlock(pools[static_cast<size_t>(f)], cache.owned_.data() + offsets[static_cast<size_t>(f)]);
+  });
+  cache.data_ = cache.owned_.data();
+  cache.size_ = cache.owned_.size();
+  cache.Index();
+  return cache;
+}
+
+void FeatureCache::Index() {
+  if (size_ < sizeof(Header)) throw std::runtime_error("feature cache: truncated file");
+  Header header;
+  std::memcpy(&header, data_, sizeof header);
+  if (std::memcmp(header.magic, kMagic, sizeof kMagic) != 0) {
+    throw std::runtime_error("feature cache: not a maskfarm feature cache (bad magic)");
+  }
+  grid_cols_ = header.grid_cols;
+  grid_rows_ = header.grid_rows;
+  levels_ = header.levels;
+  mode_ = static_cast<SensorMode>(header.mode);
+  scale_factor_ = header.scale_factor;
+  std::vector<uint64_t> offsets(header.frames + 1);
+  if (Align(sizeof(Header)) + 8 * offsets.size() > size_) {
+    throw std::runtime_error("feature cache: truncated file");
+  }
+  std::memcpy(offsets.data(), data_ + Align(sizeof(Header)), 8 * offsets.size());
+  if (offsets.back() != size_) throw std::runtime_error("feature cache: truncated file");
+  frames_.clear();
+  for (uint32_t f = 0; f < header.frames; ++f) frames_.push_back(ReadBlock(data_ + offsets[f]));
+}
+
+void FeatureCache::Save(const std::string& path) const {
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data_), static_cast<std::streamsize>(size_));
+    out.close();
+    if (!out) {
+      std::filesystem::remove(partial);
+      throw std::runtime_error(path + ": cannot write feature cache (disk full?)");
+    }
+  }
+  std::filesystem::rename(partial, path);
+}
+
+FeatureCache FeatureCache::Load(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw std::runtime_error(path + ": cannot open feature cache");
+  struct stat st {};
+  ::fstat(fd, &st);
+  FeatureCache cache;
+  cache.size_ = static_cast<size_t>(st.st_size);
+  void* mapped = cache.size_ ? ::mmap(nullptr, cache.size_, PROT_READ, MAP_SHARED, fd, 0) : MAP_FAILED;
+  ::close(fd);
+  if (mapped == MAP_FAILED) throw std::runtime_error(path + ": cannot map feature cache");
+  cache.mapped_ = mapped;
+  cache.data_ = static_cast<const uint8_t*>(mapped);
+  try {
+    cache.Index();
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  return cache;
+}
+
+FeatureCache::FeatureCache(FeatureCache&& other) noexcept { *this = std::move(other); }
+
+FeatureCache& FeatureCache::operator=(FeatureCache&& other) noexcept {
+  if (this == &other) return *this;
+  if (mapped_) ::munmap(mapped_, size_);
+  const bool owned = other.data_ == other.owned_.data();
+  owned_ = std::move(other.owned_);
+  mapped_ = other.mapped_;
+  size_ = other.size_;
+  data_ = owned ? owned_.data() : other.data_;
+  grid_cols_ = other.grid_cols_;
+  grid_rows_ = other.grid_rows_;
+  levels_ = other.levels_;
+  scale_factor_ = other.scale_factor_;
+  mode_ = other.mode_;
+  // The views stay valid: a moved vector keeps its buffer, and a mapping does not move.
+  frames_ = std::move(other.frames_);
+  other.frames_.clear();
+  other.mapped_ = nullptr;
+  other.data_ = nullptr;
+  other.size_ = 0;
+  return *this;
+}
+
+FeatureCache::~FeatureCache() {
+  if (mapped_) ::munmap(mapped_, size_);
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,85 @@
+#pragma once
+// The per-frame feature pool of a sequence, computed once and shared by every run: ORB keypoints
+// spread over a grid, their descriptors, depth (RGB-D, or stereo matching) and which classes'
+// semantic masks cover them. A run only selects from the pool, so it never detects or describes.
+
+#include "dataset/sequence.h"
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+struct FeatureCacheOptions {
+  int cell_size = 40;          // grid cell, pixels
+  int pool_per_cell = 12;      // strongest keypoints kept per cell
+  int levels = 4;              // ORB pyramid levels
+  double scale_factor = 1.2;
+  int fast_threshold = 10;     // low, so that weak textures still give some corners
+  int mask_margin = 4;         // dilation of semantic masks, pixels (the ORB patch spills over)
+  double max_depth = 10.0;     // metres; farther depth readings are ignored
+  SensorMode mode = SensorMode::kRgbd;
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+// A frame's pool, sorted by grid cell and, within a cell, by decreasing response. Views into the
+// cache's storage (owned or memory-mapped).
+struct FrameFeatures {
+  uint32_t count = 0;
+  const float* x = nullptr;  // pixel coordinates, undistorted
+  const float* y = nullptr;
+  const float* depth = nullptr;      // metres, 0 = none
+  const uint32_t* classes = nullptr;  // bit c: covered by class c's (dilated) mask
+  const uint16_t* cell = nullptr;     // grid cell index
+  const uint8_t* octave = nullptr;
+  const uint8_t* descriptors = nullptr;  // count x 32 bytes
+
+  const uint8_t* Descriptor(uint32_t i) const { return descriptors + 32 * static_cast<size_t>(i); }
+};
+
+class FeatureCache {
+ public:
+  using Progress = std::function<void(int done, int total)>;
+
+  // Detects and describes every frame (TBB, parallel over frames; the result does not depend on
+  // the thread count). Throws std::runtime_error naming the file for a missing or corrupt image,
+  // depth or mask, or a size mismatch.
+  static FeatureCache Build(const Sequence& sequence, const FeatureCacheOptions& options,
+                            const Progress& progress = {});
+  // Maps a cache file written by Save (read-only, shared between processes by the page cache).
+  static FeatureCache Load(const std::string& path);
+  void Save(const std::string& path) const;  // atomic: written beside, then renamed
+
+  int Frames() const { return static_cast<int>(frames_.size()); }
+  const FrameFeatures& Frame(int f) const { return frames_[static_cast<size_t>(f)]; }
+  int GridColumns() const { return grid_cols_; }
+  int GridRows() const { return grid_rows_; }
+  int Cells() const { return grid_cols_ * grid_rows_; }
+  int Levels() const { return levels_; }
+  double ScaleFactor() const { return scale_factor_; }
+  SensorMode Mode() const { return mode_; }
+  size_t Bytes() const { return size_; }
+
+  FeatureCache() = default;
+  FeatureCache(FeatureCache&&) noexcept;
+  FeatureCache& operator=(FeatureCache&&) noexcept;
+  ~FeatureCache();
+
+ private:
+  void Index();  // frames_ from the storage
+
+  std::vector<uint8_t> owned_;
+  void* mapped_ = nullptr;
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+  std::vector<FrameFeatures> frames_;
+  int grid_cols_ = 0, grid_rows_ = 0, levels_ = 0;
+  double scale_factor_ = 1.2;
+  SensorMode mode_ = SensorMode::kRgbd;
+};
+
+}  // namespace maskfarm

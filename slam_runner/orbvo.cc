@@ -1,0 +1,561 @@
+#include "slam_runner/orbvo.h"
+
+#include "slam_runner/feature_selection.h"
+#include "slam_runner/orbvo_map.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace maskfarm {
+
+void OrbvoOptions::Check() const {
+  if (features < 50) throw std::invalid_argument("orbvo features must be >= 50");
+  if (min_tracking_inliers < 6) throw std::invalid_argument("orbvo min_tracking_inliers must be >= 6");
+  if (local_keyframes < 1) throw std::invalid_argument("orbvo local_keyframes must be >= 1");
+  if (!(match_radius > 0)) throw std::invalid_argument("orbvo match_radius must be > 0");
+  if (!(match_ratio > 0 && match_ratio <= 1)) throw std::invalid_argument("orbvo match_ratio must be in (0, 1]");
+}
+
+namespace {
+
+int Hamming(const uint8_t* a, const uint8_t* b) {
+  int d = 0;
+  for (int i = 0; i < 32; i += 8) {
+    uint64_t x, y;
+    std::memcpy(&x, a + i, 8);
+    std::memcpy(&y, b + i, 8);
+    d += __builtin_popcountll(x ^ y);
+  }
+  return d;
+}
+
+struct Match {
+  const MapPoint* point;
+  uint32_t feature;  // index into the frame's pool
+  bool in_newest;    // the point belongs to the newest keyframe
+};
+
+// The selected features of the current frame, indexed on a coarse grid for projection search.
+class FrameIndex {
+ public:
+  static constexpr int kCell = 16;
+
+  void Build(const FrameFeatures& frame, const std::vector<uint32_t>& selected, int width, int height) {
+    cols_ = (width + kCell - 1) / kCell;
+    rows_ = (height + kCell - 1) / kCell;
+    start_.assign(static_cast<size_t>(cols_ * rows_) + 1, 0);
+    for (uint32_t i : selected) ++start_[static_cast<size_t>(CellOf(frame.x[i], frame.y[i])) + 1];
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    items_.resize(selected.size());
+    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (uint32_t i : selected) items_[fill[static_cast<size_t>(CellOf(frame.x[i], frame.y[i]))]++] = i;
+  }
+
+  template <typename Visit>
+  void ForEachNear(double x, double y, double radius, Visit visit) const {
+    const int x0 = std::max(0, static_cast<int>((x - radius) / kCell));
+    const int x1 = std::min(cols_ - 1, static_cast<int>((x + radius) / kCell));
+    const int y0 = std::max(0, static_cast<int>((y - radius) / kCell));
+    const int y1 = std::min(rows_ - 1, static_cast<int>((y + radius) / kCell));
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) {
+        const size_t c = static_cast<size_t>(cy * cols_ + cx);
+        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) visit(items_[k]);
+      }
+    }
+  }
+
+ private:
+  int CellOf(float x, float y) const {
+    const int cx = std::clamp(static_cast<int>(x) / kCell, 0, cols_ - 1);
+    const int cy = std::clamp(static_cast<int>(y) / kCell, 0, rows_ - 1);
+    return cy * cols_ + cx;
+  }
+  int cols_ = 0, rows_ = 0;
+  std::vector<uint32_t> start_, items_;
+};
+
+class Tracker {
+ public:
+  Tracker(const FeatureCache& cache, const Calibration& calibration, uint64_t seed,
+          const OrbvoOptions& options)
+      : cache_(cache),
+        calibration_(calibration),
+        options_(options),
+        rng_(seed * 0x9e3779b97f4a7c15ULL + 0x2545f4914f6cdd1dULL),
+        map_(options.local_keyframes) {
+    camera_ = {calibration.fx, calibration.fy, calibration.cx, calibration.cy};
+    for (int l = 0; l < 16; ++l) scale2_[l] = std::pow(cache.ScaleFactor(), 2 * l);
+  }
+
+  RunResult Run(const MaskSchedule& schedule) {
+    const auto start = std::chrono::steady_clock::now();
+    RunResult result;
+    result.frames.resize(static_cast<size_t>(cache_.Frames()));
+    for (int f = 0; f < cache_.Frames(); ++f) {
+      frame_ = f;
+      features_ = &cache_.Frame(f);
+      SelectFeatures(*features_, cache_.Cells(), schedule.applied[static_cast<size_t>(f)],
+                     options_.features, selected_);
+      Track(result);
+    }
+    result.map_resets = map_resets_;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  }
+
+ private:
+  bool Mono() const { return cache_.Mode() == SensorMode::kMono; }
+
+  void MarkTracked(RunResult& result, int frame, const Eigen::Isometry3d& world_to_camera) {
+    auto& r = result.frames[static_cast<size_t>(frame)];
+    r.tracked = true;
+    r.camera_to_world = world_to_camera.inverse();
+  }
+
+  void Track(RunResult& result) {
+    if (map_.Empty()) {
+      if (Mono() ? InitializeMono(result) : InitializeWithDepth()) {
+        MarkTracked(result, frame_, pose_);
+      }
+      return;
+    }
+    PnpResult estimate;
+    if (TrackLocalMap(estimate) || Relocalize(estimate)) {
+      lost_streak_ = 0;
+      velocity_ = estimate.world_to_camera * pose_.inverse();
+      has_velocity_ = frame_ == last_tracked_ + 1;
+      pose_ = estimate.world_to_camera;
+      last_tracked_ = frame_;
+      MarkTracked(result, frame_, pose_);
+      if (NeedKeyframe(estimate)) InsertKeyframe(estimate);
+      return;
+    }
+    // Lost. As ORB-SLAM2, keep trying to relocalise; once enough features have been seen for a
+    // few frames without success, give the map up and start a new one from the last known pose.
+    has_velocity_ = false;
+    if (++lost_streak_ >= options_.frames_before_new_map && HasEnoughForMap()) {
+      map_.Clear();
+      mono_reference_.clear();
+      ++map_resets_;
+      if (!Mono() && InitializeWithDepth()) MarkTracked(result, frame_, pose_);
+    }
+  }
+
+  bool HasEnoughForMap() const {
+    if (Mono()) return static_cast<int>(selected_.size()) >= 2 * options_.mono_init_min_points;
+    int with_depth = 0;
+    for (uint32_t i : selected_) with_depth += features_->depth[i] > 0 ? 1 : 0;
+    return with_depth >= options_.min_map_features;
+  }
+
+  Eigen::Vector3d Backproject(uint32_t i) const {
+    const double z = features_->depth[i];
+    return {(features_->x[i] - camera_.cx) / camera_.fx * z, (features_->y[i] - camera_.cy) / camera_.fy * z, z};
+  }
+
+  MapPoint MakePoint(uint32_t i, const Eigen::Vector3d& world) const {
+    MapPoint p;
+    p.position = world;
+    std::memcpy(p.descriptor.data(), features_->Descriptor(i), 32);
+    p.octave = features_->octave[i];
+    return p;
+  }
+
+  // RGB-D / stereo: a map from one frame's depth, at the last known pose (identity at the start).
+  bool InitializeWithDepth() {
+    if (!HasEnoughForMap()) return false;
+    Keyframe keyframe;
+    keyframe.frame = frame_;
+    keyframe.world_to_camera = pose_;
+    const Eigen::Isometry3d camera_to_world = pose_.inverse();
+    for (uint32_t i : selected_) {
+      if (features_->depth[i] > 0) keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
+    }
+    map_.Add(std::move(keyframe));
+    frames_since_keyframe_ = 0;
+    has_velocity_ = false;
+    last_tracked_ = frame_;
+    return true;
+  }
+
+  // Projects the local map with `guess` and matches each point to the closest descriptor nearby.
+  void SearchByProjection(const Eigen::Isometry3d& guess, double radius_factor, std::vector<Match>& matches) {
+    index_.Build(*features_, selected_, calibration_.width, calibration_.height);
+    best_distance_.assign(features_->count, 256);
+    best_point_.assign(features_->count, nullptr);
+    best_newest_.assign(features_->count, 0);
+    const Keyframe* newest = &map_.Newest();
+    for (const Keyframe& keyframe : map_.Keyframes()) {
+      for (const MapPoint& point : keyframe.points) {
+        const Eigen::Vector3d p = guess * point.position;
+        if (p.z() < 0.05) continue;
+        const Eigen::Vector2d uv = camera_.Project(p);
+        if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
+        const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
+        int best = 256, second = 256;
+        uint32_t best_i = 0;
+        index_.ForEachNear(uv.x(), uv.y(), radius, [&](uint32_t i) {
+          if (std::abs(static_cast<int>(features_->octave[i]) - point.octave) > 1) return;
+          const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
+          if (dx * dx + dy * dy > radius * radius) return;
+          const int d = Hamming(point.descriptor.data(), features_->Descriptor(i));
+          if (d < best) {
+            second = best;
+            best = d;
+            best_i = i;
+          } else if (d < second) {
+            second = d;
+          }
+        });
+        if (best > options_.max_descriptor_distance || best >= options_.match_ratio * second) continue;
+        if (best < best_distance_[best_i]) {
+          best_distance_[best_i] = best;
+          best_point_[best_i] = &point;
+          best_newest_[best_i] = &keyframe == newest;
+        }
+      }
+    }
+    matches.clear();
+    for (uint32_t i : selected_) {
+      if (best_point_[i]) matches.push_back({best_point_[i], i, best_newest_[i] != 0});
+    }
+  }
+
+  bool EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, int iterations) {
+    if (static_cast<int>(matches.size()) < options_.min_tracking_inliers) return false;
+    correspondences_.Clear();
+    for (const Match& m : matches) {
+      correspondences_.world.push_back(m.point->position);
+      correspondences_.pixel.emplace_back(features_->x[m.feature], features_->y[m.feature]);
+      correspondences_.scale2.push_back(scale2_[features_->octave[m.feature]]);
+    }
+    PnpOptions pnp = options_.pnp;
+    pnp.max_iterations = iterations;
+    estimate = SolvePnpRansac(correspondences_, camera_, pnp, rng_);
+    if (!estimate.ok || estimate.inliers < options_.min_tracking_inliers) return false;
+    matches_ = matches;
+    return true;
+  }
+
+  bool TrackLocalMap(PnpResult& estimate) {
+    const Eigen::Isometry3d predicted = has_velocity_ ? velocity_ * pose_ : pose_;
+    std::vector<Match> matches;
+    SearchByProjection(predicted, 1.0, matches);
+    if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers) {
+      SearchByProjection(predicted, 3.0, matches);
+    }
+    if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers && has_velocity_) {
+      SearchByProjection(pose_, 3.0, matches);
+    }
+    return EstimateFromMatches(matches, estimate, options_.pnp.max_iterations);
+  }
+
+  // Lost: match by descriptor alone against every local map point, then a longer RANSAC.
+  bool Relocalize(PnpResult& estimate) {
+    if (static_cast<int>(selected_.size()) < 2 * options_.min_tracking_inliers) return false;
+    std::vector<Match> matches;
+    const Keyframe* newest = &map_.Newest();
+    best_distance_.assign(features_->count, 256);
+    best_point_.assign(features_->count, nullptr);
+    best_newest_.assign(features_->count, 0);
+    for (const Keyframe& keyframe : map_.Keyframes()) {
+      for (const MapPoint& point : keyframe.points) {
+        int best = 256, second = 256;
+        uint32_t best_i = 0;
+        for (uint32_t i : selected_) {
+          const int d = Hamming(point.descriptor.data(), features_->Descriptor(i));
+          if (d < best) {
+            second = best;
+            best = d;
+            best_i = i;
+          } else if (d < second) {
+            second = d;
+          }
+        }
+        if (best > 50 || best >= 0.75 * second || best >= best_distance_[best_i]) continue;
+        best_distance_[best_i] = best;
+        best_point_[best_i] = &point;
+        best_newest_[best_i] = &keyframe == newest;
+      }
+    }
+    for (uint32_t i : selected_) {
+      if (best_point_[i]) matches.push_back({best_point_[i], i, best_newest_[i] != 0});
+    }
+    if (!EstimateFromMatches(matches, estimate, 3 * options_.pnp.max_iterations)) return false;
+    return estimate.inliers >= 2 * options_.min_tracking_inliers;
+  }
+
+  bool NeedKeyframe(const PnpResult& estimate) {
+    ++frames_since_keyframe_;
+    int newest_matches = 0;
+    for (size_t k = 0; k < matches_.size(); ++k) {
+      if (estimate.inlier[k] && matches_[k].in_newest) ++newest_matches;
+    }
+    const auto newest_points = static_cast<double>(map_.Newest().points.size());
+    return frames_since_keyframe_ >= options_.max_frames_between_keyframes ||
+           newest_matches < options_.keyframe_match_ratio * newest_points ||
+           estimate.inliers < 3 * options_.min_tracking_inliers;
+  }
+
+  void InsertKeyframe(const PnpResult& estimate) {
+    std::vector<uint8_t> matched(features_->count, 0);
+    for (size_t k = 0; k < matches_.size(); ++k) {
+      if (estimate.inlier[k]) matched[matches_[k].feature] = 1;
+    }
+    Keyframe keyframe;
+    keyframe.frame = frame_;
+    keyframe.world_to_camera = pose_;
+    if (Mono()) {
+      TriangulateWithPrevious(matched, keyframe);
+    } else {
+      const Eigen::Isometry3d camera_to_world = pose_.inverse();
+      for (uint32_t i : selected_) {
+        if (!matched[i] && features_->depth[i] > 0) {
+          keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
+        }
+      }
+    }
+    StoreKeyframeFeatures(matched);
+    map_.Add(std::move(keyframe));
+    frames_since_keyframe_ = 0;
+  }
+
+  // --- Monocular ---------------------------------------------------------------------------
+
+  struct ViewFeature {
+    Eigen::Vector2d pixel;
+    std::array<uint8_t, 32> descriptor;
+    uint8_t octave;
+    bool mapped;
+  };
+
+  void StoreKeyframeFeatures(const std::vector<uint8_t>& matched) {
+    if (!Mono()) return;
+    previous_view_.clear();
+    for (uint32_t i : selected_) {
+      ViewFeature v;
+      v.pixel = {features_->x[i], features_->y[i]};
+      std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
+      v.octave = features_->octave[i];
+      v.mapped = matched[i] != 0;
+      previous_view_.push_back(v);
+    }
+    previous_pose_ = pose_;
+  }
+
+  // Brute-force descriptor matches from `view` to the current frame's selected features.
+  std::vector<std::pair<size_t, uint32_t>> MatchView(const std::vector<ViewFeature>& view,
+                                                     const std::vector<uint8_t>* skip) const {
+    std::vector<std::pair<size_t, uint32_t>> pairs;
+    std::vector<int> taken(features_->count, -1);
+    std::vector<int> distance(features_->count, 256);
+    for (size_t v = 0; v < view.size(); ++v) {
+      if (view[v].mapped) continue;
+      int best = 256, second = 256;
+      uint32_t best_i = 0;
+      for (uint32_t i : selected_) {
+        if (skip && (*skip)[i]) continue;
+        const int d = Hamming(view[v].descriptor.data(), features_->Descriptor(i));
+        if (d < best) {
+          second = best;
+          best = d;
+          best_i = i;
+        } else if (d < second) {
+          second = d;
+        }
+      }
+      if (best > 50 || best >= 0.8 * second || best >= distance[best_i]) continue;
+      distance[best_i] = best;
+      taken[best_i] = static_cast<int>(v);
+    }
+    for (uint32_t i : selected_) {
+      if (taken[i] >= 0) pairs.emplace_back(static_cast<size_t>(taken[i]), i);
+    }
+    return pairs;
+  }
+
+  // Two-view initialisation: a reference frame, then the first frame with enough parallax; the
+  // essential matrix gives the relative pose, the map's scale is set so that the median depth is 1.
+  bool InitializeMono(RunResult& result) {
+    if (mono_reference_.empty()) {
+      if (static_cast<int>(selected_.size()) < 2 * options_.mono_init_min_points) return false;
+      std::vector<uint8_t> none(features_->count, 0);
+      StoreKeyframeFeatures(none);
+      mono_reference_ = previous_view_;
+      mono_reference_frame_ = frame_;
+      return false;
+    }
+    const auto pairs = MatchView(mono_reference_, nullptr);
+    if (static_cast<int>(pairs.size()) < options_.mono_init_min_points) {
+      mono_reference_.clear();  // the view changed too much: start over from this frame
+      return InitializeMono(result);
+    }
+    std::vector<double> flow;
+    std::vector<cv::Point2d> a, b;
+    for (auto [v, i] : pairs) {
+      a.emplace_back(mono_reference_[v].pixel.x(), mono_reference_[v].pixel.y());
+      b.emplace_back(features_->x[i], features_->y[i]);
+      flow.push_back(cv::norm(a.back() - b.back()));
+    }
+    std::nth_element(flow.begin(), flow.begin() + static_cast<long>(flow.size() / 2), flow.end());
+    if (flow[flow.size() / 2] < options_.mono_init_parallax_px) return false;
+    const cv::Matx33d K(camera_.fx, 0, camera_.cx, 0, camera_.fy, camera_.cy, 0, 0, 1);
+    cv::Mat inliers;
+    const cv::Mat e = cv::findEssentialMat(a, b, K, cv::RANSAC, 0.999, 1.0, inliers);
+    if (e.rows != 3) return false;
+    cv::Mat r, t;
+    cv::recoverPose(e, a, b, K, r, t, inliers);
+    Eigen::Isometry3d second = Eigen::Isometry3d::Identity();  // reference camera -> current camera
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) second.linear()(i, j) = r.at<double>(i, j);
+      second.translation()(i) = t.at<double>(i);
+    }
+    std::vector<Eigen::Vector3d> points;
+    std::vector<uint32_t> owners;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      if (!inliers.at<uint8_t>(static_cast<int>(k))) continue;
+      Eigen::Vector3d x;
+      if (Triangulate(Eigen::Isometry3d::Identity(), second, mono_reference_[pairs[k].first].pixel,
+                      {features_->x[pairs[k].second], features_->y[pairs[k].second]}, x)) {
+        points.push_back(x);
+        owners.push_back(pairs[k].second);
+      }
+    }
+    if (static_cast<int>(points.size()) < options_.mono_init_min_points) return false;
+    std::vector<double> depths;
+    for (const auto& x : points) depths.push_back(x.z());
+    std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2), depths.end());
+    const double scale = 1.0 / depths[depths.size() / 2];
+    second.translation() *= scale;
+    // The reference frame sits at the last known pose (identity at the start).
+    const Eigen::Isometry3d reference_pose = pose_;
+    Keyframe first_keyframe;
+    first_keyframe.frame = mono_reference_frame_;
+    first_keyframe.world_to_camera = reference_pose;
+    Keyframe keyframe;
+    keyframe.frame = frame_;
+    keyframe.world_to_camera = second * reference_pose;
+    const Eigen::Isometry3d reference_to_world = reference_pose.inverse();
+    std::vector<uint8_t> matched(features_->count, 0);
+    for (size_t k = 0; k < points.size(); ++k) {
+      keyframe.points.push_back(MakePoint(owners[k], reference_to_world * (scale * points[k])));
+      matched[owners[k]] = 1;
+    }
+    map_.Add(std::move(first_keyframe));
+    pose_ = keyframe.world_to_camera;
+    map_.Add(std::move(keyframe));
+    StoreKeyframeFeatures(matched);
+    MarkTracked(result, mono_reference_frame_, reference_pose);
+    mono_reference_.clear();
+    frames_since_keyframe_ = 0;
+    has_velocity_ = false;
+    last_tracked_ = frame_;
+    return true;
+  }
+
+  // Linear triangulation of one point seen from two world-to-camera poses; accepted when it lies in
+  // front of both cameras with a small reprojection error and enough parallax.
+  bool Triangulate(const Eigen::Isometry3d& pose_a, const Eigen::Isometry3d& pose_b,
+                   const Eigen::Vector2d& pixel_a, const Eigen::Vector2d& pixel_b,
+                   Eigen::Vector3d& world) const {
+    auto row = [&](const Eigen::Isometry3d& pose, const Eigen::Vector2d& px, Eigen::Matrix<double, 2, 4>& out) {
+      const Eigen::Matrix<double, 3, 4> p = pose.matrix().topRows<3>();
+      const double u = (px.x() - camera_.cx) / camera_.fx, v = (px.y() - camera_.cy) / camera_.fy;
+      out.row(0) = u * p.row(2) - p.row(0);
+      out.row(1) = v * p.row(2) - p.row(1);
+    };
+    Eigen::Matrix4d a;
+    Eigen::Matrix<double, 2, 4> r;
+    row(pose_a, pixel_a, r);
+    a.topRows<2>() = r;
+    row(pose_b, pixel_b, r);
+    a.bottomRows<2>() = r;
+    const Eigen::JacobiSVD<Eigen::Matrix4d> svd(a, Eigen::ComputeFullV);
+    const Eigen::Vector4d h = svd.matrixV().col(3);
+    if (std::abs(h.w()) < 1e-12) return false;
+    world = h.head<3>() / h.w();
+    const Eigen::Vector3d in_a = pose_a * world, in_b = pose_b * world;
+    if (in_a.z() <= 0 || in_b.z() <= 0) return false;
+    if ((camera_.Project(in_a) - pixel_a).norm() > 2.0 || (camera_.Project(in_b) - pixel_b).norm() > 2.0) {
+      return false;
+    }
+    const Eigen::Vector3d ray_a = world - pose_a.inverse().translation();
+    const Eigen::Vector3d ray_b = world - pose_b.inverse().translation();
+    const double cos_parallax = ray_a.normalized().dot(ray_b.normalized());
+    return cos_parallax < std::cos(0.5 * M_PI / 180.0);
+  }
+
+  void TriangulateWithPrevious(const std::vector<uint8_t>& matched, Keyframe& keyframe) {
+    for (auto [v, i] : MatchView(previous_view_, &matched)) {
+      Eigen::Vector3d x;
+      if (Triangulate(previous_pose_, pose_, previous_view_[v].pixel, {features_->x[i], features_->y[i]}, x)) {
+        keyframe.points.push_back(MakePoint(i, x));
+      }
+    }
+  }
+
+  const FeatureCache& cache_;
+  const Calibration& calibration_;
+  const OrbvoOptions& options_;
+  PinholeIntrinsics camera_;
+  cv::RNG rng_;
+  double scale2_[16];
+  LocalMap map_;
+
+  int frame_ = 0;
+  const FrameFeatures* features_ = nullptr;
+  std::vector<uint32_t> selected_;
+  FrameIndex index_;
+  std::vector<int> best_distance_;
+  std::vector<const MapPoint*> best_point_;
+  std::vector<uint8_t> best_newest_;
+  PnpCorrespondences correspondences_;
+  std::vector<Match> matches_;
+
+  Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // world to camera, last tracked
+  Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();
+  bool has_velocity_ = false;
+  int last_tracked_ = -1;
+  int lost_streak_ = 0;
+  int frames_since_keyframe_ = 0;
+  int map_resets_ = 0;
+
+  std::vector<ViewFeature> previous_view_;  // monocular: the newest keyframe's features
+  Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
+  std::vector<ViewFeature> mono_reference_;
+  int mono_reference_frame_ = 0;
+};
+
+}  // namespace
+
+RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,
+                   const MaskSchedule& schedule, uint64_t seed, const OrbvoOptions& options) {
+  options.Check();
+  if (schedule.Frames() != cache.Frames()) {
+    throw std::invalid_argument("the temporal mask has " + std::to_string(schedule.Frames()) +
+                                " frames, the sequence " + std::to_string(cache.Frames()));
+  }
+  return Tracker(cache, calibration, seed, options).Run(schedule);
+}
+
+void OrbvoBackend::SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache) {
+  caches_[sequence.root] = std::move(cache);
+}
+
+std::shared_ptr<const FeatureCache> OrbvoBackend::Cache(const Sequence& sequence) {
+  auto& cache = caches_[sequence.root];
+  if (!cache) cache = std::make_shared<const FeatureCache>(FeatureCache::Build(sequence, cache_options_));
+  return cache;
+}
+
+RunResult OrbvoBackend::Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) {
+  return RunOrbvo(*Cache(sequence), sequence.calibration, schedule, seed, options_);
+}
+
+}  // namespace maskfarm

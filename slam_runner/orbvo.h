@@ -1,0 +1,61 @@
+#pragma once
+// orbvo: the embedded SLAM. ORB features from the shared feature cache, a local map of keyframes,
+// projection matching, P3P-RANSAC and motion-only refinement; RGB-D, stereo and monocular. It
+// behaves like ORB-SLAM2 where the annotation depends on it: it follows the majority of the
+// features (so a dominant moving object drags it), it loses tracking when too few features are
+// left, and its RANSAC draws come from the run's seed.
+
+#include "slam_runner/feature_cache.h"
+#include "slam_runner/pnp_ransac.h"
+#include "slam_runner/slam_backend.h"
+
+#include <map>
+#include <memory>
+#include <string>
+
+namespace maskfarm {
+
+struct OrbvoOptions {
+  int features = 1000;                // per frame, spread over the grid (ORB-SLAM2 uses 1000-3000)
+  int min_tracking_inliers = 30;      // fewer: the frame is lost
+  int min_map_features = 80;          // features with depth needed to start a map
+  int local_keyframes = 6;
+  double keyframe_match_ratio = 0.7;  // new keyframe when fewer of the newest keyframe's points match
+  int max_frames_between_keyframes = 15;
+  double match_radius = 10.0;         // projection search window, pixels at level 0
+  int max_descriptor_distance = 64;   // Hamming, of 256 bits
+  double match_ratio = 0.85;          // best / second-best distance
+  int frames_before_new_map = 3;      // lost frames with enough features before giving up the map
+  // Monocular initialisation: the two views need this median parallax and this many inliers.
+  double mono_init_parallax_px = 25.0;
+  int mono_init_min_points = 60;
+  PnpOptions pnp;
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+// Runs orbvo over a feature cache.
+RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,
+                   const MaskSchedule& schedule, uint64_t seed, const OrbvoOptions& options);
+
+// The backend the farm uses: builds (or loads) a sequence's feature cache once, then every run
+// only selects, matches and estimates.
+class OrbvoBackend : public SlamBackend {
+ public:
+  OrbvoBackend(OrbvoOptions options, FeatureCacheOptions cache_options)
+      : options_(options), cache_options_(cache_options) {}
+
+  std::string Name() const override { return "orbvo"; }
+  RunResult Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) override;
+
+  // Uses an existing cache for `sequence` (e.g. a file mapped by every worker).
+  void SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache);
+  std::shared_ptr<const FeatureCache> Cache(const Sequence& sequence);
+
+ private:
+  OrbvoOptions options_;
+  FeatureCacheOptions cache_options_;
+  std::map<std::string, std::shared_ptr<const FeatureCache>> caches_;  // by sequence root
+};
+
+}  // namespace maskfarm

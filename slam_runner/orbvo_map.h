@@ -1,0 +1,43 @@
+#pragma once
+// The embedded SLAM's map: a sliding window of keyframes, each owning the points it created.
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+namespace maskfarm {
+
+struct MapPoint {
+  Eigen::Vector3d position;           // world
+  std::array<uint8_t, 32> descriptor;  // from the keyframe that created it
+  uint8_t octave = 0;
+};
+
+struct Keyframe {
+  int frame = 0;
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
+  std::vector<MapPoint> points;
+};
+
+// The local map: the newest `window` keyframes. Older keyframes, and their points, are dropped,
+// so a run's memory does not grow with the sequence length.
+class LocalMap {
+ public:
+  explicit LocalMap(int window = 6) : window_(window) {}
+
+  void Clear() { keyframes_.clear(); }
+  bool Empty() const { return keyframes_.empty(); }
+  void Add(Keyframe keyframe);
+  const std::deque<Keyframe>& Keyframes() const { return keyframes_; }
+  const Keyframe& Newest() const { return keyframes_.back(); }
+  size_t Points() const;
+
+ private:
+  int window_;
+  std::deque<Keyframe> keyframes_;
+};
+
+}  // namespace maskfarm

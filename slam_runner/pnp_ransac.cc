@@ -1,0 +1,149 @@
+#include "slam_runner/pnp_ransac.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+
+namespace maskfarm {
+
+namespace {
+
+int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+                 const Eigen::Isometry3d& pose, double threshold2, std::vector<uint8_t>* flags) {
+  int count = 0;
+  if (flags) flags->assign(data.Size(), 0);
+  for (size_t i = 0; i < data.Size(); ++i) {
+    const Eigen::Vector3d p = pose * data.world[i];
+    if (p.z() <= 1e-6) continue;
+    if ((camera.Project(p) - data.pixel[i]).squaredNorm() < threshold2 * data.scale2[i]) {
+      ++count;
+      if (flags) (*flags)[i] = 1;
+    }
+  }
+  return count;
+}
+
+Eigen::Isometry3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = r.at<double>(i, j);
+    pose.translation()(i) = tvec.at<double>(i);
+  }
+  return pose;
+}
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d phi = delta.tail<3>();
+  const double angle = phi.norm();
+  if (angle > 1e-12) t.linear() = Eigen::AngleAxisd(angle, phi / angle).toRotationMatrix();
+  t.translation() = delta.head<3>();
+  return t;
+}
+
+}  // namespace
+
+PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+                         const PnpOptions& options, cv::RNG& rng) {
+  PnpResult best;
+  const int n = static_cast<int>(data.Size());
+  if (n < 4) return best;
+  const double threshold2 = options.threshold_px * options.threshold_px;
+  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  int iterations = options.max_iterations;
+  std::vector<cv::Point3d> object(3);
+  std::vector<cv::Point2d> image(3);
+  std::vector<cv::Mat> rvecs, tvecs;
+  for (int it = 0; it < iterations; ++it) {
+    int sample[3];
+    for (int k = 0; k < 3; ++k) {
+      bool fresh;
+      do {
+        sample[k] = rng.uniform(0, n);
+        fresh = true;
+        for (int j = 0; j < k; ++j) fresh = fresh && sample[j] != sample[k];
+      } while (!fresh);
+      const auto& w = data.world[static_cast<size_t>(sample[k])];
+      const auto& p = data.pixel[static_cast<size_t>(sample[k])];
+      object[static_cast<size_t>(k)] = {w.x(), w.y(), w.z()};
+      image[static_cast<size_t>(k)] = {p.x(), p.y()};
+    }
+    int solutions = 0;
+    try {
+      solutions = cv::solveP3P(object, image, K, cv::noArray(), rvecs, tvecs, cv::SOLVEPNP_P3P);
+    } catch (const cv::Exception&) {
+      continue;  // a degenerate sample (collinear points)
+    }
+    for (int s = 0; s < solutions; ++s) {
+      const Eigen::Isometry3d pose = FromRvecTvec(rvecs[static_cast<size_t>(s)],
+                                                  tvecs[static_cast<size_t>(s)]);
+      if (!pose.matrix().allFinite()) continue;
+      const int inliers = CountInliers(data, camera, pose, threshold2, nullptr);
+      if (inliers > best.inliers) {
+        best.inliers = inliers;
+        best.world_to_camera = pose;
+        const double ratio = static_cast<double>(inliers) / n;
+        const double all_inlier = std::pow(ratio, 3);
+        if (all_inlier > 0.999999) {
+          iterations = it + 1;
+        } else if (all_inlier > 1e-9) {
+          const double needed = std::log(1 - options.confidence) / std::log(1 - all_inlier);
+          iterations = std::min(iterations, std::max(it + 1, static_cast<int>(std::ceil(needed))));
+        }
+      }
+    }
+  }
+  if (best.inliers < 4) return best;
+  best.inliers = CountInliers(data, camera, best.world_to_camera, threshold2, &best.inlier);
+  RefinePose(data, camera, options, best);
+  best.ok = true;
+  return best;
+}
+
+void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+                const PnpOptions& options, PnpResult& result) {
+  const double threshold2 = options.threshold_px * options.threshold_px;
+  const double huber = std::sqrt(threshold2);
+  for (int round = 0; round < 2; ++round) {
+    for (int it = 0; it < options.refine_iterations; ++it) {
+      Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+      for (size_t i = 0; i < data.Size(); ++i) {
+        if (!result.inlier[i]) continue;
+        const Eigen::Vector3d p = result.world_to_camera * data.world[i];
+        if (p.z() <= 1e-6) continue;
+        const Eigen::Vector2d e = camera.Project(p) - data.pixel[i];
+        const double inv_z = 1.0 / p.z();
+        Eigen::Matrix<double, 2, 3> jp;
+        jp << camera.fx * inv_z, 0, -camera.fx * p.x() * inv_z * inv_z, 0, camera.fy * inv_z,
+            -camera.fy * p.y() * inv_z * inv_z;
+        Eigen::Matrix<double, 3, 6> jx;
+        jx << Eigen::Matrix3d::Identity(), -Skew(p);
+        const Eigen::Matrix<double, 2, 6> j = jp * jx;
+        const double info = 1.0 / data.scale2[i];
+        const double norm = std::sqrt(e.squaredNorm() * info);
+        const double weight = info * (norm <= huber ? 1.0 : huber / norm);
+        h.noalias() += weight * j.transpose() * j;
+        g.noalias() += weight * j.transpose() * e;
+      }
+      h.diagonal().array() += 1e-6;
+      const Eigen::Matrix<double, 6, 1> delta = -h.ldlt().solve(g);
+      if (!delta.allFinite()) return;
+      result.world_to_camera = ExpSe3(delta) * result.world_to_camera;
+      if (delta.norm() < 1e-9) break;
+    }
+    result.inliers = CountInliers(data, camera, result.world_to_camera, threshold2, &result.inlier);
+  }
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,53 @@
+#pragma once
+// Camera pose from 3-D map points and their 2-D observations: P3P inside RANSAC, then
+// motion-only refinement (Gauss-Newton on the reprojection error with a Huber kernel).
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace maskfarm {
+
+struct PinholeIntrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  Eigen::Vector2d Project(const Eigen::Vector3d& p) const {
+    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+  }
+};
+
+struct PnpCorrespondences {
+  std::vector<Eigen::Vector3d> world;
+  std::vector<Eigen::Vector2d> pixel;
+  std::vector<double> scale2;  // (pyramid scale of the observation)^2: the error budget grows with it
+  void Clear() {
+    world.clear();
+    pixel.clear();
+    scale2.clear();
+  }
+  size_t Size() const { return world.size(); }
+};
+
+struct PnpOptions {
+  int max_iterations = 100;
+  double threshold_px = 2.5;  // inlier reprojection error at pyramid level 0
+  double confidence = 0.995;  // stop sampling once an all-inlier sample is this likely
+  int refine_iterations = 8;
+};
+
+struct PnpResult {
+  bool ok = false;
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
+  std::vector<uint8_t> inlier;
+  int inliers = 0;
+};
+
+// RANSAC over minimal P3P samples drawn with `rng` (so the seed of a run sets the draws).
+PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+                         const PnpOptions& options, cv::RNG& rng);
+
+// Motion-only refinement of `pose` on the given inliers; updates pose, inlier flags and count.
+void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+                const PnpOptions& options, PnpResult& result);
+
+}  // namespace maskfarm

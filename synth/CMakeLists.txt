@@ -1,0 +1,10 @@
+maskfarm_library(maskfarm_synth
+  texture.cc
+  scene.cc
+  scenarios.cc
+  renderer.cc
+  sequence_writer.cc)
+target_link_libraries(maskfarm_synth
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+target_include_directories(maskfarm_synth PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,156 @@
+#include "synth/sequence_writer.h"
+
+#include "synth/renderer.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <tbb/parallel_for.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace maskfarm::synth {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  // Level 1: these files are written once and read thousands of times; size matters less than
+  // the time to write 300 frames.
+  static const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  if (!cv::imwrite(path.string(), image, params)) {
+    throw std::runtime_error(path.string() + ": cannot write PNG");
+  }
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error(path.string() + ": cannot write file");
+}
+
+std::string FrameList(const Scene& scene, const std::string& what, const std::string& folder) {
+  std::string text = "# " + what + "\n# file: 'maskfarm synth " + scene.name + " seed " +
+                     std::to_string(scene.seed) + "'\n# timestamp filename\n";
+  for (int f = 0; f < scene.Frames(); ++f) {
+    text += FrameStem(scene, f) + " " + folder + "/" + FrameStem(scene, f) + ".png\n";
+  }
+  return text;
+}
+
+std::string GroundTruth(const Scene& scene) {
+  std::string text = "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n";
+  char line[256];
+  for (int f = 0; f < scene.Frames(); ++f) {
+    const Eigen::Isometry3d& pose = scene.camera_pose[static_cast<size_t>(f)];
+    const Eigen::Quaterniond q(pose.linear());
+    const Eigen::Vector3d& t = pose.translation();
+    std::snprintf(line, sizeof line, "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
+                  scene.Stamp(f), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    text += line;
+  }
+  return text;
+}
+
+std::string Oracle(const Scene& scene) {
+  std::string text = "# 1 = an object of the class moves at this frame\n# timestamp";
+  for (const auto& cls : scene.classes) text += " " + cls;
+  text += "\n";
+  for (int f = 0; f < scene.Frames(); ++f) {
+    text += FrameStem(scene, f);
+    for (const auto& cls : scene.classes) text += scene.ClassMoving(cls, f) ? " 1" : " 0";
+    text += "\n";
+  }
+  return text;
+}
+
+nlohmann::json Calibration(const Scene& scene) {
+  const PinholeCamera& c = scene.camera;
+  nlohmann::json j = {{"fx", c.fx},         {"fy", c.fy},
+                      {"cx", c.cx},         {"cy", c.cy},
+                      {"width", c.width},   {"height", c.height},
+                      {"depth_factor", kDepthFactor},
+                      {"baseline", c.baseline},
+                      {"mode", CameraModeName(scene.mode)},
+                      {"fps", scene.fps}};
+  return j;
+}
+
+void WriteFrame(const Scene& scene, int f, const fs::path& dir) {
+  const std::string stem = FrameStem(scene, f);
+  const RenderedView left = RenderView(scene, f);
+  WritePng(dir / "rgb" / (stem + ".png"), left.image);
+  if (scene.mode == CameraMode::kRgbd) {
+    cv::Mat depth16;
+    left.depth.convertTo(depth16, CV_16U, kDepthFactor);  // saturates beyond 13.1 m
+    WritePng(dir / "depth" / (stem + ".png"), depth16);
+  }
+  if (scene.mode == CameraMode::kStereo) {
+    WritePng(dir / "right" / (stem + ".png"), RenderView(scene, f, true).image);
+  }
+  for (const std::string& cls : scene.classes) {
+    cv::Mat mask = cv::Mat::zeros(left.label.size(), CV_8U);
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      if (scene.objects[i].class_name == cls) mask.setTo(255, left.label == static_cast<int>(i + 1));
+    }
+    WritePng(dir / "masks" / cls / (stem + ".png"), mask);
+  }
+}
+
+}  // namespace
+
+std::string FrameStem(const Scene& scene, int frame) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6f", scene.Stamp(frame));
+  return text;
+}
+
+void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options) {
+  const fs::path target = fs::path(directory).lexically_normal();
+  std::error_code error;
+  if (fs::exists(target) && !fs::is_empty(target) && !options.overwrite) {
+    throw std::runtime_error(target.string() + ": exists and is not empty (use --force to replace)");
+  }
+  const fs::path staging = target.string() + ".partial";
+  fs::remove_all(staging, error);
+  for (const char* sub : {"rgb", "depth", "right", "masks"}) {
+    const bool wanted = std::string(sub) == "rgb" || std::string(sub) == "masks" ||
+                        (std::string(sub) == "depth" && scene.mode == CameraMode::kRgbd) ||
+                        (std::string(sub) == "right" && scene.mode == CameraMode::kStereo);
+    if (wanted && !fs::create_directories(staging / sub, error) && error) {
+      throw std::runtime_error((staging / sub).string() + ": cannot create directory: " +
+                               error.message());
+    }
+  }
+  for (const auto& cls : scene.classes) fs::create_directories(staging / "masks" / cls);
+
+  tbb::parallel_for(0, scene.Frames(), [&](int f) { WriteFrame(scene, f, staging); });
+
+  WriteText(staging / "rgb.txt", FrameList(scene, "color images", "rgb"));
+  if (scene.mode == CameraMode::kRgbd) {
+    WriteText(staging / "depth.txt", FrameList(scene, "depth maps", "depth"));
+  }
+  if (scene.mode == CameraMode::kStereo) {
+    WriteText(staging / "right.txt", FrameList(scene, "right color images", "right"));
+  }
+  WriteText(staging / "groundtruth.txt", GroundTruth(scene));
+  WriteText(staging / "oracle.txt", Oracle(scene));
+  WriteText(staging / "calibration.json", Calibration(scene).dump(2) + "\n");
+  WriteText(staging / "synth.json",
+            nlohmann::json{{"scenario", scene.name}, {"seed", scene.seed},
+                           {"frames", scene.Frames()}, {"classes", scene.classes}}
+                    .dump(2) + "\n");
+
+  fs::remove_all(target, error);
+  fs::rename(staging, target, error);
+  if (error) {
+    throw std::runtime_error(target.string() + ": cannot move the finished sequence into place: " +
+                             error.message());
+  }
+}
+
+}  // namespace maskfarm::synth

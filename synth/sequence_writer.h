@@ -1,0 +1,24 @@
+#pragma once
+// Writes a rendered scene in the dataset layout the farm reads (docs/dataset.md).
+
+#include "synth/scene.h"
+
+#include <string>
+
+namespace maskfarm::synth {
+
+constexpr double kDepthFactor = 5000.0;  // TUM RGB-D: 16-bit depth PNG, value / 5000 = metres
+
+struct WriteOptions {
+  bool overwrite = false;  // replace an existing non-empty directory
+};
+
+// Renders every frame (in parallel) and writes the sequence into `directory`. Throws
+// std::runtime_error naming the path when it cannot be written. The directory is assembled beside
+// the target and renamed into place at the end, so an interrupted run leaves no half sequence.
+void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options);
+
+// The frame stem (file name without extension) of a frame: its stamp, "%.6f".
+std::string FrameStem(const Scene& scene, int frame);
+
+}  // namespace maskfarm::synth

@@ -1,0 +1,50 @@
+#include "synth/texture.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace maskfarm::synth {
+
+cv::Mat MakeTexture(uint64_t seed, double density, int size) {
+  cv::RNG rng(seed * 0x9e3779b97f4a7c15ULL + 1);
+  const cv::Scalar base(rng.uniform(90, 170), rng.uniform(90, 170), rng.uniform(90, 170));
+  cv::Mat texture(size, size, CV_8UC3, base);
+  // A low-frequency wash, so that even a featureless surface is not a perfectly flat colour.
+  cv::Mat wash(8, 8, CV_8UC3);
+  rng.fill(wash, cv::RNG::UNIFORM, cv::Scalar::all(-12), cv::Scalar::all(12));
+  cv::Mat wash_big;
+  cv::resize(wash, wash_big, texture.size(), 0, 0, cv::INTER_CUBIC);
+  texture += wash_big;
+
+  const int shapes = static_cast<int>(std::round(density * density * 900.0));
+  for (int i = 0; i < shapes; ++i) {
+    const cv::Point centre(rng.uniform(0, size), rng.uniform(0, size));
+    const int extent = rng.uniform(6, 60);
+    const int shade = rng.uniform(0, 2) ? rng.uniform(0, 90) : rng.uniform(165, 256);
+    const cv::Scalar colour(std::clamp(shade + rng.uniform(-30, 30), 0, 255),
+                            std::clamp(shade + rng.uniform(-30, 30), 0, 255),
+                            std::clamp(shade + rng.uniform(-30, 30), 0, 255));
+    switch (rng.uniform(0, 3)) {
+      case 0:
+        cv::rectangle(texture, centre, centre + cv::Point(extent, rng.uniform(6, 60)), colour,
+                      cv::FILLED, cv::LINE_AA);
+        break;
+      case 1:
+        cv::circle(texture, centre, extent / 2, colour, cv::FILLED, cv::LINE_AA);
+        break;
+      default: {
+        const double angle = rng.uniform(0.0, CV_PI);
+        const cv::Point d(static_cast<int>(extent * std::cos(angle)),
+                          static_cast<int>(extent * std::sin(angle)));
+        cv::line(texture, centre - d, centre + d, colour, rng.uniform(2, 6), cv::LINE_AA);
+      }
+    }
+  }
+  // Anti-aliasing: the renderer magnifies texels, and hard single-texel edges would flicker.
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 0.8);
+  return texture;
+}
+
+}  // namespace maskfarm::synth
