@@ -132,6 +132,14 @@ void DetectPool(const cv::Mat& gray, const FeatureCacheOptions& o, int cols, int
     if (kept++ < o.pool_per_cell) keypoints.push_back(k);
   }
   orb->compute(gray, keypoints, descriptors);  // may drop a keypoint too close to the border
+  // OpenCV reports a level-l keypoint at x_l * s_l, but its pyramid maps pixel centres, so the
+  // level-0 position is (x_l + 0.5) s_l - 0.5: without this, coarse-level features sit up to half a
+  // pixel off, and RGB-D depth is read at the wrong place.
+  for (auto& k : keypoints) {
+    const float shift = 0.5f * (static_cast<float>(std::pow(o.scale_factor, k.octave)) - 1.0f);
+    k.pt.x += shift;
+    k.pt.y += shift;
+  }
 }
 
 int Hamming(const uint8_t* a, const uint8_t* b) {
@@ -191,6 +199,28 @@ std::vector<float> StereoDepth(const std::vector<cv::KeyPoint>& left, const cv::
   return depth;
 }
 
+// Depth of a keypoint from a depth image, or 0. A keypoint on a depth edge (a silhouette corner,
+// the commonest corner of all) has a patch that straddles two surfaces: whichever depth the centre
+// pixel reads, the point does not move like it in the next frames, and such points pull the pose
+// towards too little motion. They keep their 2-D observation but get no depth.
+float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const FeatureCacheOptions& o) {
+  const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
+  const int r = static_cast<int>(std::ceil(2.0 * std::pow(o.scale_factor, k.octave)));
+  const uint16_t centre = depth.at<uint16_t>(y, x);
+  if (centre == 0 || centre / factor >= o.max_depth) return 0.0f;
+  uint16_t lo = centre, hi = centre;
+  for (int v = std::max(0, y - r); v <= std::min(depth.rows - 1, y + r); ++v) {
+    const uint16_t* row = depth.ptr<uint16_t>(v);
+    for (int u = std::max(0, x - r); u <= std::min(depth.cols - 1, x + r); ++u) {
+      if (row[u] == 0) return 0.0f;
+      lo = std::min(lo, row[u]);
+      hi = std::max(hi, row[u]);
+    }
+  }
+  if (hi - lo > 0.02 * centre + 0.01 * factor) return 0.0f;
+  return static_cast<float>(centre / factor);
+}
+
 Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, int cols, int rows) {
   const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
   const Calibration& c = sequence.calibration;
@@ -211,10 +241,7 @@ Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, in
                                " PNG");
     }
     for (size_t i = 0; i < n; ++i) {
-      const uint16_t raw = depth.at<uint16_t>(static_cast<int>(std::lround(keypoints[i].pt.y)),
-                                              static_cast<int>(std::lround(keypoints[i].pt.x)));
-      const double z = raw / c.depth_factor;
-      if (raw > 0 && z < o.max_depth) pool.depth[i] = static_cast<float>(z);
+      pool.depth[i] = DepthAt(depth, keypoints[i], c.depth_factor, o);
     }
   } else if (o.mode == SensorMode::kStereo) {
     pool.depth = StereoDepth(keypoints, pool.descriptors, ReadGray(frame.right, c), sequence, o,

@@ -91,6 +91,10 @@ class Tracker {
         map_(options.local_keyframes) {
     camera_ = {calibration.fx, calibration.fy, calibration.cx, calibration.cy};
     for (int l = 0; l < 16; ++l) scale2_[l] = std::pow(cache.ScaleFactor(), 2 * l);
+    // A real stereo rig's baseline; for RGB-D a virtual one of 8 cm, as ORB-SLAM2's Kinect settings.
+    bf_ = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0
+                                ? calibration.baseline
+                                : 0.08);
   }
 
   RunResult Run(const MaskSchedule& schedule) {
@@ -230,9 +234,12 @@ class Tracker {
   bool EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, int iterations) {
     if (static_cast<int>(matches.size()) < options_.min_tracking_inliers) return false;
     correspondences_.Clear();
+    correspondences_.bf = bf_;
     for (const Match& m : matches) {
       correspondences_.world.push_back(m.point->position);
       correspondences_.pixel.emplace_back(features_->x[m.feature], features_->y[m.feature]);
+      const float z = features_->depth[m.feature];
+      correspondences_.disparity.push_back(!Mono() && z > 0 ? bf_ / z : -1.0);
       correspondences_.scale2.push_back(scale2_[features_->octave[m.feature]]);
     }
     PnpOptions pnp = options_.pnp;
@@ -298,9 +305,11 @@ class Tracker {
       if (estimate.inlier[k] && matches_[k].in_newest) ++newest_matches;
     }
     const auto newest_points = static_cast<double>(map_.Newest().points.size());
+    const bool starving = estimate.inliers < 3 * options_.min_tracking_inliers;
+    // A monocular keyframe is only useful with parallax: its new points are triangulated.
+    if (Mono() && !starving && Baseline(map_.Newest()) < kMonoMinBaseline) return false;
     return frames_since_keyframe_ >= options_.max_frames_between_keyframes ||
-           newest_matches < options_.keyframe_match_ratio * newest_points ||
-           estimate.inliers < 3 * options_.min_tracking_inliers;
+           newest_matches < options_.keyframe_match_ratio * newest_points || starving;
   }
 
   void InsertKeyframe(const PnpResult& estimate) {
@@ -313,6 +322,7 @@ class Tracker {
     keyframe.world_to_camera = pose_;
     if (Mono()) {
       TriangulateWithPrevious(matched, keyframe);
+      keyframe.features = CurrentView(matched);
     } else {
       const Eigen::Isometry3d camera_to_world = pose_.inverse();
       for (uint32_t i : selected_) {
@@ -321,36 +331,27 @@ class Tracker {
         }
       }
     }
-    StoreKeyframeFeatures(matched);
     map_.Add(std::move(keyframe));
     frames_since_keyframe_ = 0;
   }
 
   // --- Monocular ---------------------------------------------------------------------------
 
-  struct ViewFeature {
-    Eigen::Vector2d pixel;
-    std::array<uint8_t, 32> descriptor;
-    uint8_t octave;
-    bool mapped;
-  };
-
-  void StoreKeyframeFeatures(const std::vector<uint8_t>& matched) {
-    if (!Mono()) return;
-    previous_view_.clear();
+  std::vector<KeyframeFeature> CurrentView(const std::vector<uint8_t>& matched) const {
+    std::vector<KeyframeFeature> view;
     for (uint32_t i : selected_) {
-      ViewFeature v;
+      KeyframeFeature v;
       v.pixel = {features_->x[i], features_->y[i]};
       std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
       v.octave = features_->octave[i];
       v.mapped = matched[i] != 0;
-      previous_view_.push_back(v);
+      view.push_back(v);
     }
-    previous_pose_ = pose_;
+    return view;
   }
 
   // Brute-force descriptor matches from `view` to the current frame's selected features.
-  std::vector<std::pair<size_t, uint32_t>> MatchView(const std::vector<ViewFeature>& view,
+  std::vector<std::pair<size_t, uint32_t>> MatchView(const std::vector<KeyframeFeature>& view,
                                                      const std::vector<uint8_t>* skip) const {
     std::vector<std::pair<size_t, uint32_t>> pairs;
     std::vector<int> taken(features_->count, -1);
@@ -385,9 +386,7 @@ class Tracker {
   bool InitializeMono(RunResult& result) {
     if (mono_reference_.empty()) {
       if (static_cast<int>(selected_.size()) < 2 * options_.mono_init_min_points) return false;
-      std::vector<uint8_t> none(features_->count, 0);
-      StoreKeyframeFeatures(none);
-      mono_reference_ = previous_view_;
+      mono_reference_ = CurrentView(std::vector<uint8_t>(features_->count, 0));
       mono_reference_frame_ = frame_;
       return false;
     }
@@ -438,6 +437,7 @@ class Tracker {
     Keyframe first_keyframe;
     first_keyframe.frame = mono_reference_frame_;
     first_keyframe.world_to_camera = reference_pose;
+    first_keyframe.features = mono_reference_;
     Keyframe keyframe;
     keyframe.frame = frame_;
     keyframe.world_to_camera = second * reference_pose;
@@ -447,10 +447,10 @@ class Tracker {
       keyframe.points.push_back(MakePoint(owners[k], reference_to_world * (scale * points[k])));
       matched[owners[k]] = 1;
     }
+    keyframe.features = CurrentView(matched);
     map_.Add(std::move(first_keyframe));
     pose_ = keyframe.world_to_camera;
     map_.Add(std::move(keyframe));
-    StoreKeyframeFeatures(matched);
     MarkTracked(result, mono_reference_frame_, reference_pose);
     mono_reference_.clear();
     frames_since_keyframe_ = 0;
@@ -491,14 +491,31 @@ class Tracker {
     return cos_parallax < std::cos(0.5 * M_PI / 180.0);
   }
 
+  // New points for a monocular keyframe: its features that observe no map point, matched with
+  // those of the newest earlier keyframe that is far enough away for a useful parallax.
   void TriangulateWithPrevious(const std::vector<uint8_t>& matched, Keyframe& keyframe) {
-    for (auto [v, i] : MatchView(previous_view_, &matched)) {
+    const Keyframe* partner = nullptr;
+    for (auto it = map_.Keyframes().rbegin(); it != map_.Keyframes().rend(); ++it) {
+      partner = &*it;
+      if (Baseline(*it) >= kMonoMinBaseline) break;
+    }
+    if (!partner) return;
+    for (auto [v, i] : MatchView(partner->features, &matched)) {
       Eigen::Vector3d x;
-      if (Triangulate(previous_pose_, pose_, previous_view_[v].pixel, {features_->x[i], features_->y[i]}, x)) {
+      if (Triangulate(partner->world_to_camera, pose_, partner->features[v].pixel,
+                      {features_->x[i], features_->y[i]}, x)) {
         keyframe.points.push_back(MakePoint(i, x));
       }
     }
   }
+
+  // Distance between the current camera and a keyframe's, in map units (monocular maps start with
+  // a median depth of 1, so this is also a parallax measure).
+  double Baseline(const Keyframe& keyframe) const {
+    return (keyframe.world_to_camera.inverse().translation() - pose_.inverse().translation()).norm();
+  }
+
+  static constexpr double kMonoMinBaseline = 0.03;
 
   const FeatureCache& cache_;
   const Calibration& calibration_;
@@ -506,6 +523,7 @@ class Tracker {
   PinholeIntrinsics camera_;
   cv::RNG rng_;
   double scale2_[16];
+  double bf_ = 0.0;
   LocalMap map_;
 
   int frame_ = 0;
@@ -526,9 +544,7 @@ class Tracker {
   int frames_since_keyframe_ = 0;
   int map_resets_ = 0;
 
-  std::vector<ViewFeature> previous_view_;  // monocular: the newest keyframe's features
-  Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
-  std::vector<ViewFeature> mono_reference_;
+  std::vector<KeyframeFeature> mono_reference_;
   int mono_reference_frame_ = 0;
 };
 

@@ -27,7 +27,7 @@ struct OrbvoOptions {
   double match_ratio = 0.85;          // best / second-best distance
   int frames_before_new_map = 3;      // lost frames with enough features before giving up the map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
-  double mono_init_parallax_px = 25.0;
+  double mono_init_parallax_px = 12.0;
   int mono_init_min_points = 60;
   PnpOptions pnp;
 

@@ -16,10 +16,19 @@ struct MapPoint {
   uint8_t octave = 0;
 };
 
+// A keyframe's own observations, kept for monocular triangulation with later keyframes.
+struct KeyframeFeature {
+  Eigen::Vector2d pixel;
+  std::array<uint8_t, 32> descriptor;
+  uint8_t octave = 0;
+  bool mapped = false;  // already observes a map point
+};
+
 struct Keyframe {
   int frame = 0;
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
   std::vector<MapPoint> points;
+  std::vector<KeyframeFeature> features;  // monocular only
 };
 
 // The local map: the newest `window` keyframes. Older keyframes, and their points, are dropped,

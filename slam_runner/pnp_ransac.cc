@@ -10,6 +10,17 @@ namespace maskfarm {
 
 namespace {
 
+// Squared reprojection error, with the disparity term for observations that have depth.
+double SquaredError(const PnpCorrespondences& data, const PinholeIntrinsics& camera, size_t i,
+                    const Eigen::Vector3d& p) {
+  double e2 = (camera.Project(p) - data.pixel[i]).squaredNorm();
+  if (data.disparity[i] >= 0) {
+    const double d = data.bf / p.z() - data.disparity[i];
+    e2 += d * d;
+  }
+  return e2;
+}
+
 int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                  const Eigen::Isometry3d& pose, double threshold2, std::vector<uint8_t>* flags) {
   int count = 0;
@@ -17,7 +28,9 @@ int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera
   for (size_t i = 0; i < data.Size(); ++i) {
     const Eigen::Vector3d p = pose * data.world[i];
     if (p.z() <= 1e-6) continue;
-    if ((camera.Project(p) - data.pixel[i]).squaredNorm() < threshold2 * data.scale2[i]) {
+    // chi-square(3)/chi-square(2) = 7.81/5.99: the extra coordinate gets a proportionally larger gate.
+    const double gate = data.disparity[i] >= 0 ? threshold2 * 1.304 : threshold2;
+    if (SquaredError(data, camera, i, p) < gate * data.scale2[i]) {
       ++count;
       if (flags) (*flags)[i] = 1;
     }
@@ -122,14 +135,17 @@ void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
         if (!result.inlier[i]) continue;
         const Eigen::Vector3d p = result.world_to_camera * data.world[i];
         if (p.z() <= 1e-6) continue;
-        const Eigen::Vector2d e = camera.Project(p) - data.pixel[i];
+        const bool stereo = data.disparity[i] >= 0;
         const double inv_z = 1.0 / p.z();
-        Eigen::Matrix<double, 2, 3> jp;
+        Eigen::Vector3d e;
+        e.head<2>() = camera.Project(p) - data.pixel[i];
+        e.z() = stereo ? data.bf * inv_z - data.disparity[i] : 0.0;
+        Eigen::Matrix3d jp;
         jp << camera.fx * inv_z, 0, -camera.fx * p.x() * inv_z * inv_z, 0, camera.fy * inv_z,
-            -camera.fy * p.y() * inv_z * inv_z;
+            -camera.fy * p.y() * inv_z * inv_z, 0, 0, stereo ? -data.bf * inv_z * inv_z : 0.0;
         Eigen::Matrix<double, 3, 6> jx;
         jx << Eigen::Matrix3d::Identity(), -Skew(p);
-        const Eigen::Matrix<double, 2, 6> j = jp * jx;
+        const Eigen::Matrix<double, 3, 6> j = jp * jx;
         const double info = 1.0 / data.scale2[i];
         const double norm = std::sqrt(e.squaredNorm() * info);
         const double weight = info * (norm <= huber ? 1.0 : huber / norm);

@@ -16,13 +16,20 @@ struct PinholeIntrinsics {
   }
 };
 
+// Observations may carry a measured depth (RGB-D, stereo). As ORB-SLAM2 does, it enters as a
+// third pixel-unit coordinate, the disparity bf / z of a virtual right camera (bf = fx * baseline):
+// without it, a small sideways translation and a small rotation look alike in the image, and the
+// pose wanders between them.
 struct PnpCorrespondences {
   std::vector<Eigen::Vector3d> world;
   std::vector<Eigen::Vector2d> pixel;
-  std::vector<double> scale2;  // (pyramid scale of the observation)^2: the error budget grows with it
+  std::vector<double> disparity;  // bf / measured depth, or < 0 when the observation has no depth
+  std::vector<double> scale2;     // (pyramid scale of the observation)^2: the error budget grows with it
+  double bf = 0.0;
   void Clear() {
     world.clear();
     pixel.clear();
+    disparity.clear();
     scale2.clear();
   }
   size_t Size() const { return world.size(); }

@@ -162,7 +162,7 @@ void ScenarioOptions::Check() const {
 
 const std::vector<std::string>& ScenarioNames() {
   static const std::vector<std::string> names = {"inversion", "static-dominant", "late-mover",
-                                                 "two-class", "static-start"};
+                                                 "two-class", "static-start", "static"};
   return names;
 }
 
@@ -239,6 +239,16 @@ Scene BuildScenario(const ScenarioOptions& options) {
                                   {Uniform(rng, 0.4, 0.6), 0.9}, AddTexture(scene, rng, kRich));
     scene.objects.push_back(car);
     scene.objects.push_back(person);
+  } else if (options.name == "static") {
+    // Nothing moves: the reference for how well the SLAM tracks when masking does not matter.
+    scene.camera_pose = CameraPath(n, {{1.0, Uniform(rng, 0.6, 0.9)}}, rng);
+    TextureRoom(scene, rng, kRich, kMedium);
+    const double d = Uniform(rng, 1.8, 2.2);
+    scene.objects.push_back(PlaceObject(scene, "dynamic",
+                                        CoveringBox(scene, d, Uniform(rng, 0.3, 0.4),
+                                                    Uniform(rng, 0.3, 0.4), 0.3),
+                                        d, {Uniform(rng, -0.2, 0.2), 0.0},
+                                        AddTexture(scene, rng, kRich)));
   } else {  // static-start
     // Monocular false start: the object moves while the SLAM initialises, then stands still.
     const double stop = Uniform(rng, 0.12, 0.18);
