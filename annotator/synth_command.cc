@@ -33,7 +33,8 @@ int SynthCommand(const std::vector<std::string>& args) {
       ("frames", po::value<int>()->default_value(300), "number of frames (30 per second)")
       ("size", po::value<std::string>()->default_value("640x480"), "image size WxH")
       ("mode", po::value<std::string>()->default_value("rgbd"), "rgbd, stereo or mono")
-      ("force", "replace an existing non-empty output directory");
+      ("force", "replace an existing non-empty output directory")
+      ("preview", po::value<std::string>(), "also write a PNG of the middle frame: image, masks, depth");
   return RunCommand(
       "synth", "--out DIR --scenario NAME --seed N [options]", options, args,
       [](const po::variables_map& v) {
@@ -46,6 +47,9 @@ int SynthCommand(const std::vector<std::string>& args) {
         const auto start = std::chrono::steady_clock::now();
         const synth::Scene scene = synth::BuildScenario(scenario);
         synth::WriteSequence(scene, v["out"].as<std::string>(), {v.count("force") > 0});
+        if (v.count("preview")) {
+          synth::WritePreviewPng(scene, scene.Frames() * 6 / 10, v["preview"].as<std::string>());
+        }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "synth: " << scenario.name << " seed " << scenario.seed << ", "

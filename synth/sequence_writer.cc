@@ -4,12 +4,14 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace maskfarm::synth {
 
@@ -115,7 +117,8 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
   if (fs::exists(target) && !fs::is_empty(target) && !options.overwrite) {
     throw std::runtime_error(target.string() + ": exists and is not empty (use --force to replace)");
   }
-  const fs::path staging = target.string() + ".partial";
+  // Unique per process, so that two writers of the same sequence never share a staging folder.
+  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
   fs::remove_all(staging, error);
   for (const char* sub : {"rgb", "depth", "right", "masks"}) {
     const bool wanted = std::string(sub) == "rgb" || std::string(sub) == "masks" ||
@@ -147,10 +150,42 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
 
   fs::remove_all(target, error);
   fs::rename(staging, target, error);
+  if (error && fs::exists(target / "synth.json")) {  // another process finished the same sequence
+    fs::remove_all(staging, error);
+    return;
+  }
   if (error) {
     throw std::runtime_error(target.string() + ": cannot move the finished sequence into place: " +
                              error.message());
   }
+}
+
+void WritePreviewPng(const Scene& scene, int frame, const std::string& path) {
+  const RenderedView view = RenderView(scene, frame);
+  static const cv::Scalar kColours[] = {{40, 40, 230}, {230, 120, 30}, {40, 200, 40}, {200, 40, 200}};
+  cv::Mat overlay = view.image.clone();
+  std::string caption = scene.name + " frame " + std::to_string(frame) + ":";
+  for (size_t c = 0; c < scene.classes.size(); ++c) {
+    cv::Mat mask = cv::Mat::zeros(view.label.size(), CV_8U);
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      if (scene.objects[i].class_name == scene.classes[c]) {
+        mask.setTo(255, view.label == static_cast<int>(i + 1));
+      }
+    }
+    overlay.setTo(kColours[c % 4], mask);
+    caption += " " + scene.classes[c] + (scene.ClassMoving(scene.classes[c], frame) ? " moving" : " static");
+  }
+  cv::addWeighted(view.image, 0.5, overlay, 0.5, 0.0, overlay);
+  cv::Mat depth8, depth_colour;
+  view.depth.convertTo(depth8, CV_8U, 255.0 / 8.0);  // 0..8 m
+  cv::applyColorMap(255 - depth8, depth_colour, cv::COLORMAP_JET);
+  cv::Mat row;
+  cv::hconcat(std::vector<cv::Mat>{view.image, overlay, depth_colour}, row);
+  cv::Mat canvas(row.rows + 30, row.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+  row.copyTo(canvas(cv::Rect(0, 30, row.cols, row.rows)));
+  cv::putText(canvas, caption + "   (image | masks | depth 0-8 m)", {8, 21},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  WritePng(path, canvas);
 }
 
 }  // namespace maskfarm::synth

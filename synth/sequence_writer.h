@@ -18,6 +18,10 @@ struct WriteOptions {
 // the target and renamed into place at the end, so an interrupted run leaves no half sequence.
 void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options);
 
+// A picture of one frame for people: the image, the semantic masks over it (one colour per
+// class) and the depth, side by side, with the frame's oracle state in the caption.
+void WritePreviewPng(const Scene& scene, int frame, const std::string& path);
+
 // The frame stem (file name without extension) of a frame: its stamp, "%.6f".
 std::string FrameStem(const Scene& scene, int frame);
 

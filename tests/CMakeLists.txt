@@ -9,11 +9,20 @@ add_executable(maskfarm_tests
   database_test.cc
   cli_test.cc
   evaluation_test.cc
-  evaluation_refdata_test.cc)
+  evaluation_refdata_test.cc
+  synth_test.cc
+  dataset_test.cc
+  orbvo_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
-  maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json)
+  maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
+  maskfarm_dataset maskfarm_slam_runner Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json)
 target_compile_definitions(maskfarm_tests PRIVATE
   MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
-  MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MASKFARM_TEST_DATA_DIR="${CMAKE_BINARY_DIR}/test-data")
 add_dependencies(maskfarm_tests maskfarm)
-catch_discover_tests(maskfarm_tests)
+add_test(NAME synthetic_test_data
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_test_data.sh $<TARGET_FILE:maskfarm>
+          ${CMAKE_BINARY_DIR}/test-data)
+set_tests_properties(synthetic_test_data PROPERTIES FIXTURES_SETUP synthetic_data TIMEOUT 600)
+catch_discover_tests(maskfarm_tests PROPERTIES FIXTURES_REQUIRED synthetic_data)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Renders the synthetic sequences the tests read (once per build tree; existing ones are kept).
+set -euo pipefail
+maskfarm=$1
+out=$2
+mkdir -p "$out"
+make_one() {  # scenario mode
+  local dir="$out/$1-$2"
+  [ -f "$dir/synth.json" ] || "$maskfarm" synth --out "$dir" --scenario "$1" --mode "$2" --seed 1 --force 2>/dev/null
+}
+jobs=()
+for spec in "static rgbd" "static stereo" "static mono" "inversion rgbd" "static-dominant rgbd" \
+            "late-mover rgbd" "two-class rgbd"; do
+  make_one $spec &
+  jobs+=($!)
+  # Two at a time: each already renders in parallel.
+  if [ ${#jobs[@]} -ge 2 ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
+done
+wait

@@ -1,0 +1,167 @@
+#include "dataset/sequence_reader.h"
+#include "slam_runner/feature_selection.h"
+#include "slam_runner/orbvo.h"
+#include "slam_runner/run_scoring.h"
+#include "test_data.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace maskfarm;
+
+namespace {
+
+struct Fixture {
+  Sequence sequence;
+  FeatureCache cache;
+  Trajectory groundtruth;
+
+  Fixture(const std::string& scenario, const std::string& mode)
+      : sequence(ReadSequence(SyntheticSequence(scenario, mode))) {
+    FeatureCacheOptions options;
+    options.mode = sequence.default_mode;
+    cache = FeatureCache::Build(sequence, options);
+    groundtruth = ReadGroundTruth(sequence);
+  }
+
+  RunScore Score(const MaskSchedule& schedule, uint64_t seed = 1) const {
+    const RunResult run = RunOrbvo(cache, sequence.calibration, schedule, seed, OrbvoOptions{});
+    ScoringOptions scoring;
+    scoring.alignment = cache.Mode() == SensorMode::kMono ? AlignmentKind::kSim3 : AlignmentKind::kSe3;
+    return ScoreRun(sequence, groundtruth, run, scoring);
+  }
+
+  MaskSchedule Oracle() const {
+    const auto oracle = ReadOracle(sequence);
+    MaskSchedule schedule = MaskSchedule::None(sequence.Frames());
+    for (size_t f = 0; f < oracle.size(); ++f) {
+      for (size_t c = 0; c < oracle[f].size(); ++c) {
+        if (oracle[f][c]) schedule.applied[f] |= 1u << c;
+      }
+    }
+    return schedule;
+  }
+  MaskSchedule None() const { return MaskSchedule::None(sequence.Frames()); }
+  MaskSchedule All() const { return MaskSchedule::All(sequence.Frames(), sequence.Classes()); }
+};
+
+std::string Describe(const RunScore& s) {
+  return "USM " + std::to_string(s.Value()) + " TR " + std::to_string(s.tracking_rate) + " ATE " +
+         (s.ate_rmse ? std::to_string(*s.ate_rmse) : std::string("-"));
+}
+
+}  // namespace
+
+TEST_CASE("orbvo RGB-D and stereo track a static scene, every frame, ATE well under 1 cm", "[orbvo]") {
+  for (const std::string mode : {"rgbd", "stereo"}) {
+    const Fixture f("static", mode);
+    const RunScore score = f.Score(f.None());
+    INFO(mode << ": " << Describe(score));
+    REQUIRE(score.tracked == 300);
+    REQUIRE(*score.ate_rmse < 0.007);
+  }
+}
+
+TEST_CASE("orbvo monocular tracks after its two-view initialisation, Sim(3) ATE under 2 cm", "[orbvo]") {
+  const Fixture f("static", "mono");
+  const RunScore score = f.Score(f.None());
+  INFO(Describe(score));
+  REQUIRE(score.tracking_rate > 0.8);
+  REQUIRE(*score.ate_rmse < 0.02);
+}
+
+TEST_CASE("inversion: always masking beats never masking", "[orbvo][scenario]") {
+  const Fixture f("inversion", "rgbd");
+  const RunScore never = f.Score(f.None()), always = f.Score(f.All());
+  INFO("never " << Describe(never) << " / always " << Describe(always));
+  REQUIRE(always.Value() > never.Value() + 0.3);
+  REQUIRE(*never.ate_rmse > 0.1);  // it followed the object
+}
+
+TEST_CASE("static-dominant: never masking beats always masking", "[orbvo][scenario]") {
+  const Fixture f("static-dominant", "rgbd");
+  const RunScore never = f.Score(f.None()), always = f.Score(f.All());
+  INFO("never " << Describe(never) << " / always " << Describe(always));
+  REQUIRE(never.Value() > always.Value() + 0.3);
+  REQUIRE(always.tracking_rate < 0.9);  // masking left too few features
+}
+
+TEST_CASE("late-mover: masking only while the object moves beats both", "[orbvo][scenario]") {
+  const Fixture f("late-mover", "rgbd");
+  const RunScore never = f.Score(f.None()), always = f.Score(f.All()), oracle = f.Score(f.Oracle());
+  INFO("never " << Describe(never) << " / always " << Describe(always) << " / oracle " << Describe(oracle));
+  REQUIRE(oracle.Value() > never.Value() + 0.05);
+  REQUIRE(oracle.Value() > always.Value() + 0.05);
+}
+
+TEST_CASE("two-class: masking the moving person, not the parked car, beats both", "[orbvo][scenario]") {
+  const Fixture f("two-class", "rgbd");
+  const RunScore never = f.Score(f.None()), always = f.Score(f.All()), oracle = f.Score(f.Oracle());
+  INFO("never " << Describe(never) << " / always " << Describe(always) << " / oracle " << Describe(oracle));
+  REQUIRE(oracle.Value() > never.Value() + 0.05);
+  REQUIRE(oracle.Value() > always.Value() + 0.05);
+  REQUIRE(always.tracking_rate < 0.5);  // the car carries the tracking
+}
+
+TEST_CASE("orbvo is deterministic per seed, and the seed changes its RANSAC draws", "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  const MaskSchedule mask = f.Oracle();
+  auto run = [&](uint64_t seed) { return RunOrbvo(f.cache, f.sequence.calibration, mask, seed, OrbvoOptions{}); };
+  const RunResult a = run(7), b = run(7), c = run(8);
+  bool identical = true, differs = false;
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    identical = identical && a.frames[i].tracked == b.frames[i].tracked &&
+                a.frames[i].camera_to_world.matrix() == b.frames[i].camera_to_world.matrix();
+    differs = differs || a.frames[i].camera_to_world.matrix() != c.frames[i].camera_to_world.matrix();
+  }
+  REQUIRE(identical);
+  REQUIRE(differs);
+  // ... and the spread between seeds is small next to what masking changes.
+  const RunScore sa = f.Score(mask, 7), sc = f.Score(mask, 8);
+  REQUIRE(std::abs(*sa.ate_rmse - *sc.ate_rmse) < 0.01);
+}
+
+TEST_CASE("a saved feature cache maps back and gives the identical run", "[orbvo]") {
+  const Fixture f("late-mover", "rgbd");
+  const std::string path = (std::filesystem::temp_directory_path() / "maskfarm_cache_test.bin").string();
+  f.cache.Save(path);
+  const FeatureCache loaded = FeatureCache::Load(path);
+  REQUIRE(loaded.Frames() == f.cache.Frames());
+  REQUIRE(loaded.Bytes() == f.cache.Bytes());
+  const RunResult a = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 3, OrbvoOptions{});
+  const RunResult b = RunOrbvo(loaded, f.sequence.calibration, f.Oracle(), 3, OrbvoOptions{});
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    REQUIRE(a.frames[i].camera_to_world.matrix() == b.frames[i].camera_to_world.matrix());
+  }
+  std::FILE* truncated = std::fopen(path.c_str(), "r+");
+  REQUIRE(truncated);
+  std::fclose(truncated);
+  std::filesystem::resize_file(path, 100);
+  REQUIRE_THROWS_WITH(FeatureCache::Load(path), Catch::Contains("truncated"));
+}
+
+TEST_CASE("feature selection spreads the budget and never takes a masked feature", "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  std::vector<uint32_t> selected;
+  for (int frame : {0, 150}) {
+    const FrameFeatures& pool = f.cache.Frame(frame);
+    SelectFeatures(pool, f.cache.Cells(), 0u, 1000, selected);
+    REQUIRE(selected.size() == 1000);
+    size_t on_object = 0;
+    for (uint32_t i : selected) on_object += pool.classes[i] & 1u;
+    SelectFeatures(pool, f.cache.Cells(), 1u, 1000, selected);
+    for (uint32_t i : selected) REQUIRE((pool.classes[i] & 1u) == 0);
+    // The masked object's share went to the rest of the image.
+    size_t unmasked = 0;
+    for (uint32_t i = 0; i < pool.count; ++i) unmasked += (pool.classes[i] & 1u) == 0;
+    REQUIRE(selected.size() == std::min<size_t>(1000, unmasked));
+    REQUIRE(on_object > 300);  // the object dominates the unmasked selection
+  }
+}
+
+TEST_CASE("a temporal mask of the wrong length is refused", "[orbvo]") {
+  const Fixture f("static", "rgbd");
+  REQUIRE_THROWS_WITH(RunOrbvo(f.cache, f.sequence.calibration, MaskSchedule::None(10), 1, OrbvoOptions{}),
+                      Catch::Contains("10 frames, the sequence 300"));
+}
