@@ -3,3 +3,9 @@ target_link_libraries(sampler_bench PRIVATE maskfarm_sampler TBB::tbb)
 
 add_executable(r_matrix_bench r_matrix_bench.cc)
 target_link_libraries(r_matrix_bench PRIVATE maskfarm_aggregator TBB::tbb)
+
+add_executable(synth_bench synth_bench.cc)
+target_link_libraries(synth_bench PRIVATE maskfarm_synth TBB::tbb)
+
+add_executable(orbvo_bench orbvo_bench.cc)
+target_link_libraries(orbvo_bench PRIVATE maskfarm_synth maskfarm_dataset maskfarm_slam_runner TBB::tbb)
