@@ -6,12 +6,13 @@ namespace maskfarm {
 
 // When two scores differ meaningfully: |s_y - s_x| > max(sigma_r * |s_x|, sigma_a).
 struct NoiseModel {
-  // Absolute noise of a sample's score (median USM over its runs). USM lives in [0, 1]; with
-  // lambda = 10/m one millimetre of ATE moves it by about 0.01, the run-to-run spread of a
-  // well-behaved RGB-D SLAM, so smaller differences are not evidence. See docs/method.md.
-  double sigma_a = 0.01;
-  // Relative noise: differences below 2 % of the first score are ignored.
-  double sigma_r = 0.02;
+  // Absolute noise of a sample's score (median USM over its runs). USM lives in [0, 1]; the
+  // spread of one mask's runs over seeds is about 0.004 for the embedded SLAM (every mask is run
+  // with the same seeds, which makes differences between masks cleaner still), so smaller
+  // differences are not evidence. See docs/method.md.
+  double sigma_a = 0.005;
+  // Relative noise: differences below 0.5 % of the first score are ignored.
+  double sigma_r = 0.005;
 
   bool Significant(double s_x, double s_y) const;
   void Check() const;  // throws std::invalid_argument for negative or non-finite values

@@ -22,26 +22,28 @@ std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<d
   std::vector<Candidate> candidates;
   const auto frames = static_cast<size_t>(r.values.rows());
   for (int c = 0; c < static_cast<int>(r.values.cols()); ++c) {
-    if (!r.informative[static_cast<size_t>(c)]) {
-      candidates.push_back(MakeCandidate(c, std::vector<uint8_t>(frames, 0), true));
-      candidates.push_back(MakeCandidate(c, std::vector<uint8_t>(frames, 1), true));
-      continue;
-    }
     const size_t class_begin = candidates.size();
+    auto add = [&](std::vector<uint8_t> column, const double* threshold, bool fallback) {
+      auto same = std::find_if(candidates.begin() + static_cast<std::ptrdiff_t>(class_begin),
+                               candidates.end(),
+                               [&](const Candidate& other) { return other.column == column; });
+      if (same == candidates.end()) {
+        candidates.push_back(MakeCandidate(c, std::move(column), fallback));
+        same = candidates.end() - 1;
+      }
+      if (threshold) same->thresholds.push_back(*threshold);
+    };
+    // Never and always: the ends of the threshold range (t > 1 and t = 0), so that the label can
+    // be either when masking this class only hurts, or never hurts.
+    add(std::vector<uint8_t>(frames, 0), nullptr, true);
+    add(std::vector<uint8_t>(frames, 1), nullptr, true);
+    if (!r.informative[static_cast<size_t>(c)]) continue;  // thresholds mean nothing here
     for (double t : thresholds) {
       std::vector<uint8_t> column(frames);
       for (size_t f = 0; f < frames; ++f) {
         column[f] = r.values(static_cast<Eigen::Index>(f), c) >= t ? 1 : 0;
       }
-      auto same = std::find_if(candidates.begin() + static_cast<std::ptrdiff_t>(class_begin),
-                               candidates.end(),
-                               [&](const Candidate& other) { return other.column == column; });
-      if (same != candidates.end()) {
-        same->thresholds.push_back(t);
-        continue;
-      }
-      candidates.push_back(MakeCandidate(c, std::move(column), false));
-      candidates.back().thresholds.push_back(t);
+      add(std::move(column), &t, false);
     }
   }
   return candidates;

@@ -16,13 +16,14 @@ struct Candidate {
   // The candidate's column for its class (frames, 0/1); all other classes are 0 (never masked).
   std::vector<uint8_t> column;
   int masked_frames = 0;
-  // True for the fallback pair (never / always) offered when R's column carries no evidence.
+  // True for the constant columns (never / always), offered for every class.
   bool fallback = false;
 };
 
-// For each class c and threshold t, column c = [R_c >= t]. For a class whose R column is
-// constant, thresholds mean nothing, so the candidates are "never mask" and "always mask" (marked
-// fallback) and the SLAM decides between them. Result: grouped by class, ascending class index.
+// For each class c: "never mask" and "always mask" (the ends of the threshold range, marked
+// fallback), then for each threshold t the column [R_c >= t]. For a class whose R column is
+// constant, thresholds mean nothing and only the two constant candidates are offered. Equal
+// columns are one candidate. Result: grouped by class, ascending class index.
 std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds);
 
 }  // namespace maskfarm

@@ -31,18 +31,28 @@ const std::vector<Command>& Commands() {
       {"synth", "render a synthetic dynamic sequence (the embedded default dataset)", SynthCommand},
       {"slam", "run the embedded SLAM (orbvo) on a sequence, with or without masks", SlamCommand},
       {"eval", "ATE, tracking rate and USM of a trajectory against ground truth", EvalCommand},
+      {"annotate", "label a dataset: sample, run, aggregate, select (resumable, into SQLite)", AnnotateCommand},
+      {"status", "per sequence: stage, runs done / total, failures, ETA", StatusCommand},
+      {"export", "write the labels for training: JSON, CSV or NumPy", ExportCommand},
+      {"report", "tables and pictures of labels against the never/always-mask baselines", ReportCommand},
+      {"config", "print or check a farm config", ConfigCommand},
+      {"worker", "(internal) the process SLAM runs execute in", WorkerCommand},
   };
   return commands;
 }
 
 int RunCommand(const std::string& name, const std::string& synopsis,
                po::options_description options, const std::vector<std::string>& args,
-               const std::function<int(const po::variables_map&)>& body) {
+               const std::function<int(const po::variables_map&)>& body,
+               const po::positional_options_description* positional) {
   options.add_options()("help,h", "show this help");
   const std::string usage = "usage: maskfarm " + name + " " + synopsis + "\n";
   po::variables_map values;
   try {
-    po::store(po::command_line_parser(args).options(options).run(), values);
+    po::command_line_parser parser(args);
+    parser.options(options);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), values);
     if (values.count("help")) {
       std::cout << usage << "\n" << options;
       return kExitOk;

@@ -33,7 +33,8 @@ int MaskfarmMain(int argc, char** argv);
 int RunCommand(const std::string& name, const std::string& synopsis,
                boost::program_options::options_description options,
                const std::vector<std::string>& args,
-               const std::function<int(const boost::program_options::variables_map&)>& body);
+               const std::function<int(const boost::program_options::variables_map&)>& body,
+               const boost::program_options::positional_options_description* positional = nullptr);
 
 // Command implementations.
 int CountCommand(const std::vector<std::string>& args);
@@ -41,5 +42,11 @@ int SampleCommand(const std::vector<std::string>& args);
 int EvalCommand(const std::vector<std::string>& args);
 int SynthCommand(const std::vector<std::string>& args);
 int SlamCommand(const std::vector<std::string>& args);
+int AnnotateCommand(const std::vector<std::string>& args);
+int ConfigCommand(const std::vector<std::string>& args);
+int StatusCommand(const std::vector<std::string>& args);
+int ExportCommand(const std::vector<std::string>& args);
+int ReportCommand(const std::vector<std::string>& args);
+int WorkerCommand(const std::vector<std::string>& args);
 
 }  // namespace maskfarm

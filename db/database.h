@@ -1,9 +1,14 @@
 #pragma once
-// The Database class owns every SQL statement of maskfarm. This first version owns the file:
-// opening, the schema version, and transactions; the farm's tables join it (docs/database.md).
+// The Database class owns every SQL statement of maskfarm (schema: docs/database.md).
+
+#include "db/records.h"
 
 #include <functional>
+#include <optional>
+#include <set>
 #include <string>
+#include <tuple>
+#include <vector>
 
 struct sqlite3;
 
@@ -14,9 +19,11 @@ class Database {
   // Bumped whenever the schema changes; a file written by another version is refused.
   static constexpr int kSchemaVersion = 1;
 
-  // Opens or creates `path` (WAL, synchronous=NORMAL, foreign keys on). Throws
+  enum class Mode { kReadWrite, kReadOnly };
+
+  // Opens or creates `path` (WAL, synchronous=NORMAL). Read-only refuses a missing file. Throws
   // std::runtime_error naming the file: unreadable, not a database, or another schema version.
-  explicit Database(const std::string& path);
+  explicit Database(const std::string& path, Mode mode = Mode::kReadWrite);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -27,9 +34,36 @@ class Database {
   // Runs `body` inside BEGIN IMMEDIATE ... COMMIT; any exception rolls back and is rethrown, so
   // a failed command leaves the file as it was.
   void Transaction(const std::function<void()>& body);
-
-  // PRAGMA integrity_check == "ok".
   bool IntegrityOk() const;
+
+  // Sequences.
+  void PutSequence(const SequenceRecord& record);
+  std::optional<SequenceRecord> FindSequence(const std::string& name) const;
+  std::vector<SequenceRecord> Sequences() const;
+  void SetStage(const std::string& sequence, const std::string& stage);
+  // Removes a sequence and everything recorded for it.
+  void DeleteSequence(const std::string& sequence);
+
+  // Samples.
+  void PutSample(const SampleRecord& record);
+  std::vector<SampleRecord> Samples(const std::string& sequence) const;
+
+  // Runs: one row per (sequence, kind, item, repetition).
+  void PutRun(const RunRecord& record);
+  std::vector<RunRecord> Runs(const std::string& sequence) const;
+  using RunKey = std::tuple<RunKind, std::string, int>;
+  std::set<RunKey> RunKeys(const std::string& sequence) const;
+
+  // Aggregation.
+  void PutRColumn(const RColumnRecord& record);
+  std::vector<RColumnRecord> RColumns(const std::string& sequence) const;
+  void PutCandidate(const CandidateRecord& record);
+  std::vector<CandidateRecord> Candidates(const std::string& sequence) const;
+  void PutLabel(const LabelRecord& record);
+  std::optional<LabelRecord> FindLabel(const std::string& sequence) const;
+
+  // Row counts per table, for checks that a failed command changed nothing.
+  std::vector<std::pair<std::string, long>> RowCounts() const;
 
  private:
   void Execute(const std::string& sql) const;

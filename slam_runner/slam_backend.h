@@ -34,6 +34,11 @@ struct RunResult {
   std::vector<FrameResult> frames;  // one per sequence frame
   double seconds = 0.0;             // wall time of the run
   int map_resets = 0;               // times the SLAM lost tracking for good and started a new map
+  // How the run ended: "ok", or for an external SLAM "crashed" (signal or non-zero exit),
+  // "timeout", "failed" (no usable trajectory). The frames hold what it tracked before that.
+  std::string status = "ok";
+  int exit_code = 0;
+  std::string log_tail;  // the end of its stderr, for a run that did not end well
   int TrackedFrames() const;
 };
 

@@ -102,19 +102,24 @@ TEST_CASE("candidates binarise one class at a time and share equal masks", "[agg
   Eigen::MatrixXd r(5, 2);
   r << 0.0, 7, 0.5, 7, 1.0, 7, 0.25, 7, 0.75, 7;
   const NormalizedR n = NormalizeColumns(r);
-  const auto candidates = BuildCandidates(n, {0.3, 0.4, 0.6, 0.9});
-  // Class 0: 0.3 and 0.4 give the same column {0,1,1,0,1}; 0.6 gives {0,0,1,0,1}; 0.9 {0,0,1,0,0}.
-  // Class 1 has a constant R: the fallback pair never / always.
-  REQUIRE(candidates.size() == 5);
-  REQUIRE(candidates[0].thresholds == std::vector<double>{0.3, 0.4});
-  REQUIRE(candidates[0].column == std::vector<uint8_t>{0, 1, 1, 0, 1});
-  REQUIRE(candidates[0].masked_frames == 3);
-  REQUIRE(candidates[1].column == std::vector<uint8_t>{0, 0, 1, 0, 1});
-  REQUIRE(candidates[2].column == std::vector<uint8_t>{0, 0, 1, 0, 0});
-  REQUIRE(candidates[3].class_index == 1);
-  REQUIRE(candidates[3].fallback);
-  REQUIRE(candidates[3].masked_frames == 0);
-  REQUIRE(candidates[4].masked_frames == 5);
+  const auto candidates = BuildCandidates(n, {0.0, 0.3, 0.4, 0.6, 0.9});
+  // Class 0: never, always (= t 0.0), then 0.3 and 0.4 give the same column {0,1,1,0,1}; 0.6
+  // gives {0,0,1,0,1}; 0.9 {0,0,1,0,0}. Class 1 has a constant R: only never / always.
+  REQUIRE(candidates.size() == 7);
+  REQUIRE(candidates[0].fallback);
+  REQUIRE(candidates[0].masked_frames == 0);
+  REQUIRE(candidates[1].masked_frames == 5);
+  REQUIRE(candidates[1].thresholds == std::vector<double>{0.0});
+  REQUIRE(candidates[2].thresholds == std::vector<double>{0.3, 0.4});
+  REQUIRE(candidates[2].column == std::vector<uint8_t>{0, 1, 1, 0, 1});
+  REQUIRE(candidates[2].masked_frames == 3);
+  REQUIRE_FALSE(candidates[2].fallback);
+  REQUIRE(candidates[3].column == std::vector<uint8_t>{0, 0, 1, 0, 1});
+  REQUIRE(candidates[4].column == std::vector<uint8_t>{0, 0, 1, 0, 0});
+  REQUIRE(candidates[5].class_index == 1);
+  REQUIRE(candidates[5].fallback);
+  REQUIRE(candidates[5].masked_frames == 0);
+  REQUIRE(candidates[6].masked_frames == 5);
 }
 
 TEST_CASE("selection: best score, and among equivalents the most masked frames", "[aggregator]") {
@@ -134,17 +139,17 @@ TEST_CASE("the label concatenates the per-class winners", "[aggregator]") {
   r << 0.0, 1.0, 1.0, 0.0, 0.2, 0.7, 0.8, 0.1;
   const NormalizedR n = NormalizeColumns(r);
   const auto candidates = BuildCandidates(n, {0.5, 0.85});
-  // class 0: {0,1,0,1}, {0,1,0,0}; class 1: {1,0,1,0}, {1,0,0,0}
-  REQUIRE(candidates.size() == 4);
-  std::vector<double> scores = {0.6, 0.9, 0.7, 0.4};
+  // class 0: never, always, {0,1,0,1}, {0,1,0,0}; class 1: never, always, {1,0,1,0}, {1,0,0,0}
+  REQUIRE(candidates.size() == 8);
+  std::vector<double> scores = {0.3, 0.2, 0.6, 0.9, 0.1, 0.2, 0.7, 0.4};
   const auto winners = SelectPerClass(candidates, scores, NoiseModel{0.01, 0.0});
   REQUIRE(winners.size() == 2);
-  REQUIRE(winners[0].candidate == 1);
-  REQUIRE(winners[1].candidate == 2);
+  REQUIRE(winners[0].candidate == 3);
+  REQUIRE(winners[1].candidate == 6);
   const MaskMatrix label = ConcatenateLabel(candidates, winners, 4, 2);
   MaskMatrix expected(4, 2);
-  expected.col(0) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[1].column.data());
-  expected.col(1) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[2].column.data());
+  expected.col(0) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[3].column.data());
+  expected.col(1) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[6].column.data());
   REQUIRE(label == expected);
 }
 

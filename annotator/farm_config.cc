@@ -1,0 +1,144 @@
+#include "annotator/farm_config.h"
+
+#include "aggregator/aggregation_options.h"
+#include "sampler/random.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+namespace maskfarm {
+
+FarmConfig::FarmConfig() : thresholds(AggregationOptions::DefaultThresholds()) {}
+
+namespace {
+
+[[noreturn]] void Bad(const std::string& source, const std::string& what) {
+  throw std::invalid_argument(source + ": " + what);
+}
+
+template <typename T>
+T Get(const nlohmann::json& json, const std::string& key, const std::string& source) {
+  try {
+    return json.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    Bad(source, "'" + key + "' has the wrong type");
+  }
+}
+
+}  // namespace
+
+FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& source) {
+  if (!json.is_object()) Bad(source, "the config must be a JSON object");
+  static const std::set<std::string> known = {"samples", "runs", "k0", "k1", "thresholds",
+                                              "sigma_a", "sigma_r", "lambda", "seed", "backend",
+                                              "mode", "run_timeout", "retries", "features"};
+  for (const auto& [key, value] : json.items()) {
+    if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
+  }
+  FarmConfig c;
+  if (json.contains("samples")) c.samples = Get<int>(json, "samples", source);
+  if (json.contains("runs")) c.runs = Get<int>(json, "runs", source);
+  if (json.contains("k0")) c.k0 = Get<int>(json, "k0", source);
+  if (json.contains("k1")) c.k1 = Get<int>(json, "k1", source);
+  if (json.contains("thresholds")) c.thresholds = Get<std::vector<double>>(json, "thresholds", source);
+  if (json.contains("sigma_a")) c.sigma_a = Get<double>(json, "sigma_a", source);
+  if (json.contains("sigma_r")) c.sigma_r = Get<double>(json, "sigma_r", source);
+  if (json.contains("lambda") && !json.at("lambda").is_null()) c.lambda = Get<double>(json, "lambda", source);
+  if (json.contains("seed")) c.seed = Get<uint64_t>(json, "seed", source);
+  if (json.contains("mode")) c.mode = Get<std::string>(json, "mode", source);
+  if (json.contains("run_timeout")) c.run_timeout = Get<double>(json, "run_timeout", source);
+  if (json.contains("retries")) c.retries = Get<int>(json, "retries", source);
+  if (json.contains("features")) c.features = Get<int>(json, "features", source);
+  if (json.contains("backend")) {
+    const auto& b = json.at("backend");
+    if (b.is_string()) {
+      c.backend = b.get<std::string>();
+    } else if (b.is_object()) {
+      static const std::set<std::string> backend_keys = {"type", "command", "trajectory_format",
+                                                         "mask_margin"};
+      for (const auto& [key, value] : b.items()) {
+        if (!backend_keys.count(key)) Bad(source, "unknown key 'backend." + key + "'");
+      }
+      c.backend = b.value("type", std::string("command"));
+      c.command.command = Get<std::string>(b, "command", source);
+      if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
+      if (b.contains("mask_margin")) c.command.mask_margin = Get<int>(b, "mask_margin", source);
+    } else {
+      Bad(source, "'backend' must be \"orbvo\" or an object {\"type\": \"command\", \"command\": ...}");
+    }
+  }
+  try {
+    c.Check();
+  } catch (const std::invalid_argument& e) {
+    Bad(source, e.what());
+  }
+  return c;
+}
+
+FarmConfig FarmConfig::FromFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot open config");
+  nlohmann::json json;
+  try {
+    in >> json;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::invalid_argument(path + ": not valid JSON: " + e.what());
+  }
+  return FromJson(json, path);
+}
+
+nlohmann::json FarmConfig::ToJson() const {
+  nlohmann::json j = {{"samples", samples}, {"runs", runs},           {"k0", k0},
+                      {"k1", k1},           {"thresholds", thresholds}, {"sigma_a", sigma_a},
+                      {"sigma_r", sigma_r}, {"seed", seed},           {"run_timeout", run_timeout},
+                      {"retries", retries}, {"features", features}};
+  j["lambda"] = lambda ? nlohmann::json(*lambda) : nlohmann::json(nullptr);
+  j["mode"] = mode;
+  if (backend == "orbvo") {
+    j["backend"] = "orbvo";
+  } else {
+    j["backend"] = {{"type", backend},
+                    {"command", command.command},
+                    {"trajectory_format", command.trajectory_format},
+                    {"mask_margin", command.mask_margin}};
+  }
+  return j;
+}
+
+void FarmConfig::Check() const {
+  if (samples < 2) throw std::invalid_argument("samples must be at least 2");
+  if (runs < 1) throw std::invalid_argument("runs must be at least 1");
+  if (k0 < 1 || k1 < 1) throw std::invalid_argument("k0 and k1 must be at least 1");
+  AggregationOptions aggregation;
+  aggregation.noise = {sigma_a, sigma_r};
+  aggregation.thresholds = thresholds;
+  aggregation.Check();
+  if (lambda && !(*lambda > 0 && std::isfinite(*lambda))) throw std::invalid_argument("lambda must be > 0");
+  if (backend != "orbvo" && backend != "command") {
+    throw std::invalid_argument("backend must be \"orbvo\" or \"command\", got '" + backend + "'");
+  }
+  if (backend == "command" && command.command.empty()) {
+    throw std::invalid_argument("the command backend needs 'command'");
+  }
+  if (command.trajectory_format != "tum" && command.trajectory_format != "kitti") {
+    throw std::invalid_argument("backend.trajectory_format must be tum or kitti");
+  }
+  if (!mode.empty() && mode != "rgbd" && mode != "stereo" && mode != "mono") {
+    throw std::invalid_argument("mode must be rgbd, stereo or mono");
+  }
+  if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
+  if (retries < 0) throw std::invalid_argument("retries must be >= 0");
+  if (features < 50) throw std::invalid_argument("features must be >= 50");
+}
+
+std::string FarmConfig::Hash() const {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx",
+                static_cast<unsigned long long>(StableHash(ToJson().dump())));
+  return text;
+}
+
+}  // namespace maskfarm

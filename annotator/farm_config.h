@@ -1,0 +1,52 @@
+#pragma once
+// The farm's configuration: every parameter of an annotation (docs/farm.md). JSON, with the keys
+// other tools set at top level; a key the farm does not know is an error.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+// An external SLAM driven as a black box, one process per run.
+struct CommandBackendConfig {
+  // Placeholders: {sequence} the masked sequence view folder, {list} its frame list file
+  // (rgb.txt, or the TUM association file for RGB-D), {output} the trajectory to write, {seed},
+  // {workdir} a per-run scratch folder.
+  std::string command;
+  std::string trajectory_format = "tum";  // or "kitti" (one pose per frame, in order)
+  int mask_margin = 4;                    // dilation of semantic masks in the masked images, px
+};
+
+struct FarmConfig {
+  int samples = 200;  // q, temporal masks sampled per sequence
+  int runs = 10;      // SLAM runs per mask (the paper: 10; 5 for KITTI)
+  int k0 = 25;        // minimum run of "keep" frames
+  int k1 = 25;        // minimum run of "mask" frames
+  std::vector<double> thresholds;  // default 0.05, 0.10, ..., 0.95
+  double sigma_a = 0.005;
+  double sigma_r = 0.005;
+  std::optional<double> lambda;  // USM, 1/m; default 10, or 0.1 for KITTI
+  uint64_t seed = 0;
+  std::string backend = "orbvo";  // or "command"
+  CommandBackendConfig command;
+  std::string mode;               // "rgbd", "stereo", "mono"; empty: the sequence's own
+  double run_timeout = 600.0;     // seconds; a run taking longer is killed and scored as failed
+  int retries = 1;                // re-tries of a run whose process crashed or hung
+  int features = 1000;            // orbvo: features per frame
+
+  FarmConfig();
+  // Throws std::invalid_argument naming `source` and the key: unknown keys, wrong types,
+  // impossible values (k0 < 1, samples < 2, runs < 1, thresholds outside [0, 1], ...).
+  static FarmConfig FromJson(const nlohmann::json& json, const std::string& source);
+  static FarmConfig FromFile(const std::string& path);
+  nlohmann::json ToJson() const;
+  void Check() const;
+  // A digest of everything that changes the result (all of it: there is no cosmetic key).
+  std::string Hash() const;
+};
+
+}  // namespace maskfarm

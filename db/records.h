@@ -1,0 +1,82 @@
+#pragma once
+// Plain records the Database stores. Keys are stable names and indices (sequence name, sample
+// index, repetition), never autoincrement ids, so databases written on different machines for
+// different sequences merge by copying rows.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace maskfarm {
+
+struct SequenceRecord {
+  std::string name;         // key
+  std::string root;         // where it was read from (informative)
+  std::string layout;
+  int frames = 0;
+  std::vector<std::string> classes;
+  std::vector<double> stamps;
+  std::vector<std::string> images;  // frame image paths
+  std::string config_json;  // the effective farm config the sequence is annotated with
+  std::string config_hash;
+  std::string data_hash;    // frame lists and mask files
+  std::string stage;        // "sampling", "candidates", "labelled"
+};
+
+// What the runs are of: a sampled mask, a per-class threshold candidate, or a baseline.
+enum class RunKind { kSample, kCandidate, kBaseline };
+std::string RunKindName(RunKind kind);  // "sample", "candidate", "baseline"
+RunKind ParseRunKind(const std::string& name);
+
+struct RunRecord {
+  std::string sequence;
+  RunKind kind = RunKind::kSample;
+  std::string item;    // sample index, "c<class>.<candidate>", or "no_mask" / "full_mask"
+  int repetition = 0;  // 0 .. runs-1
+  unsigned long long seed = 0;
+  std::string status;  // "ok", "crashed", "timeout", "failed"
+  int exit_code = 0;
+  std::string stderr_tail;
+  int attempts = 1;
+  int frames = 0;
+  int tracked = 0;
+  double tracking_rate = 0.0;
+  std::optional<double> ate_rmse;
+  std::optional<double> usm;
+  double score = 0.0;  // the value aggregation uses (USM, 0 when undefined)
+  double seconds = 0.0;
+};
+
+struct SampleRecord {
+  std::string sequence;
+  int index = 0;
+  std::string mask;  // the `maskfarm sample` line format
+};
+
+struct RColumnRecord {
+  std::string sequence;
+  int class_index = 0;
+  std::vector<double> r;           // raw R, per frame
+  std::vector<double> normalized;  // min-max scaled; all 0 when not informative
+  bool informative = false;
+};
+
+struct CandidateRecord {
+  std::string sequence;
+  int class_index = 0;
+  int index = 0;  // within the class
+  std::vector<double> thresholds;
+  std::string column;  // '0'/'1' per frame
+  int masked_frames = 0;
+  bool fallback = false;
+};
+
+struct LabelRecord {
+  std::string sequence;
+  std::string mask;                     // the label, `maskfarm sample` line format
+  std::vector<int> chosen_candidates;   // per class
+  std::vector<double> chosen_scores;    // per class, median USM of the winner
+  double lambda = 0.0;
+};
+
+}  // namespace maskfarm

@@ -1,0 +1,141 @@
+#include "slam_runner/command_backend.h"
+
+#include "evaluation/association.h"
+#include "evaluation/trajectory_io.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+std::string ExpandCommand(const std::string& command,
+                          const std::vector<std::pair<std::string, std::string>>& values) {
+  std::string out = command;
+  for (const auto& [name, value] : values) {
+    const std::string key = "{" + name + "}";
+    for (size_t at = out.find(key); at != std::string::npos; at = out.find(key, at + value.size())) {
+      out.replace(at, key.size(), value);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string Tail(const fs::path& path, size_t bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return text.size() > bytes ? text.substr(text.size() - bytes) : text;
+}
+
+// Runs `command` in its own process group; kills the group at the deadline. Returns the wait
+// status, or -1 on timeout.
+int RunWithTimeout(const std::string& command, const fs::path& log, double timeout_seconds) {
+  const pid_t pid = ::fork();
+  if (pid < 0) return -2;
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string redirected = command + " >" + (log.parent_path() / "stdout.log").string() +
+                                   " 2>" + log.string();
+    ::execl("/bin/sh", "sh", "-c", redirected.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timeout_seconds));
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) return status;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+// The poses of the trajectory file, put on the sequence's frames.
+void ReadPoses(const Sequence& sequence, const fs::path& file, const std::string& format,
+               RunResult& result) {
+  Trajectory trajectory;
+  try {
+    trajectory = format == "kitti" ? ReadKittiTrajectory(file.string())
+                                   : ReadTumTrajectory(file.string(), DuplicateStamps::kKeepLast);
+  } catch (const EmptyTrajectoryError&) {
+    return;  // no pose: nothing tracked
+  }
+  if (format == "kitti") {
+    for (size_t i = 0; i < trajectory.Size() && i < result.frames.size(); ++i) {
+      result.frames[i].tracked = true;
+      result.frames[i].camera_to_world.linear() = trajectory.orientations[i].toRotationMatrix();
+      result.frames[i].camera_to_world.translation() = trajectory.positions[i];
+    }
+    return;
+  }
+  for (auto [f, p] : AssociateTum(sequence.Stamps(), trajectory.stamps, 0.02)) {
+    result.frames[f].tracked = true;
+    result.frames[f].camera_to_world.linear() = trajectory.orientations[p].toRotationMatrix();
+    result.frames[f].camera_to_world.translation() = trajectory.positions[p];
+  }
+}
+
+}  // namespace
+
+RunResult CommandBackend::Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) {
+  const auto start = std::chrono::steady_clock::now();
+  RunResult result;
+  result.frames.resize(static_cast<size_t>(sequence.Frames()));
+  const fs::path run_dir = fs::path(options_.work_dir) /
+                           ("run-" + std::to_string(::getpid()) + "-" + std::to_string(runs_++));
+  fs::remove_all(run_dir);
+  fs::create_directories(run_dir);
+  const SequenceView view =
+      WriteSequenceView(sequence, schedule, options_.mode, (run_dir / "view").string(), options_.view);
+  const fs::path output = run_dir / "trajectory.txt";
+  const fs::path log = run_dir / "stderr.log";
+  const std::string command = ExpandCommand(
+      options_.command, {{"sequence", view.directory}, {"list", view.list}, {"output", output.string()},
+                         {"seed", std::to_string(seed)}, {"workdir", run_dir.string()}});
+  const int status = RunWithTimeout(command, log, options_.timeout_seconds);
+  if (status == -1) {
+    result.status = "timeout";
+    result.exit_code = 128 + SIGKILL;
+  } else if (status == -2) {
+    result.status = "failed";
+    result.exit_code = -1;
+  } else if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0)) {
+    result.status = "crashed";
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  // Whatever it wrote before it ended counts: a SLAM that crashes has tracked nothing after.
+  if (fs::exists(output)) {
+    try {
+      ReadPoses(sequence, output, options_.trajectory_format, result);
+    } catch (const std::exception& e) {
+      result.status = "failed";
+      result.log_tail = std::string("unreadable trajectory: ") + e.what() + "\n";
+      for (auto& frame : result.frames) frame.tracked = false;
+    }
+  } else if (result.status == "ok") {
+    result.status = "failed";
+    result.log_tail = "the SLAM wrote no trajectory file\n";
+  }
+  if (result.status != "ok") result.log_tail += Tail(log, 2000);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::error_code ignored;
+  fs::remove_all(run_dir, ignored);
+  return result;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,39 @@
+#pragma once
+// Any SLAM binary as a black box: one process per run, fed a masked sequence view, read back
+// through the trajectory file it writes (docs/orbslam2.md shows ORB-SLAM2's examples plugged in).
+
+#include "slam_runner/masked_view.h"
+#include "slam_runner/slam_backend.h"
+
+#include <string>
+
+namespace maskfarm {
+
+struct CommandBackendOptions {
+  // Run through /bin/sh -c after substituting {sequence}, {list}, {output}, {seed}, {workdir}.
+  std::string command;
+  std::string trajectory_format = "tum";  // "kitti": one 3x4 pose per line, frame order
+  double timeout_seconds = 600.0;
+  std::string work_dir;                   // per-run scratch folders are made (and removed) here
+  SensorMode mode = SensorMode::kRgbd;
+  MaskedViewOptions view;
+};
+
+class CommandBackend : public SlamBackend {
+ public:
+  explicit CommandBackend(CommandBackendOptions options) : options_(std::move(options)) {}
+  std::string Name() const override { return "command"; }
+  // Never throws for what the SLAM does: a crash, a hang (killed at the timeout), a missing or
+  // garbage trajectory end as a RunResult with that status and the poses it did produce.
+  RunResult Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) override;
+
+ private:
+  CommandBackendOptions options_;
+  int runs_ = 0;
+};
+
+// Substitutes {name} placeholders; unknown placeholders are left as they are.
+std::string ExpandCommand(const std::string& command,
+                          const std::vector<std::pair<std::string, std::string>>& values);
+
+}  // namespace maskfarm

@@ -1,0 +1,134 @@
+#include "slam_runner/masked_view.h"
+
+#include "dataset/semantic_masks.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error(path.string() + ": cannot write (disk full?)");
+}
+
+}  // namespace
+
+std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
+                        const MaskedViewOptions& options) {
+  const SequenceFrame& f = sequence.frames[static_cast<size_t>(frame)];
+  if (classes == 0) return f.image;
+  char combination[16];
+  std::snprintf(combination, sizeof combination, "%08x", classes);
+  const fs::path target = fs::path(options.cache_dir) / combination / (Stem(f.image) + ".png");
+  if (fs::exists(target)) return target.string();
+
+  cv::Mat mask;
+  for (int c = 0; c < sequence.Classes(); ++c) {
+    if (!(classes & (1u << c))) continue;
+    const cv::Mat m = LoadClassMask(sequence, frame, c);
+    if (m.empty()) continue;
+    mask = mask.empty() ? (m != 0) : (mask | (m != 0));
+  }
+  if (mask.empty() || cv::countNonZero(mask) == 0) return f.image;
+  cv::Mat image = cv::imread(f.image, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw std::runtime_error(f.image + ": missing or unreadable image");
+  if (options.mask_margin > 0) {
+    const int k = 2 * options.mask_margin + 1;
+    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  }
+  // A flat fill leaves corners along the mask's outline; filling with a heavy blur of the image
+  // keeps the outline soft, so the detector finds nothing there either.
+  cv::Mat filled;
+  cv::blur(image, filled, cv::Size(61, 61));
+  cv::blur(filled, filled, cv::Size(61, 61));
+  filled.copyTo(image, mask);
+  fs::create_directories(target.parent_path());
+  const fs::path partial = target.string() + ".partial-" + std::to_string(::getpid());
+  if (!cv::imwrite(partial.string(), image)) {
+    throw std::runtime_error(partial.string() + ": cannot write masked image");
+  }
+  fs::rename(partial, target);
+  return target.string();
+}
+
+SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& schedule,
+                               SensorMode mode, const std::string& directory,
+                               const MaskedViewOptions& options) {
+  const fs::path dir(directory);
+  fs::create_directories(dir);
+  SequenceView view;
+  view.directory = dir.string();
+  const Calibration& c = sequence.calibration;
+  std::vector<std::string> images;
+  for (int f = 0; f < sequence.Frames(); ++f) {
+    images.push_back(MaskedImage(sequence, f, schedule.applied[static_cast<size_t>(f)], options));
+  }
+  char stamp[32];
+  if (sequence.layout == SequenceLayout::kKitti) {
+    // KITTI's tools read image_0/NNNNNN.png: a folder of symlinks.
+    fs::create_directories(dir / "image_0");
+    fs::create_directories(dir / "image_1");
+    std::string times;
+    for (int f = 0; f < sequence.Frames(); ++f) {
+      char name[16];
+      std::snprintf(name, sizeof name, "%06d.png", f);
+      fs::create_symlink(images[static_cast<size_t>(f)], dir / "image_0" / name);
+      if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
+        fs::create_symlink(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
+      }
+      std::snprintf(stamp, sizeof stamp, "%.6e\n", sequence.frames[static_cast<size_t>(f)].stamp);
+      times += stamp;
+    }
+    WriteText(dir / "times.txt", times);
+    fs::copy_file(fs::path(sequence.root) / "calib.txt", dir / "calib.txt");
+    view.list = (dir / "times.txt").string();
+    return view;
+  }
+  // TUM-style lists with absolute paths, plus the association file of ORB-SLAM2's rgbd_tum.
+  std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
+  for (int f = 0; f < sequence.Frames(); ++f) {
+    const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
+    std::snprintf(stamp, sizeof stamp, "%.6f", frame.stamp);
+    rgb += std::string(stamp) + " " + images[static_cast<size_t>(f)] + "\n";
+    if (!frame.depth.empty()) {
+      depth += std::string(stamp) + " " + frame.depth + "\n";
+      association += std::string(stamp) + " " + images[static_cast<size_t>(f)] + " " + stamp + " " +
+                     frame.depth + "\n";
+    }
+    if (!frame.right.empty()) right += std::string(stamp) + " " + frame.right + "\n";
+  }
+  WriteText(dir / "rgb.txt", rgb);
+  if (mode == SensorMode::kRgbd) {
+    WriteText(dir / "depth.txt", depth);
+    WriteText(dir / "associations.txt", association);
+  }
+  if (mode == SensorMode::kStereo) WriteText(dir / "right.txt", right);
+  const char* modes[] = {"rgbd", "stereo", "mono"};
+  nlohmann::json calibration = {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy},
+                                {"width", c.width}, {"height", c.height},
+                                {"depth_factor", c.depth_factor}, {"baseline", c.baseline},
+                                {"distortion", c.distortion},
+                                {"mode", modes[static_cast<int>(mode)]}};
+  WriteText(dir / "calibration.json", calibration.dump(2) + "\n");
+  view.list = (dir / (mode == SensorMode::kRgbd ? "associations.txt" : "rgb.txt")).string();
+  return view;
+}
+
+}  // namespace maskfarm

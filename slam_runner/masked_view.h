@@ -1,0 +1,35 @@
+#pragma once
+// What an external SLAM sees of a masked run: a sequence view whose frames are the original images
+// or, where the temporal mask applies classes, images with those classes' pixels filled so that no
+// feature is found there. Masked images are rendered once per (frame, class combination) and
+// cached; a run's view is only list files (or symlinks, for layouts with fixed file names).
+
+#include "dataset/sequence.h"
+#include "slam_runner/slam_backend.h"
+
+#include <string>
+
+namespace maskfarm {
+
+struct MaskedViewOptions {
+  std::string cache_dir;  // masked images: <cache_dir>/<combination>/<frame stem>.png
+  int mask_margin = 4;    // dilation, pixels
+};
+
+// The masked image of `frame` with the classes of bit set `classes` applied (rendered on first
+// use, written atomically, so concurrent workers can share the cache). Returns its path, or the
+// original image's when no applied class is present in the frame.
+std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
+                        const MaskedViewOptions& options);
+
+struct SequenceView {
+  std::string directory;  // a sequence folder maskfarm (and ORB-SLAM2's examples) can read
+  std::string list;       // rgb.txt; the TUM association file for RGB-D; times.txt for KITTI
+};
+
+// Writes the view of one run into `directory` (created).
+SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& schedule,
+                               SensorMode mode, const std::string& directory,
+                               const MaskedViewOptions& options);
+
+}  // namespace maskfarm
