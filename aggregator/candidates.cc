@@ -18,7 +18,32 @@ Candidate MakeCandidate(int cls, std::vector<uint8_t> column, bool fallback) {
 
 }  // namespace
 
-std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds) {
+namespace {
+
+// Rewrites every maximal run of `value` shorter than `min_length` to the other value.
+void FlipShortRuns(std::vector<uint8_t>& column, uint8_t value, int min_length) {
+  size_t start = 0;
+  while (start < column.size()) {
+    size_t end = start;
+    while (end < column.size() && column[end] == column[start]) ++end;
+    if (column[start] == value && static_cast<int>(end - start) < min_length &&
+        end - start < column.size()) {
+      std::fill(column.begin() + static_cast<std::ptrdiff_t>(start),
+                column.begin() + static_cast<std::ptrdiff_t>(end), static_cast<uint8_t>(1 - value));
+    }
+    start = end;
+  }
+}
+
+}  // namespace
+
+void ProjectOntoRuns(std::vector<uint8_t>& column, int k0, int k1) {
+  FlipShortRuns(column, 0, k0);
+  FlipShortRuns(column, 1, k1);
+}
+
+std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds,
+                                       MinRuns min_runs) {
   std::vector<Candidate> candidates;
   const auto frames = static_cast<size_t>(r.values.rows());
   for (int c = 0; c < static_cast<int>(r.values.cols()); ++c) {
@@ -43,6 +68,7 @@ std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<d
       for (size_t f = 0; f < frames; ++f) {
         column[f] = r.values(static_cast<Eigen::Index>(f), c) >= t ? 1 : 0;
       }
+      if (min_runs.k0 > 0 && min_runs.k1 > 0) ProjectOntoRuns(column, min_runs.k0, min_runs.k1);
       add(std::move(column), &t, false);
     }
   }

@@ -24,6 +24,17 @@ struct Candidate {
 // fallback), then for each threshold t the column [R_c >= t]. For a class whose R column is
 // constant, thresholds mean nothing and only the two constant candidates are offered. Equal
 // columns are one candidate. Result: grouped by class, ascending class index.
-std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds);
+// With `min_runs` (k0, k1 >= 1), each thresholded column is first projected onto E(l, k0, k1), the
+// space the samples came from (see ProjectOntoRuns); {0, 0} keeps the raw [R >= t] columns.
+struct MinRuns {
+  int k0 = 0, k1 = 0;
+};
+std::vector<Candidate> BuildCandidates(const NormalizedR& r, const std::vector<double>& thresholds,
+                                       MinRuns min_runs = {});
+
+// The nearest-in-spirit member of E(l, k0, k1): runs of 0s shorter than k0 become 1s (a short
+// pause of the mask), then runs of 1s shorter than k1 become 0s (a blip). Both steps only merge
+// runs, so the result has every 0-run >= k0 and every 1-run >= k1 (when l allows it at all).
+void ProjectOntoRuns(std::vector<uint8_t>& column, int k0, int k1);
 
 }  // namespace maskfarm

@@ -394,7 +394,8 @@ class SequenceJob {
     const AggregationOptions aggregation = Aggregation();
     const Eigen::MatrixXd r = ComputeR(masks, values, aggregation.noise);
     const NormalizedR normalized = NormalizeColumns(r);
-    const std::vector<Candidate> candidates = BuildCandidates(normalized, aggregation.thresholds);
+    const MinRuns min_runs = config_.label_min_runs ? MinRuns{config_.k0, config_.k1} : MinRuns{};
+    const std::vector<Candidate> candidates = BuildCandidates(normalized, aggregation.thresholds, min_runs);
     db_.Transaction([&] {
       for (int c = 0; c < static_cast<int>(r.cols()); ++c) {
         RColumnRecord column;

@@ -34,7 +34,8 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (!json.is_object()) Bad(source, "the config must be a JSON object");
   static const std::set<std::string> known = {"samples", "runs", "k0", "k1", "thresholds",
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
-                                              "mode", "run_timeout", "retries", "features"};
+                                              "mode", "run_timeout", "retries", "features",
+                                              "label_min_runs"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -52,6 +53,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("run_timeout")) c.run_timeout = Get<double>(json, "run_timeout", source);
   if (json.contains("retries")) c.retries = Get<int>(json, "retries", source);
   if (json.contains("features")) c.features = Get<int>(json, "features", source);
+  if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
   if (json.contains("backend")) {
     const auto& b = json.at("backend");
     if (b.is_string()) {
@@ -94,7 +96,8 @@ nlohmann::json FarmConfig::ToJson() const {
   nlohmann::json j = {{"samples", samples}, {"runs", runs},           {"k0", k0},
                       {"k1", k1},           {"thresholds", thresholds}, {"sigma_a", sigma_a},
                       {"sigma_r", sigma_r}, {"seed", seed},           {"run_timeout", run_timeout},
-                      {"retries", retries}, {"features", features}};
+                      {"retries", retries}, {"features", features},
+                      {"label_min_runs", label_min_runs}};
   j["lambda"] = lambda ? nlohmann::json(*lambda) : nlohmann::json(nullptr);
   j["mode"] = mode;
   if (backend == "orbvo") {

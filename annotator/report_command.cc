@@ -129,6 +129,12 @@ int ReportCommand(const std::vector<std::string>& args) {
         if (items[i]->tracking_rate) tr[i].push_back(*items[i]->tracking_rate);
         if (items[i]->usm) usm[i].push_back(*items[i]->usm);
       }
+      if (r.labelled.usm && r.no_mask.usm && r.full_mask.usm) {
+        const double best = std::max(*r.no_mask.usm, *r.full_mask.usm);
+        char line[160];
+        std::snprintf(line, sizeof line, "\nlabel - best baseline: %+.4f USM\n", *r.labelled.usm - best);
+        md += line;
+      }
       const std::string picture = s.name + ".png";
       WritePicture(r, out / picture);
       md += "\n![" + s.name + "](" + picture + ")\n\n";

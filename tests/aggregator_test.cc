@@ -2,6 +2,7 @@
 #include "aggregator/normalized_r.h"
 #include "aggregator/r_matrix.h"
 #include "aggregator/selection.h"
+#include "sampler/temporal_mask.h"
 
 #include <catch2/catch.hpp>
 #include <tbb/task_arena.h>
@@ -166,4 +167,26 @@ TEST_CASE("aggregation options are checked", "[aggregator]") {
   options = AggregationOptions{};
   options.noise.sigma_a = -1;
   REQUIRE_THROWS_WITH(options.Check(), Catch::Contains("sigma_a"));
+}
+
+TEST_CASE("candidates projected onto E(l, k0, k1) respect the minimum runs", "[aggregator]") {
+  std::vector<uint8_t> column = {0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0};
+  ProjectOntoRuns(column, 2, 3);
+  // The 1-gap of one 0 is filled, the lone 1 at 14 is dropped.
+  REQUIRE(column == std::vector<uint8_t>{0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0});
+  std::mt19937_64 rng(1);
+  std::bernoulli_distribution bit(0.5);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<uint8_t> c(60);
+    for (auto& b : c) b = bit(rng);
+    ProjectOntoRuns(c, 4, 6);
+    maskfarm::TemporalMask mask(60, 1);
+    for (int f = 0; f < 60; ++f) mask.Set(f, 0, c[static_cast<size_t>(f)]);
+    REQUIRE(maskfarm::ColumnRespectsRuns(mask, 0, 4, 6));
+  }
+  Eigen::MatrixXd r(10, 1);
+  r << 0, 0.9, 0.1, 0.95, 1, 0.9, 0.2, 0.1, 0, 0.1;
+  const auto candidates = BuildCandidates(NormalizeColumns(r), {0.5}, {2, 3});
+  // [R >= 0.5] = 0 1 0 1 1 1 0 0 0 0: both short 0-runs (the first run counts too) become 1s.
+  REQUIRE(candidates.back().column == std::vector<uint8_t>{1, 1, 1, 1, 1, 1, 0, 0, 0, 0});
 }
