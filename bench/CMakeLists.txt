@@ -9,3 +9,8 @@ target_link_libraries(synth_bench PRIVATE maskfarm_synth TBB::tbb)
 
 add_executable(orbvo_bench orbvo_bench.cc)
 target_link_libraries(orbvo_bench PRIVATE maskfarm_synth maskfarm_dataset maskfarm_slam_runner TBB::tbb)
+
+add_executable(farm_bench farm_bench.cc)
+target_link_libraries(farm_bench PRIVATE maskfarm_db)
+target_compile_definitions(farm_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
+add_dependencies(farm_bench maskfarm)

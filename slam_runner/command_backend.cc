@@ -44,7 +44,8 @@ int RunWithTimeout(const std::string& command, const fs::path& log, double timeo
   if (pid < 0) return -2;
   if (pid == 0) {
     ::setpgid(0, 0);
-    const std::string redirected = command + " >" + (log.parent_path() / "stdout.log").string() +
+    // In a subshell: the command's own redirections (say "> {output}") keep their meaning.
+    const std::string redirected = "(" + command + "\n) >" + (log.parent_path() / "stdout.log").string() +
                                    " 2>" + log.string();
     ::execl("/bin/sh", "sh", "-c", redirected.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
@@ -73,7 +74,16 @@ void ReadPoses(const Sequence& sequence, const fs::path& file, const std::string
     trajectory = format == "kitti" ? ReadKittiTrajectory(file.string())
                                    : ReadTumTrajectory(file.string(), DuplicateStamps::kKeepLast);
   } catch (const EmptyTrajectoryError&) {
-    return;  // no pose: nothing tracked
+    // An empty file (or only comments) is a SLAM that tracked nothing; text that is not a pose is
+    // garbage.
+    std::ifstream in(file);
+    for (std::string line; std::getline(in, line);) {
+      const size_t first = line.find_first_not_of(" \t\r");
+      if (first != std::string::npos && line[first] != '#') {
+        throw std::runtime_error(file.string() + ": no pose line, only '" + line.substr(0, 60) + "'");
+      }
+    }
+    return;
   }
   if (format == "kitti") {
     for (size_t i = 0; i < trajectory.Size() && i < result.frames.size(); ++i) {

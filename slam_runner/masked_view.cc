@@ -60,7 +60,8 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
   cv::blur(filled, filled, cv::Size(61, 61));
   filled.copyTo(image, mask);
   fs::create_directories(target.parent_path());
-  const fs::path partial = target.string() + ".partial-" + std::to_string(::getpid());
+  // The extension stays last: it tells OpenCV the format.
+  const fs::path partial = target.parent_path() / (Stem(f.image) + ".partial-" + std::to_string(::getpid()) + ".png");
   if (!cv::imwrite(partial.string(), image)) {
     throw std::runtime_error(partial.string() + ": cannot write masked image");
   }
@@ -101,18 +102,20 @@ SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& sch
     view.list = (dir / "times.txt").string();
     return view;
   }
-  // TUM-style lists with absolute paths, plus the association file of ORB-SLAM2's rgbd_tum.
+  // TUM-style lists, plus the association file of ORB-SLAM2's rgbd_tum. Paths are relative to
+  // the view folder, because TUM's tools (and ORB-SLAM2's examples) join folder + "/" + name.
+  auto relative = [&](const std::string& path) { return fs::relative(path, dir).string(); };
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
     std::snprintf(stamp, sizeof stamp, "%.6f", frame.stamp);
-    rgb += std::string(stamp) + " " + images[static_cast<size_t>(f)] + "\n";
+    const std::string image = relative(images[static_cast<size_t>(f)]);
+    rgb += std::string(stamp) + " " + image + "\n";
     if (!frame.depth.empty()) {
-      depth += std::string(stamp) + " " + frame.depth + "\n";
-      association += std::string(stamp) + " " + images[static_cast<size_t>(f)] + " " + stamp + " " +
-                     frame.depth + "\n";
+      depth += std::string(stamp) + " " + relative(frame.depth) + "\n";
+      association += std::string(stamp) + " " + image + " " + stamp + " " + relative(frame.depth) + "\n";
     }
-    if (!frame.right.empty()) right += std::string(stamp) + " " + frame.right + "\n";
+    if (!frame.right.empty()) right += std::string(stamp) + " " + relative(frame.right) + "\n";
   }
   WriteText(dir / "rgb.txt", rgb);
   if (mode == SensorMode::kRgbd) {

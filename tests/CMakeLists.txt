@@ -12,7 +12,8 @@ add_executable(maskfarm_tests
   evaluation_refdata_test.cc
   synth_test.cc
   dataset_test.cc
-  orbvo_test.cc)
+  orbvo_test.cc
+  farm_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_slam_runner Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json)

@@ -1,4 +1,5 @@
 // Runs the maskfarm executable as a user would and checks its output and exit codes.
+#include "run_command.h"
 #include "sampler/temporal_mask.h"
 
 #include <catch2/catch.hpp>
@@ -15,23 +16,8 @@
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Result Run(const std::string& arguments) {
-  const std::string command = std::string(MASKFARM_BINARY) + " " + arguments + " 2>&1";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::array<char, 4096> buffer{};
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using Result = CommandResult;
+CommandResult Run(const std::string& arguments) { return RunMaskfarm(arguments); }
 
 std::string FirstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
 

@@ -20,3 +20,19 @@ inline std::string SyntheticSequence(const std::string& scenario, const std::str
   }
   return dir.string();
 }
+
+// A short, small sequence for tests of the farm's mechanics (90 frames at 320x240).
+inline std::string SmallSequence(const std::string& scenario) {
+  const std::filesystem::path dir =
+      std::filesystem::path(MASKFARM_TEST_DATA_DIR) / "small" / scenario;
+  if (!std::filesystem::exists(dir / "synth.json")) {
+    maskfarm::synth::ScenarioOptions options;
+    options.name = scenario;
+    options.seed = 2;
+    options.frames = 90;
+    options.width = 320;
+    options.height = 240;
+    maskfarm::synth::WriteSequence(maskfarm::synth::BuildScenario(options), dir.string(), {true});
+  }
+  return dir.string();
+}

@@ -1,0 +1,314 @@
+// The farm end to end: `maskfarm annotate` as a user runs it, killed, resumed, fed bad input and
+// bad SLAMs.
+#include "db/database.h"
+#include "run_command.h"
+#include "slam_runner/masked_view.h"
+#include "dataset/sequence_reader.h"
+#include "test_data.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+using namespace maskfarm;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A scratch folder with a dataset of the given small sequences (symlinked) and a config.
+struct FarmDir {
+  fs::path root;
+  explicit FarmDir(const std::string& name, const std::vector<std::string>& scenarios,
+                   const std::string& config) {
+    root = fs::temp_directory_path() / "maskfarm_farm_test" / name;
+    fs::remove_all(root);
+    fs::create_directories(root / "dataset");
+    for (const auto& s : scenarios) fs::create_directory_symlink(SmallSequence(s), root / "dataset" / s);
+    std::ofstream(root / "farm.json") << config;
+  }
+  std::string Db(const std::string& name = "labels.sqlite") const { return (root / name).string(); }
+  std::string Args(const std::string& db, int jobs = 2) const {
+    return "annotate " + (root / "dataset").string() + " --db " + db + " --config " +
+           (root / "farm.json").string() + " --jobs " + std::to_string(jobs) + " --quiet";
+  }
+};
+
+const char* kSmallConfig = R"({"samples": 8, "runs": 2, "k0": 10, "k1": 10, "seed": 3})";
+
+// Everything the job decided, to compare two databases: samples, every run's outcome, R,
+// candidates, label.
+std::string Fingerprint(const std::string& path) {
+  const Database db(path, Database::Mode::kReadOnly);
+  std::string out;
+  for (const auto& s : db.Sequences()) {
+    out += s.name + " " + s.stage + "\n";
+    for (const auto& m : db.Samples(s.name)) out += m.mask + "\n";
+    for (const auto& r : db.Runs(s.name)) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%s %s %d %llu %s %d %.17g\n", RunKindName(r.kind).c_str(),
+                    r.item.c_str(), r.repetition, r.seed, r.status.c_str(), r.tracked, r.score);
+      out += line;
+    }
+    for (const auto& c : db.Candidates(s.name)) out += c.column + "\n";
+    if (auto label = db.FindLabel(s.name)) out += label->mask + "\n";
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, long>> Counts(const std::string& path) {
+  return Database(path, Database::Mode::kReadOnly).RowCounts();
+}
+
+pid_t Spawn(const std::string& arguments) {
+  std::vector<std::string> words = {MASKFARM_BINARY};
+  std::istringstream in(arguments);
+  for (std::string w; in >> w;) words.push_back(w);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, MASKFARM_BINARY, nullptr, nullptr, argv.data(), environ) == 0);
+  return pid;
+}
+
+}  // namespace
+
+TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
+  const FarmDir dir("basic", {"late-mover", "two-class"}, kSmallConfig);
+  const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  const Database db(dir.Db(), Database::Mode::kReadOnly);
+  REQUIRE(db.IntegrityOk());
+  const auto sequences = db.Sequences();
+  REQUIRE(sequences.size() == 2);
+  for (const auto& s : sequences) {
+    REQUIRE(s.stage == "labelled");
+    const auto candidates = db.Candidates(s.name);
+    // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each.
+    REQUIRE(db.Runs(s.name).size() == 2 * (8 + 3 + candidates.size()));
+    REQUIRE(db.RColumns(s.name).size() == s.classes.size());
+    REQUIRE(db.FindLabel(s.name).has_value());
+  }
+  const CommandResult exported = RunMaskfarm("export --db " + dir.Db() + " --out " + (dir.root / "json").string());
+  REQUIRE(exported.exit_code == 0);
+  std::ifstream in(dir.root / "json" / "two-class.json");
+  const auto j = nlohmann::json::parse(in);
+  REQUIRE(j["classes"] == nlohmann::json({"car", "person"}));
+  REQUIRE(j["labels"].size() == 90);
+  REQUIRE(j["labels"][0].size() == 2);
+  REQUIRE(j["stamps"].size() == 90);
+  for (const char* what : {"label", "no_mask", "full_mask"}) REQUIRE(j["scores"][what].contains("usm"));
+  REQUIRE(RunMaskfarm("export --db " + dir.Db() + " --out " + (dir.root / "npy").string() +
+                      " --format npy --training-index").exit_code == 0);
+  REQUIRE(fs::file_size(dir.root / "npy" / "two-class.npy") == 128 + 90 * 2);
+  const auto index = nlohmann::json::parse(std::ifstream(dir.root / "npy" / "two-class.index.json"));
+  REQUIRE(index["samples"].size() == 90 - 49);
+  REQUIRE(index["samples"][0].size() == 50);
+  REQUIRE(index["samples"][0].back() == 49);
+  const CommandResult status = RunMaskfarm("status --db " + dir.Db() + " --json");
+  REQUIRE(status.exit_code == 0);
+  REQUIRE_THAT(status.out, Catch::Contains("\"stage\":\"labelled\""));
+  REQUIRE(RunMaskfarm("report --db " + dir.Db() + " --out " + (dir.root / "report").string()).exit_code == 0);
+  REQUIRE(fs::exists(dir.root / "report" / "report.md"));
+  REQUIRE(cv::imread((dir.root / "report" / "two-class.png").string()).cols == 1000);
+}
+
+TEST_CASE("the result does not depend on --jobs", "[farm]") {
+  const FarmDir dir("jobs", {"late-mover"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("one.sqlite"), 1)).exit_code == 0);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("two.sqlite"), 2)).exit_code == 0);
+  REQUIRE(Fingerprint(dir.Db("one.sqlite")) == Fingerprint(dir.Db("two.sqlite")));
+}
+
+TEST_CASE("killed with SIGKILL at random points and resumed, the job ends as an uninterrupted one", "[farm]") {
+  const FarmDir dir("kill", {"late-mover", "two-class"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("reference.sqlite"))).exit_code == 0);
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay_ms(300, 2500);
+  std::map<std::string, double> committed;  // run key -> its recorded duration, before a kill
+  for (int kill = 0; kill < 4; ++kill) {
+    const pid_t pid = Spawn(dir.Args(dir.Db()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!fs::exists(dir.Db())) continue;  // killed before the database existed
+    const Database db(dir.Db(), Database::Mode::kReadOnly);
+    REQUIRE(db.IntegrityOk());
+    for (const auto& s : db.Sequences()) {
+      for (const auto& r : db.Runs(s.name)) {
+        const std::string key = s.name + RunKindName(r.kind) + r.item + std::to_string(r.repetition);
+        // A committed run is never run again: its row keeps the duration it was first stored with.
+        if (committed.count(key)) REQUIRE(committed[key] == r.seconds);
+        committed[key] = r.seconds;
+      }
+    }
+  }
+  const CommandResult final_run = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(final_run.out);
+  REQUIRE(final_run.exit_code == 0);
+  REQUIRE(Fingerprint(dir.Db()) == Fingerprint(dir.Db("reference.sqlite")));
+  REQUIRE(!committed.empty());
+}
+
+TEST_CASE("bad configs and data: one-line errors, and the database stays as it was", "[farm]") {
+  const FarmDir dir("bad", {"late-mover"}, R"({"samples": 8, "runs": 2, "k0": 10, "k1": 10, "colour": 1})");
+  CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("farm.json: unknown key 'colour'"));
+  REQUIRE_FALSE(fs::exists(dir.Db()));
+  std::ofstream(dir.root / "farm.json") << R"({"samples": 8, "runs": 2, "k0": 0, "k1": 10})";
+  REQUIRE_THAT(RunMaskfarm(dir.Args(dir.Db())).out, Catch::Contains("k0 and k1 must be at least 1"));
+  std::ofstream(dir.root / "farm.json") << R"({"samples": 8, "runs": 2, "k0": 100, "k1": 100})";
+  r = RunMaskfarm(dir.Args(dir.Db()));
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("90 frames, fewer than min(k0, k1) = 100"));
+
+  // A good run, then inputs that break: each leaves the database exactly as it was.
+  std::ofstream(dir.root / "farm.json") << kSmallConfig;
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db())).exit_code == 0);
+  const auto before = Counts(dir.Db());
+  const std::string fingerprint = Fingerprint(dir.Db());
+
+  std::ofstream(dir.root / "farm.json") << R"({"samples": 8, "runs": 3, "k0": 10, "k1": 10, "seed": 3})";
+  r = RunMaskfarm(dir.Args(dir.Db()));
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("annotated with another runs; give --redo late-mover"));
+  REQUIRE(Fingerprint(dir.Db()) == fingerprint);
+
+  std::ofstream(dir.root / "farm.json") << kSmallConfig;
+  // Read-only database file.
+  fs::permissions(dir.Db(), fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  if (::geteuid() != 0) {  // root writes regardless of permissions
+    r = RunMaskfarm(dir.Args(dir.Db()) + " --redo late-mover");
+    REQUIRE(r.exit_code == 1);
+  }
+  fs::permissions(dir.Db(), fs::perms::owner_all);
+  REQUIRE(Counts(dir.Db()) == before);
+
+  // Corrupt data: a frame that is no longer a PNG, and a missing mask folder's frame.
+  const fs::path copy = dir.root / "dataset-copy";
+  fs::create_directories(copy);
+  fs::copy(SmallSequence("late-mover"), copy / "late-mover", fs::copy_options::recursive);
+  const auto frames = ReadSequence((copy / "late-mover").string()).frames;
+  std::ofstream(frames[40].image) << "garbage";
+  r = RunMaskfarm("annotate " + copy.string() + " --db " + dir.Db() + " --config " +
+                  (dir.root / "farm.json").string() + " --quiet --redo late-mover");
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains(fs::path(frames[40].image).filename().string() + ": missing or unreadable image"));
+  fs::remove(frames[41].image);
+  r = RunMaskfarm("annotate " + copy.string() + " --db " + dir.Db() + " --config " +
+                  (dir.root / "farm.json").string() + " --quiet");
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains(": missing image"));
+  REQUIRE(Counts(dir.Db()) == before);
+  REQUIRE(Database(dir.Db(), Database::Mode::kReadOnly).IntegrityOk());
+}
+
+TEST_CASE("a database of another schema version is refused", "[farm]") {
+  const fs::path path = fs::temp_directory_path() / "maskfarm_farm_test" / "v99.sqlite";
+  fs::create_directories(path.parent_path());
+  fs::remove(path);
+  { Database db(path.string()); }
+  {
+    // Rewrite the header's user_version (offset 60, big-endian) as an older maskfarm would find it.
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(60);
+    const char v99[4] = {0, 0, 0, 99};
+    f.write(v99, 4);
+  }
+  const CommandResult r = RunMaskfarm("status --db " + path.string());
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("database schema version 99, this maskfarm reads version 1"));
+}
+
+TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[farm][command]") {
+  const std::string command = std::string(MASKFARM_BINARY) +
+                              " slam --sequence {sequence} --out {output} --seed {seed} --mode rgbd";
+  const FarmDir dir("command", {"inversion"},
+                    R"({"samples": 3, "runs": 1, "k0": 10, "k1": 10, "thresholds": [0.5],
+                        "backend": {"type": "command", "command": ")" + command + R"("}})");
+  const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  const Database db(dir.Db(), Database::Mode::kReadOnly);
+  const auto runs = db.Runs("inversion");
+  REQUIRE(runs.size() >= 3 + 3);
+  int tracked = 0;
+  for (const auto& run : runs) {
+    INFO(run.item << " " << run.status << " " << run.stderr_tail);
+    REQUIRE(run.status == "ok");
+    tracked += run.tracked;
+  }
+  REQUIRE(tracked > 0);
+  // Masked images were rendered once per frame and class combination, into the cache.
+  REQUIRE(fs::exists(dir.Db() + ".work/inversion/masked/00000001"));
+}
+
+TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained and recorded", "[farm][command]") {
+  struct Case {
+    const char* name;
+    const char* command;
+    const char* status;
+  };
+  for (const Case& c : {Case{"crash", "kill -SEGV $$", "crashed"},
+                        Case{"hang", "sleep 30", "timeout"},
+                        Case{"garbage", "echo this is not a trajectory > {output}", "failed"},
+                        Case{"columns", "echo 1.5 2 3 > {output}", "failed"}}) {
+    const FarmDir dir(std::string("faulty-") + c.name, {"late-mover"},
+                      std::string(R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "thresholds": [0.5],
+                                     "run_timeout": 1, "retries": 1,
+                                     "backend": {"type": "command", "command": ")") + c.command + R"("}})");
+    const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
+    INFO(c.name << ": " << r.out);
+    REQUIRE(r.exit_code == 0);  // the job goes on: a bad SLAM is a score, not a crash of the farm
+    const Database db(dir.Db(), Database::Mode::kReadOnly);
+    REQUIRE(db.IntegrityOk());
+    for (const auto& run : db.Runs("late-mover")) {
+      REQUIRE(run.status == c.status);
+      REQUIRE(run.tracked == 0);
+      REQUIRE(run.score == 0.0);
+      if (std::string(c.status) != "failed") REQUIRE(run.attempts == 2);  // retried once
+      if (std::string(c.status) == "failed") REQUIRE_THAT(run.stderr_tail, Catch::Contains("trajectory"));
+    }
+    REQUIRE(db.FindSequence("late-mover")->stage == "labelled");
+  }
+}
+
+TEST_CASE("masked images have no features inside the applied masks", "[farm][command]") {
+  const Sequence sequence = ReadSequence(SmallSequence("inversion"));
+  MaskedViewOptions options;
+  options.cache_dir = (fs::temp_directory_path() / "maskfarm_masked_test").string();
+  fs::remove_all(options.cache_dir);
+  const int frame = 60;
+  const std::string masked = MaskedImage(sequence, frame, 1u, options);
+  REQUIRE(masked != sequence.frames[frame].image);
+  REQUIRE(MaskedImage(sequence, frame, 1u, options) == masked);  // cached
+  REQUIRE(MaskedImage(sequence, frame, 0u, options) == sequence.frames[frame].image);
+  const cv::Mat mask = cv::imread(sequence.mask_files[0][frame], cv::IMREAD_GRAYSCALE);
+  auto orb = cv::ORB::create(2000, 1.2f, 4, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, 10);
+  std::vector<cv::KeyPoint> before, after;
+  orb->detect(cv::imread(sequence.frames[frame].image), before);
+  orb->detect(cv::imread(masked), after);
+  auto inside = [&](const std::vector<cv::KeyPoint>& kps) {
+    int n = 0;
+    for (const auto& k : kps) n += mask.at<uint8_t>(cv::Point(k.pt)) != 0;
+    return n;
+  };
+  REQUIRE(inside(before) > 100);
+  REQUIRE(inside(after) < inside(before) / 20);
+}
