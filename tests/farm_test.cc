@@ -199,6 +199,10 @@ TEST_CASE("bad configs and data: one-line errors, and the database stays as it w
   }
   fs::permissions(dir.Db(), fs::perms::owner_all);
   REQUIRE(Counts(dir.Db()) == before);
+  // A database on a read-only file system (root cannot write there either).
+  r = RunMaskfarm(dir.Args("/proc/maskfarm-test.sqlite"));
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("/proc/maskfarm-test.sqlite"));
 
   // Corrupt data: a frame that is no longer a PNG, and a missing mask folder's frame.
   const fs::path copy = dir.root / "dataset-copy";
