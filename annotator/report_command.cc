@@ -1,6 +1,7 @@
 #include "annotator/annotation_job.h"
 #include "annotator/command_line.h"
 #include "annotator/results.h"
+#include "dataset/sequence.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -8,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 namespace maskfarm {
 
@@ -29,35 +29,16 @@ std::string Row(const std::string& name, const ItemSummary& s) {
          Cell(s.usm, 3) + " | " + std::to_string(s.failures) + "/" + std::to_string(s.runs) + " |\n";
 }
 
-// oracle.txt of a synthetic sequence, per frame and class (in the sequence's class order).
-std::vector<std::vector<int>> ReadOracleFile(const SequenceRecord& s) {
-  std::ifstream in(fs::path(s.root) / "oracle.txt");
-  if (!in) return {};
-  std::vector<std::string> columns;
-  std::vector<std::vector<int>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream tokens(line);
-    if (line.rfind("# timestamp", 0) == 0) {
-      std::string word;
-      tokens >> word >> word;
-      while (tokens >> word) columns.push_back(word);
-      continue;
-    }
-    if (line.empty() || line[0] == '#') continue;
-    double stamp;
-    tokens >> stamp;
-    std::vector<int> row(s.classes.size(), 0);
-    for (size_t k = 0; k < columns.size(); ++k) {
-      int value = 0;
-      tokens >> value;
-      for (size_t c = 0; c < s.classes.size(); ++c) {
-        if (s.classes[c] == columns[k]) row[c] = value;
-      }
-    }
-    rows.push_back(row);
+// The oracle of a synthetic sequence, or nothing.
+std::vector<std::vector<uint8_t>> OracleOf(const SequenceRecord& s) {
+  const fs::path path = fs::path(s.root) / "oracle.txt";
+  if (!fs::exists(path)) return {};
+  try {
+    return ReadOracleFile(path.string(), s.classes, s.frames);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "report: " << e.what() << " (oracle not drawn)\n";
+    return {};
   }
-  return static_cast<int>(rows.size()) == s.frames ? rows : std::vector<std::vector<int>>{};
 }
 
 // Per class: the normalised R curve, the chosen threshold, the label and the oracle, over frames.
@@ -67,7 +48,7 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
   const int classes = static_cast<int>(s.classes.size());
   cv::Mat image(40 + panel * classes, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const auto label = LabelMatrix(*r.label, s.frames, classes);
-  const auto oracle = ReadOracleFile(s);
+  const auto oracle = OracleOf(s);
   auto x_of = [&](int f) { return margin + static_cast<int>((width - 2 * margin) * (f + 0.5) / s.frames); };
   cv::putText(image, s.name + ": normalised R, threshold, label (blue), oracle (red)", {margin, 26},
               cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);

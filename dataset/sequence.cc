@@ -50,8 +50,13 @@ bool Sequence::Supports(SensorMode mode) const {
 
 std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence) {
   if (sequence.oracle.empty()) throw std::runtime_error(sequence.root + ": no oracle.txt");
-  std::ifstream in(sequence.oracle);
-  if (!in) throw std::runtime_error(sequence.oracle + ": cannot open file");
+  return ReadOracleFile(sequence.oracle, sequence.classes, sequence.Frames());
+}
+
+std::vector<std::vector<uint8_t>> ReadOracleFile(const std::string& path,
+                                                 const std::vector<std::string>& classes, int frames) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
   std::vector<std::string> columns;
   std::vector<std::vector<uint8_t>> rows;
   std::string line;
@@ -72,21 +77,19 @@ std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence) {
     int value;
     while (tokens >> value) row.push_back(static_cast<uint8_t>(value != 0));
     if (row.size() != columns.size()) {
-      throw std::runtime_error(sequence.oracle + ":" + std::to_string(number) + ": expected " +
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": expected " +
                                std::to_string(columns.size()) + " class values");
     }
     rows.push_back(row);
   }
-  if (static_cast<int>(rows.size()) != sequence.Frames()) {
-    throw std::runtime_error(sequence.oracle + ": " + std::to_string(rows.size()) +
-                             " rows for " + std::to_string(sequence.Frames()) + " frames");
+  if (static_cast<int>(rows.size()) != frames) {
+    throw std::runtime_error(path + ": " + std::to_string(rows.size()) + " rows for " +
+                             std::to_string(frames) + " frames");
   }
-  // Reorder into the sequence's class order; a class the oracle does not list never moves.
-  std::vector<std::vector<uint8_t>> oracle(rows.size(),
-                                           std::vector<uint8_t>(sequence.classes.size(), 0));
-  for (size_t c = 0; c < sequence.classes.size(); ++c) {
+  std::vector<std::vector<uint8_t>> oracle(rows.size(), std::vector<uint8_t>(classes.size(), 0));
+  for (size_t c = 0; c < classes.size(); ++c) {
     for (size_t k = 0; k < columns.size(); ++k) {
-      if (columns[k] != sequence.classes[c]) continue;
+      if (columns[k] != classes[c]) continue;
       for (size_t f = 0; f < rows.size(); ++f) oracle[f][c] = rows[f][k];
     }
   }

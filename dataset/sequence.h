@@ -67,8 +67,12 @@ struct Sequence {
   bool Supports(SensorMode mode) const;
 };
 
-// Per frame and class, 1 when the class moves (synthetic oracle.txt), in the sequence's class
-// order. Throws std::runtime_error naming the file when it does not match the sequence.
+// Per frame and class, 1 when the class moves (synthetic oracle.txt), in the given class order (a
+// class the file does not list never moves). Throws std::runtime_error naming the file when it
+// cannot be read or its rows do not match `frames`.
+std::vector<std::vector<uint8_t>> ReadOracleFile(const std::string& path,
+                                                 const std::vector<std::string>& classes, int frames);
+// The same for a sequence's own oracle.txt.
 std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence);
 
 }  // namespace maskfarm

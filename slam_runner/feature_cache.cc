@@ -1,6 +1,7 @@
 #include "slam_runner/feature_cache.h"
 
 #include "dataset/semantic_masks.h"
+#include "slam_runner/hamming.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -142,17 +143,6 @@ void DetectPool(const cv::Mat& gray, const FeatureCacheOptions& o, int cols, int
   }
 }
 
-int Hamming(const uint8_t* a, const uint8_t* b) {
-  int d = 0;
-  for (int i = 0; i < 32; i += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a + i, 8);
-    std::memcpy(&y, b + i, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  return d;
-}
-
 // Depth from a rectified stereo pair: each left keypoint is matched along its row (within the
 // pyramid's scale) against the right pool; depth = fx * baseline / disparity.
 std::vector<float> StereoDepth(const std::vector<cv::KeyPoint>& left, const cv::Mat& left_desc,
@@ -173,25 +163,19 @@ std::vector<float> StereoDepth(const std::vector<cv::KeyPoint>& left, const cv::
   for (size_t i = 0; i < left.size(); ++i) {
     const auto& k = left[i];
     const int band = static_cast<int>(std::ceil(2.0 * std::pow(o.scale_factor, k.octave)));
-    int best = 256, second = 256, best_j = -1;
+    BestTwoMatches match;
     const int row = static_cast<int>(std::lround(k.pt.y));
     for (int r = std::max(0, row - band); r <= std::min(right_gray.rows - 1, row + band); ++r) {
       for (int j : by_row[static_cast<size_t>(r)]) {
         const auto& q = right[static_cast<size_t>(j)];
         const double disparity = k.pt.x - q.pt.x;
         if (disparity < 0.5 || disparity > max_disparity || std::abs(q.octave - k.octave) > 1) continue;
-        const int d = Hamming(left_desc.ptr<uint8_t>(static_cast<int>(i)), right_desc.ptr<uint8_t>(j));
-        if (d < best) {
-          second = best;
-          best = d;
-          best_j = j;
-        } else if (d < second) {
-          second = d;
-        }
+        match.Offer(HammingDistance(left_desc.ptr<uint8_t>(static_cast<int>(i)), right_desc.ptr<uint8_t>(j)),
+                    static_cast<uint32_t>(j));
       }
     }
-    if (best_j >= 0 && best < 50 && best < 0.9 * second) {
-      const double disparity = k.pt.x - right[static_cast<size_t>(best_j)].pt.x;
+    if (match.Accept(49, 0.9)) {
+      const double disparity = k.pt.x - right[match.index].pt.x;
       const double z = c.fx * c.baseline / disparity;
       if (z < o.max_depth) depth[i] = static_cast<float>(z);
     }

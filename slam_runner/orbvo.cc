@@ -1,6 +1,7 @@
 #include "slam_runner/orbvo.h"
 
 #include "slam_runner/feature_selection.h"
+#include "slam_runner/hamming.h"
 #include "slam_runner/orbvo_map.h"
 
 #include <opencv2/calib3d.hpp>
@@ -22,17 +23,6 @@ void OrbvoOptions::Check() const {
 }
 
 namespace {
-
-int Hamming(const uint8_t* a, const uint8_t* b) {
-  int d = 0;
-  for (int i = 0; i < 32; i += 8) {
-    uint64_t x, y;
-    std::memcpy(&x, a + i, 8);
-    std::memcpy(&y, b + i, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  return d;
-}
 
 struct Match {
   const MapPoint* point;
@@ -188,6 +178,14 @@ class Tracker {
     return true;
   }
 
+  // A feature keeps the map point that matched it best.
+  void Claim(const BestTwoMatches& match, const MapPoint& point, bool in_newest) {
+    if (match.best >= best_distance_[match.index]) return;
+    best_distance_[match.index] = match.best;
+    best_point_[match.index] = &point;
+    best_newest_[match.index] = in_newest;
+  }
+
   // Projects the local map with `guess` and matches each point to the closest descriptor nearby.
   void SearchByProjection(const Eigen::Isometry3d& guess, double radius_factor, std::vector<Match>& matches) {
     index_.Build(*features_, selected_, calibration_.width, calibration_.height);
@@ -202,27 +200,15 @@ class Tracker {
         const Eigen::Vector2d uv = camera_.Project(p);
         if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
         const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
-        int best = 256, second = 256;
-        uint32_t best_i = 0;
+        BestTwoMatches match;
         index_.ForEachNear(uv.x(), uv.y(), radius, [&](uint32_t i) {
           if (std::abs(static_cast<int>(features_->octave[i]) - point.octave) > 1) return;
           const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
           if (dx * dx + dy * dy > radius * radius) return;
-          const int d = Hamming(point.descriptor.data(), features_->Descriptor(i));
-          if (d < best) {
-            second = best;
-            best = d;
-            best_i = i;
-          } else if (d < second) {
-            second = d;
-          }
+          match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
         });
-        if (best > options_.max_descriptor_distance || best >= options_.match_ratio * second) continue;
-        if (best < best_distance_[best_i]) {
-          best_distance_[best_i] = best;
-          best_point_[best_i] = &point;
-          best_newest_[best_i] = &keyframe == newest;
-        }
+        if (!match.Accept(options_.max_descriptor_distance, options_.match_ratio)) continue;
+        Claim(match, point, &keyframe == newest);
       }
     }
     matches.clear();
@@ -273,22 +259,9 @@ class Tracker {
     best_newest_.assign(features_->count, 0);
     for (const Keyframe& keyframe : map_.Keyframes()) {
       for (const MapPoint& point : keyframe.points) {
-        int best = 256, second = 256;
-        uint32_t best_i = 0;
-        for (uint32_t i : selected_) {
-          const int d = Hamming(point.descriptor.data(), features_->Descriptor(i));
-          if (d < best) {
-            second = best;
-            best = d;
-            best_i = i;
-          } else if (d < second) {
-            second = d;
-          }
-        }
-        if (best > 50 || best >= 0.75 * second || best >= best_distance_[best_i]) continue;
-        best_distance_[best_i] = best;
-        best_point_[best_i] = &point;
-        best_newest_[best_i] = &keyframe == newest;
+        BestTwoMatches match;
+        for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
+        if (match.Accept(50, 0.75)) Claim(match, point, &keyframe == newest);
       }
     }
     for (uint32_t i : selected_) {
@@ -358,22 +331,13 @@ class Tracker {
     std::vector<int> distance(features_->count, 256);
     for (size_t v = 0; v < view.size(); ++v) {
       if (view[v].mapped) continue;
-      int best = 256, second = 256;
-      uint32_t best_i = 0;
+      BestTwoMatches match;
       for (uint32_t i : selected_) {
-        if (skip && (*skip)[i]) continue;
-        const int d = Hamming(view[v].descriptor.data(), features_->Descriptor(i));
-        if (d < best) {
-          second = best;
-          best = d;
-          best_i = i;
-        } else if (d < second) {
-          second = d;
-        }
+        if (!(skip && (*skip)[i])) match.Offer(HammingDistance(view[v].descriptor.data(), features_->Descriptor(i)), i);
       }
-      if (best > 50 || best >= 0.8 * second || best >= distance[best_i]) continue;
-      distance[best_i] = best;
-      taken[best_i] = static_cast<int>(v);
+      if (!match.Accept(50, 0.8) || match.best >= distance[match.index]) continue;
+      distance[match.index] = match.best;
+      taken[match.index] = static_cast<int>(v);
     }
     for (uint32_t i : selected_) {
       if (taken[i] >= 0) pairs.emplace_back(static_cast<size_t>(taken[i]), i);
