@@ -58,10 +58,10 @@ int RunSlam(const po::variables_map& v) {
   FeatureCacheOptions cache_options;
   cache_options.mode = mode;
   const auto start = std::chrono::steady_clock::now();
-  const FeatureCache cache = v.count("cache") && std::ifstream(v["cache"].as<std::string>()).good()
-                                 ? FeatureCache::Load(v["cache"].as<std::string>())
-                                 : FeatureCache::Build(sequence, cache_options);
-  if (v.count("cache")) cache.Save(v["cache"].as<std::string>());
+  const bool cached = v.count("cache") && std::ifstream(v["cache"].as<std::string>()).good();
+  const FeatureCache cache = cached ? FeatureCache::Load(v["cache"].as<std::string>())
+                                    : FeatureCache::Build(sequence, cache_options);
+  if (v.count("cache") && !cached) cache.Save(v["cache"].as<std::string>());
   const double cache_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (cache.Frames() != sequence.Frames() || cache.Mode() != mode) {

@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
                               (dir / "dataset" / "late-mover").string() + " 2>/dev/null";
     if (std::system(synth.c_str()) != 0) return 1;
   }
-  std::ofstream(dir / "farm.json") << R"({"samples": 40, "runs": 3, "seed": 1})";
+  // A fifth of the paper's 200 x 10 runs per sequence: enough that stage barriers amortise as
+  // they do in a real annotation.
+  std::ofstream(dir / "farm.json") << R"({"samples": 100, "runs": 4, "seed": 1})";
   fs::remove(dir / "bench.sqlite");
   Annotate(maskfarm, dir, 2, "");  // warm-up: builds the feature cache, fills the page cache
 

@@ -352,7 +352,8 @@ void FeatureCache::Index() {
 }
 
 void FeatureCache::Save(const std::string& path) const {
-  const std::string partial = path + ".partial";
+  // Unique per process: concurrent writers of the same cache must not share a partial file.
+  const std::string partial = path + ".partial-" + std::to_string(::getpid());
   {
     std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data_), static_cast<std::streamsize>(size_));
