@@ -11,6 +11,16 @@ namespace maskfarm {
 
 namespace {
 
+// SQLite's message, with what it usually means for I/O failures.
+std::string ErrorText(sqlite3* db, const char* message = nullptr) {
+  std::string text = message ? message : sqlite3_errmsg(db);
+  const int code = sqlite3_extended_errcode(db) & 0xff;
+  if (code == SQLITE_FULL) text += " (the disk is full)";
+  if (code == SQLITE_IOERR) text += " (disk full, or the file system is read-only or failing)";
+  if (code == SQLITE_READONLY) text += " (the file or its folder is read-only)";
+  return text;
+}
+
 // A prepared statement: binds by position (1-based), steps, reads columns; finalised on scope exit.
 class Statement {
  public:
@@ -78,7 +88,7 @@ class Statement {
     if (rc != SQLITE_OK) Fail();
   }
   [[noreturn]] void Fail() const {
-    throw std::runtime_error(path_ + ": " + sqlite3_errmsg(db_));
+    throw std::runtime_error(path_ + ": " + ErrorText(db_));
   }
   sqlite3* db_;
   const std::string& path_;
@@ -134,7 +144,7 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
   const int flags = mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY
                                             : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
   if (sqlite3_open_v2(path.c_str(), &handle_, flags, nullptr) != SQLITE_OK) {
-    const std::string message = handle_ ? sqlite3_errmsg(handle_) : "out of memory";
+    const std::string message = handle_ ? ErrorText(handle_) : "out of memory";
     sqlite3_close(handle_);
     handle_ = nullptr;
     throw std::runtime_error(path + ": cannot open database: " + message);
@@ -179,7 +189,7 @@ int Database::SchemaVersion() const {
 void Database::Execute(const std::string& sql) const {
   char* error = nullptr;
   if (sqlite3_exec(handle_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error ? error : sqlite3_errmsg(handle_);
+    const std::string message = ErrorText(handle_, error);
     sqlite3_free(error);
     throw std::runtime_error(path_ + ": " + message);
   }

@@ -316,3 +316,36 @@ TEST_CASE("masked images have no features inside the applied masks", "[farm][com
   REQUIRE(inside(before) > 100);
   REQUIRE(inside(after) < inside(before) / 20);
 }
+
+TEST_CASE("a full disk stops the job with a clear message; the database stays as it was", "[farm]") {
+  const fs::path mount = fs::temp_directory_path() / "maskfarm_full_disk";
+  fs::create_directories(mount);
+  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=6m tmpfs " + mount.string() + " 2>/dev/null").c_str()) != 0) {
+    WARN("skipped: mounting a small tmpfs needs root and mount(8)");
+    return;
+  }
+  struct Unmount {
+    fs::path path;
+    ~Unmount() { std::system(("umount " + path.string()).c_str()); }
+  } unmount{mount};
+  const FarmDir dir("full", {"late-mover", "two-class"}, kSmallConfig);
+  const std::string db = (mount / "labels.sqlite").string();
+  REQUIRE(RunMaskfarm(dir.Args(db) + " --sequences late-mover").exit_code == 0);
+  {
+    // Fill what is left, then give back a little: enough to open the database, not to go on.
+    std::ofstream filler(mount / "filler", std::ios::binary);
+    const std::string block(64 * 1024, '\0');
+    while (filler.write(block.data(), static_cast<std::streamsize>(block.size()))) {
+    }
+  }
+  fs::resize_file(mount / "filler", fs::file_size(mount / "filler") - 256 * 1024);
+  const auto before = Counts(db);
+  const CommandResult r = RunMaskfarm(dir.Args(db));
+  INFO(r.out);
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("disk full") || Catch::Contains("No space left") ||
+                          Catch::Contains("database or disk is full"));
+  REQUIRE(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  REQUIRE(Counts(db) == before);
+  REQUIRE(Database(db, Database::Mode::kReadOnly).IntegrityOk());
+}
