@@ -56,7 +56,8 @@ std::vector<Eigen::Isometry3d> CameraPath(int frames, const std::vector<TravelPh
     smooth[static_cast<size_t>(f)] /= n;
   }
   const double heading0 = Uniform(rng, -0.35, 0.35);  // from +x, in the x-z plane
-  const double curvature = Uniform(rng, 0.4, 0.8) * (rng.uniform(0, 2) ? 1 : -1);
+  const double bend = Uniform(rng, 0.4, 0.8);
+  const double curvature = rng.uniform(0, 2) ? bend : -bend;
   const double yaw_amplitude = Uniform(rng, 0.03, 0.06), pitch_amplitude = Uniform(rng, 0.02, 0.04);
   const double phase_a = Uniform(rng, 0, 2 * M_PI), phase_b = Uniform(rng, 0, 2 * M_PI);
   std::vector<Eigen::Isometry3d> poses;
@@ -145,6 +146,27 @@ Eigen::Vector3d CoveringBox(const Scene& scene, double distance, double fraction
           fraction_y * distance * (c.height / 2.0) / c.fy, half_depth};
 }
 
+// A rich-textured box of class `cls` in front of the first camera, covering part of the view. The
+// draws are made one statement at a time: the order in which C++ evaluates function arguments is
+// unspecified, and scenes must be the same with every compiler.
+struct CoveringObject {
+  const char* cls;
+  double distance[2], cover_x[2], cover_y[2];
+  double half_depth;
+  double offset_x[2] = {0, 0}, offset_y[2] = {0, 0};
+};
+
+SceneObject DrawObject(Scene& scene, cv::RNG& rng, const CoveringObject& o) {
+  const double d = Uniform(rng, o.distance[0], o.distance[1]);
+  const double cover_x = Uniform(rng, o.cover_x[0], o.cover_x[1]);
+  const double cover_y = Uniform(rng, o.cover_y[0], o.cover_y[1]);
+  const double offset_x = Uniform(rng, o.offset_x[0], o.offset_x[1]);
+  const double offset_y = Uniform(rng, o.offset_y[0], o.offset_y[1]);
+  const int texture = AddTexture(scene, rng, kRich);
+  return PlaceObject(scene, o.cls, CoveringBox(scene, d, cover_x, cover_y, o.half_depth), d,
+                     {offset_x, offset_y}, texture);
+}
+
 }  // namespace
 
 void ScenarioOptions::Check() const {
@@ -189,11 +211,8 @@ Scene BuildScenario(const ScenarioOptions& options) {
                                        {stop, Uniform(rng, 0.7, 1.0)},
                                        {1.0, Uniform(rng, 0.05, 0.12)}}, rng);
     TextureRoom(scene, rng, kMedium, kMedium);
-    const double d = Uniform(rng, 1.2, 1.5);
-    SceneObject object = PlaceObject(scene, "dynamic", CoveringBox(scene, d, Uniform(rng, 0.75, 0.85),
-                                                                   Uniform(rng, 0.7, 0.8), 0.15),
-                                     d, {Uniform(rng, -0.05, 0.05), Uniform(rng, 0.0, 0.08)},
-                                     AddTexture(scene, rng, kRich));
+    SceneObject object = DrawObject(
+        scene, rng, {"dynamic", {1.2, 1.5}, {0.75, 0.85}, {0.7, 0.8}, 0.15, {-0.05, 0.05}, {0.0, 0.08}});
     FollowCamera(scene, object, FrameAt(scene, start), FrameAt(scene, stop), 0.0, rng);
     scene.objects.push_back(object);
   } else if (options.name == "static-dominant") {
@@ -201,11 +220,7 @@ Scene BuildScenario(const ScenarioOptions& options) {
     // moderately textured room, too few features to track.
     scene.camera_pose = CameraPath(n, {{1.0, Uniform(rng, 0.2, 0.35)}}, rng);
     TextureRoom(scene, rng, kMedium, kMedium);
-    const double d = Uniform(rng, 0.9, 1.1);
-    scene.objects.push_back(PlaceObject(scene, "dynamic",
-                                        CoveringBox(scene, d, Uniform(rng, 0.9, 0.97),
-                                                    Uniform(rng, 0.88, 0.95), 0.15),
-                                        d, {0.0, 0.0}, AddTexture(scene, rng, kRich)));
+    scene.objects.push_back(DrawObject(scene, rng, {"dynamic", {0.9, 1.1}, {0.9, 0.97}, {0.88, 0.95}, 0.15}));
   } else if (options.name == "late-mover") {
     // Static and close at first (masking it loses tracking), then it walks with the camera and
     // falls back a little, uncovering enough room to track on (masking it is then the only way
@@ -214,11 +229,7 @@ Scene BuildScenario(const ScenarioOptions& options) {
     scene.camera_pose = CameraPath(n, {{start, Uniform(rng, 0.12, 0.2)},
                                        {1.0, Uniform(rng, 0.8, 1.1)}}, rng);
     TextureRoom(scene, rng, kMedium, kMedium);
-    const double d = Uniform(rng, 0.9, 1.1);
-    SceneObject object = PlaceObject(scene, "dynamic",
-                                     CoveringBox(scene, d, Uniform(rng, 0.9, 0.97),
-                                                 Uniform(rng, 0.88, 0.95), 0.15),
-                                     d, {0.0, 0.0}, AddTexture(scene, rng, kRich));
+    SceneObject object = DrawObject(scene, rng, {"dynamic", {0.9, 1.1}, {0.9, 0.97}, {0.88, 0.95}, 0.15});
     FollowCamera(scene, object, FrameAt(scene, start), n, Uniform(rng, 0.5, 0.7), rng);
     scene.objects.push_back(object);
   } else if (options.name == "two-class") {
@@ -230,35 +241,32 @@ Scene BuildScenario(const ScenarioOptions& options) {
                                        {1.0, Uniform(rng, 0.05, 0.12)}}, rng);
     TextureRoom(scene, rng, kPlain, kPlain);
     const double person_d = Uniform(rng, 1.1, 1.3);
-    SceneObject person = PlaceObject(scene, "person", {Uniform(rng, 0.28, 0.34), 0.85, 0.15},
-                                     person_d, {Uniform(rng, -0.45, -0.3), 0.05},
-                                     AddTexture(scene, rng, kRich));
+    const double person_half_width = Uniform(rng, 0.28, 0.34);
+    const double person_x = Uniform(rng, -0.45, -0.3);
+    const int person_texture = AddTexture(scene, rng, kRich);
+    SceneObject person = PlaceObject(scene, "person", {person_half_width, 0.85, 0.15}, person_d,
+                                     {person_x, 0.05}, person_texture);
     FollowCamera(scene, person, FrameAt(scene, start), FrameAt(scene, stop), 0.0, rng);
     const double car_d = Uniform(rng, 2.6, 3.0);
-    SceneObject car = PlaceObject(scene, "car", {Uniform(rng, 1.1, 1.3), 0.6, 0.9}, car_d,
-                                  {Uniform(rng, 0.4, 0.6), 0.9}, AddTexture(scene, rng, kRich));
+    const double car_half_width = Uniform(rng, 1.1, 1.3);
+    const double car_x = Uniform(rng, 0.4, 0.6);
+    const int car_texture = AddTexture(scene, rng, kRich);
+    SceneObject car = PlaceObject(scene, "car", {car_half_width, 0.6, 0.9}, car_d, {car_x, 0.9}, car_texture);
     scene.objects.push_back(car);
     scene.objects.push_back(person);
   } else if (options.name == "static") {
     // Nothing moves: the reference for how well the SLAM tracks when masking does not matter.
     scene.camera_pose = CameraPath(n, {{1.0, Uniform(rng, 0.6, 0.9)}}, rng);
     TextureRoom(scene, rng, kRich, kMedium);
-    const double d = Uniform(rng, 1.8, 2.2);
-    scene.objects.push_back(PlaceObject(scene, "dynamic",
-                                        CoveringBox(scene, d, Uniform(rng, 0.3, 0.4),
-                                                    Uniform(rng, 0.3, 0.4), 0.3),
-                                        d, {Uniform(rng, -0.2, 0.2), 0.0},
-                                        AddTexture(scene, rng, kRich)));
+    scene.objects.push_back(
+        DrawObject(scene, rng, {"dynamic", {1.8, 2.2}, {0.3, 0.4}, {0.3, 0.4}, 0.3, {-0.2, 0.2}}));
   } else {  // static-start
     // Monocular false start: the object moves while the SLAM initialises, then stands still.
     const double stop = Uniform(rng, 0.12, 0.18);
     scene.camera_pose = CameraPath(n, {{stop, Uniform(rng, 0.12, 0.2)},
                                        {1.0, Uniform(rng, 0.5, 0.7)}}, rng);
     TextureRoom(scene, rng, kRich, kMedium);
-    const double d = Uniform(rng, 1.3, 1.6);
-    SceneObject object = PlaceObject(scene, "dynamic", CoveringBox(scene, d, Uniform(rng, 0.6, 0.7),
-                                                                   Uniform(rng, 0.6, 0.7), 0.15),
-                                     d, {0.0, 0.0}, AddTexture(scene, rng, kRich));
+    SceneObject object = DrawObject(scene, rng, {"dynamic", {1.3, 1.6}, {0.6, 0.7}, {0.6, 0.7}, 0.15});
     FollowCamera(scene, object, 1, FrameAt(scene, stop), 0.0, rng);
     scene.objects.push_back(object);
   }
