@@ -26,4 +26,6 @@ add_test(NAME synthetic_test_data
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_test_data.sh $<TARGET_FILE:maskfarm>
           ${CMAKE_BINARY_DIR}/test-data)
 set_tests_properties(synthetic_test_data PROPERTIES FIXTURES_SETUP synthetic_data TIMEOUT 600)
-catch_discover_tests(maskfarm_tests PROPERTIES FIXTURES_REQUIRED synthetic_data)
+# --warn NoTests: a test name that matches nothing (CTest splits names at ";") fails instead of
+# passing silently.
+catch_discover_tests(maskfarm_tests EXTRA_ARGS --warn NoTests PROPERTIES FIXTURES_REQUIRED synthetic_data)

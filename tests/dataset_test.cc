@@ -174,7 +174,7 @@ TEST_CASE("KITTI odometry and EuRoC folders", "[dataset]") {
   REQUIRE(e.calibration.distortion.size() == 4);
 }
 
-TEST_CASE("a dataset folder holds sequences; each says its layout", "[dataset]") {
+TEST_CASE("a dataset folder holds sequences, and each says its layout", "[dataset]") {
   const fs::path root = Scratch("dataset");
   fs::copy(TumFolder("rgbd_dataset_freiburg1_a"), root / "rgbd_dataset_freiburg1_a", fs::copy_options::recursive);
   fs::copy(TumFolder("rgbd_dataset_freiburg1_b"), root / "rgbd_dataset_freiburg1_b", fs::copy_options::recursive);

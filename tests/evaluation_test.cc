@@ -119,7 +119,7 @@ TEST_CASE("too few pairs and degenerate configurations give a status, never NaN"
   REQUIRE_FALSE(r.ate.has_value());
 }
 
-TEST_CASE("TUM association is one to one, closest first; evo's is nearest per pose",
+TEST_CASE("TUM association is one to one, closest first, and evo's is nearest per pose",
           "[evaluation]") {
   const std::vector<double> ref = {1.00, 1.03, 1.06, 2.00};
   const std::vector<double> est = {1.01, 1.015, 1.05, 3.00};
@@ -185,7 +185,7 @@ TEST_CASE("bad trajectory files are errors naming file and line", "[evaluation][
   REQUIRE_THAT(error_of("missing/none.txt", ""), Catch::Contains("cannot open"));
 }
 
-TEST_CASE("KITTI poses with and without times; EuRoC CSV", "[evaluation][io]") {
+TEST_CASE("KITTI poses with and without times, and EuRoC CSV", "[evaluation][io]") {
   const std::string pose = "1 0 0 0.5 0 1 0 0.25 0 0 1 2\n";
   const fs::path poses = WriteFile("poses.txt", pose + pose);
   const Trajectory plain = ReadKittiTrajectory(poses.string());

@@ -317,7 +317,7 @@ TEST_CASE("masked images have no features inside the applied masks", "[farm][com
   REQUIRE(inside(after) < inside(before) / 20);
 }
 
-TEST_CASE("a full disk stops the job with a clear message; the database stays as it was", "[farm]") {
+TEST_CASE("a full disk stops the job with a clear message, and the database stays as it was", "[farm]") {
   const fs::path mount = fs::temp_directory_path() / "maskfarm_full_disk";
   fs::create_directories(mount);
   if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=6m tmpfs " + mount.string() + " 2>/dev/null").c_str()) != 0) {
