@@ -178,12 +178,18 @@ Trajectory ReadTumTrajectory(const std::string& path, DuplicateStamps duplicates
   return trajectory;
 }
 
-std::vector<double> ReadTimesFile(const std::string& path) {
-  const std::vector<Row> rows = ReadTable(path, 1, 1, "1 value: timestamp");
+// The first column of a table as increasing stamps.
+static std::vector<double> ReadStampColumn(const std::string& path, size_t max_columns,
+                                           const std::string& expected) {
+  const std::vector<Row> rows = ReadTable(path, 1, max_columns, expected);
   std::vector<double> stamps;
   for (const Row& r : rows) stamps.push_back(r.values[0]);
   CheckIncreasing(path, rows, stamps);
   return stamps;
+}
+
+std::vector<double> ReadTimesFile(const std::string& path) {
+  return ReadStampColumn(path, 1, "1 value: timestamp");
 }
 
 Trajectory ReadKittiTrajectory(const std::string& path, const std::string& times_path) {
@@ -251,11 +257,7 @@ void WriteTumTrajectory(const std::string& path, const Trajectory& trajectory) {
 }
 
 std::vector<double> ReadFrameStamps(const std::string& path) {
-  const std::vector<Row> rows = ReadTable(path, 1, 0, "a timestamp, then optionally a file name");
-  std::vector<double> stamps;
-  for (const Row& r : rows) stamps.push_back(r.values[0]);
-  CheckIncreasing(path, rows, stamps);
-  return stamps;
+  return ReadStampColumn(path, 0, "a timestamp, then optionally a file name");
 }
 
 }  // namespace maskfarm
