@@ -4,4 +4,4 @@ maskfarm_library(maskfarm_aggregator
   normalized_r.cc
   candidates.cc
   selection.cc)
-target_link_libraries(maskfarm_aggregator PUBLIC Eigen3::Eigen PRIVATE TBB::tbb)
+target_link_libraries(maskfarm_aggregator PUBLIC maskfarm_core Eigen3::Eigen PRIVATE TBB::tbb)

@@ -11,19 +11,25 @@ namespace maskfarm {
 
 namespace {
 
-void CheckInputs(const std::vector<MaskMatrix>& masks, const std::vector<double>& scores) {
+// A mask as a frames x classes matrix, without a copy: TemporalMask stores class after class,
+// which is Eigen's column-major order.
+using MaskView = Eigen::Map<const Eigen::Matrix<uint8_t, Eigen::Dynamic, Eigen::Dynamic>>;
+
+MaskView AsMatrix(const TemporalMask& m) { return {m.bits.data(), m.frames, m.classes}; }
+
+void CheckInputs(const std::vector<TemporalMask>& masks, const std::vector<double>& scores) {
   if (masks.size() != scores.size()) {
     throw std::invalid_argument("R needs one score per mask: " + std::to_string(masks.size()) +
                                 " masks, " + std::to_string(scores.size()) + " scores");
   }
   if (masks.empty()) throw std::invalid_argument("R needs at least one sampled mask");
   for (size_t z = 1; z < masks.size(); ++z) {
-    if (masks[z].rows() != masks[0].rows() || masks[z].cols() != masks[0].cols()) {
+    if (masks[z].frames != masks[0].frames || masks[z].classes != masks[0].classes) {
       throw std::invalid_argument("sampled mask " + std::to_string(z) + " is " +
-                                  std::to_string(masks[z].rows()) + "x" +
-                                  std::to_string(masks[z].cols()) + ", mask 0 is " +
-                                  std::to_string(masks[0].rows()) + "x" +
-                                  std::to_string(masks[0].cols()));
+                                  std::to_string(masks[z].frames) + "x" +
+                                  std::to_string(masks[z].classes) + ", mask 0 is " +
+                                  std::to_string(masks[0].frames) + "x" +
+                                  std::to_string(masks[0].classes));
     }
   }
 }
@@ -50,12 +56,12 @@ std::vector<double> PairwiseWeights(const std::vector<double>& scores, const Noi
   return weights;
 }
 
-Eigen::MatrixXd ComputeR(const std::vector<MaskMatrix>& masks, const std::vector<double>& scores,
+Eigen::MatrixXd ComputeR(const std::vector<TemporalMask>& masks, const std::vector<double>& scores,
                          const NoiseModel& noise) {
   CheckInputs(masks, scores);
   const std::vector<double> weights = PairwiseWeights(scores, noise);
-  const Eigen::Index frames = masks[0].rows();
-  const Eigen::Index classes = masks[0].cols();
+  const Eigen::Index frames = masks[0].frames;
+  const Eigen::Index classes = masks[0].classes;
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(frames, classes);
   // Parallel over frame blocks: each block's sum runs over z in a fixed order, so the result is
   // bit-identical for any thread count.
@@ -67,23 +73,23 @@ Eigen::MatrixXd ComputeR(const std::vector<MaskMatrix>& masks, const std::vector
     for (size_t z = 0; z < masks.size(); ++z) {
       if (weights[z] == 0.0) continue;
       r.middleRows(begin, rows).noalias() +=
-          weights[z] * masks[z].middleRows(begin, rows).cast<double>();
+          weights[z] * AsMatrix(masks[z]).middleRows(begin, rows).cast<double>();
     }
   });
   return r;
 }
 
-Eigen::MatrixXd ComputeRNaive(const std::vector<MaskMatrix>& masks,
+Eigen::MatrixXd ComputeRNaive(const std::vector<TemporalMask>& masks,
                               const std::vector<double>& scores, const NoiseModel& noise,
                               size_t first_rows) {
   CheckInputs(masks, scores);
   const size_t q = masks.size();
-  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(masks[0].rows(), masks[0].cols());
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(masks[0].frames, masks[0].classes);
   for (size_t x = 0; x < std::min(q, first_rows); ++x) {
-    const Eigen::MatrixXd mx = masks[x].cast<double>();
+    const Eigen::MatrixXd mx = AsMatrix(masks[x]).cast<double>();
     for (size_t y = 0; y < q; ++y) {
       if (x == y || !noise.Significant(scores[x], scores[y])) continue;
-      r += (scores[y] - scores[x]) * (masks[y].cast<double>() - mx);
+      r += (scores[y] - scores[x]) * (AsMatrix(masks[y]).cast<double>() - mx);
     }
   }
   return r;

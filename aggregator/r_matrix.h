@@ -4,7 +4,7 @@
 //   g(x, y) = 1 if |s_y - s_x| > max(sigma_r |s_x|, sigma_a), else 0.
 
 #include "aggregator/aggregation_options.h"
-#include "aggregator/mask_matrix.h"
+#include "core/temporal_mask.h"
 
 #include <Eigen/Core>
 
@@ -18,12 +18,12 @@ std::vector<double> PairwiseWeights(const std::vector<double>& scores, const Noi
 
 // R in O(q^2 + q l p). Throws std::invalid_argument when masks and scores disagree in count or
 // the masks in shape.
-Eigen::MatrixXd ComputeR(const std::vector<MaskMatrix>& masks, const std::vector<double>& scores,
+Eigen::MatrixXd ComputeR(const std::vector<TemporalMask>& masks, const std::vector<double>& scores,
                          const NoiseModel& noise);
 
 // The double sum as written, O(q^2 l p): the reference for tests and the benchmark. Restricting
 // `first_rows` to fewer than q samples sums only the pairs whose x is among the first ones.
-Eigen::MatrixXd ComputeRNaive(const std::vector<MaskMatrix>& masks,
+Eigen::MatrixXd ComputeRNaive(const std::vector<TemporalMask>& masks,
                               const std::vector<double>& scores, const NoiseModel& noise,
                               size_t first_rows = static_cast<size_t>(-1));
 

@@ -52,9 +52,9 @@ std::vector<ClassSelection> SelectPerClass(const std::vector<Candidate>& candida
   return winners;
 }
 
-MaskMatrix ConcatenateLabel(const std::vector<Candidate>& candidates,
+TemporalMask ConcatenateLabel(const std::vector<Candidate>& candidates,
                             const std::vector<ClassSelection>& winners, int frames, int classes) {
-  MaskMatrix label = MaskMatrix::Zero(frames, classes);
+  TemporalMask label(frames, classes);
   for (const ClassSelection& w : winners) {
     const Candidate& candidate = candidates.at(w.candidate);
     if (w.class_index < 0 || w.class_index >= classes ||
@@ -63,7 +63,7 @@ MaskMatrix ConcatenateLabel(const std::vector<Candidate>& candidates,
                                   " does not fit a " + std::to_string(frames) + "x" +
                                   std::to_string(classes) + " label");
     }
-    for (int f = 0; f < frames; ++f) label(f, w.class_index) = candidate.column[static_cast<size_t>(f)];
+    for (int f = 0; f < frames; ++f) label.Set(f, w.class_index, candidate.column[static_cast<size_t>(f)]);
   }
   return label;
 }

@@ -3,7 +3,7 @@
 
 #include "aggregator/aggregation_options.h"
 #include "aggregator/candidates.h"
-#include "aggregator/mask_matrix.h"
+#include "core/temporal_mask.h"
 
 #include <cstdint>
 #include <vector>
@@ -29,8 +29,8 @@ std::vector<ClassSelection> SelectPerClass(const std::vector<Candidate>& candida
                                            const std::vector<double>& scores,
                                            const NoiseModel& noise);
 
-// The final label: column c is the column of the winner of class c (frames x classes, 0/1).
-MaskMatrix ConcatenateLabel(const std::vector<Candidate>& candidates,
+// The final label: column c is the column of the winner of class c.
+TemporalMask ConcatenateLabel(const std::vector<Candidate>& candidates,
                             const std::vector<ClassSelection>& winners, int frames, int classes);
 
 }  // namespace maskfarm

@@ -1,26 +1,18 @@
-maskfarm_library(maskfarm_cli
-  command_line.cc
-  count_command.cc
-  sample_command.cc
-  eval_command.cc
-  synth_command.cc
-  slam_command.cc
+# The farm as a library: stages, the job loop, the worker pool and its protocol, run scoring, the
+# farm config. The only module that knows sampler, slam_runner, aggregator and db.
+maskfarm_library(maskfarm_annotator
   farm_config.cc
   progress.cc
+  run_scoring.cc
+  prepared_sequence.cc
+  sequence_state.cc
+  stage.cc
+  paper_stages.cc
   worker_pool.cc
   run_protocol.cc
-  mask_conversion.cc
-  worker_command.cc
-  annotation_job.cc
-  results.cc
-  annotate_command.cc
-  status_command.cc
-  export_command.cc
-  report_command.cc)
-target_link_libraries(maskfarm_cli
-  PUBLIC Boost::program_options
-  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation maskfarm_synth maskfarm_dataset maskfarm_slam_runner maskfarm_db nlohmann_json::nlohmann_json TBB::tbb)
-target_compile_definitions(maskfarm_cli PRIVATE MASKFARM_VERSION="${PROJECT_VERSION}")
-
-add_executable(maskfarm main.cc)
-target_link_libraries(maskfarm PRIVATE maskfarm_cli)
+  run_executor.cc
+  worker.cc
+  annotation_job.cc)
+target_link_libraries(maskfarm_annotator
+  PUBLIC maskfarm_core maskfarm_db maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json
+  PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation TBB::tbb)

@@ -3,12 +3,16 @@
 // resumable batch job whose every finished run is committed to SQLite.
 
 #include "annotator/farm_config.h"
+#include "annotator/run_executor.h"
+#include "annotator/stage.h"
 
 #include <set>
 #include <string>
 #include <vector>
 
 namespace maskfarm {
+
+class Database;
 
 struct AnnotateOptions {
   std::string dataset;
@@ -24,12 +28,10 @@ struct AnnotateOptions {
 // the problem. Everything that can be checked is checked before the database is touched.
 void Annotate(const AnnotateOptions& options);
 
-// The seed of one run: a function of the config's seed, the sequence and the repetition only, so a
-// resumed or differently parallelised job draws the same runs, and every mask is compared under
-// the same draws.
-uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition);
-
-// numpy's median.
-double Median(std::vector<double> values);
+// The job loop for one sequence: for each stage that is due, do its planned runs that are not
+// recorded (each committed as it finishes), then record what it derives in one transaction.
+// Stops after the last stage, or throws (what is committed stays: calling it again resumes).
+void AdvanceSequence(Database& db, const StageContext& context, const StageList& stages,
+                     const ExecuteRuns& execute);
 
 }  // namespace maskfarm

@@ -6,27 +6,35 @@
 
 namespace maskfarm {
 
-std::string RunTask::ToLine() const {
-  return nlohmann::json{{"kind", RunKindName(kind)}, {"item", item}, {"repetition", repetition},
-                        {"seed", seed}, {"mask", mask}}
+std::string TaskLine(const PlannedRun& run) {
+  return nlohmann::json{{"kind", RunKindName(run.kind)},
+                        {"item", run.item},
+                        {"repetition", run.repetition},
+                        {"seed", run.seed},
+                        {"mask", FormatMaskLine(*run.mask)}}
       .dump();
 }
 
-RunTask RunTask::FromLine(const std::string& line) {
+PlannedRun ParseTaskLine(const std::string& line) {
   const auto j = nlohmann::json::parse(line);
-  RunTask t;
-  t.kind = ParseRunKind(j.at("kind").get<std::string>());
-  t.item = j.at("item").get<std::string>();
-  t.repetition = j.at("repetition").get<int>();
-  t.seed = j.at("seed").get<uint64_t>();
-  t.mask = j.at("mask").get<std::string>();
-  return t;
+  PlannedRun run;
+  run.kind = ParseRunKind(j.at("kind").get<std::string>());
+  run.item = j.at("item").get<std::string>();
+  run.repetition = j.at("repetition").get<int>();
+  run.seed = j.at("seed").get<uint64_t>();
+  run.mask = std::make_shared<const TemporalMask>(ParseMaskLine(j.at("mask").get<std::string>()));
+  return run;
 }
 
 std::string RunReplyLine(const RunRecord& r) {
-  nlohmann::json j = {{"status", r.status},   {"exit_code", r.exit_code}, {"stderr_tail", r.stderr_tail},
-                      {"frames", r.frames},   {"tracked", r.tracked},     {"tracking_rate", r.tracking_rate},
-                      {"score", r.score},     {"seconds", r.seconds}};
+  nlohmann::json j = {{"status", RunStatusName(r.status)},
+                      {"exit_code", r.exit_code},
+                      {"stderr_tail", r.stderr_tail},
+                      {"frames", r.frames},
+                      {"tracked", r.tracked},
+                      {"tracking_rate", r.tracking_rate},
+                      {"score", r.score},
+                      {"seconds", r.seconds}};
   j["ate_rmse"] = r.ate_rmse ? nlohmann::json(*r.ate_rmse) : nlohmann::json(nullptr);
   j["usm"] = r.usm ? nlohmann::json(*r.usm) : nlohmann::json(nullptr);
   return j.dump();
@@ -36,7 +44,7 @@ RunRecord ParseRunReply(const std::string& line) {
   try {
     const auto j = nlohmann::json::parse(line);
     RunRecord r;
-    r.status = j.at("status").get<std::string>();
+    r.status = ParseRunStatus(j.at("status").get<std::string>());
     r.exit_code = j.at("exit_code").get<int>();
     r.stderr_tail = j.at("stderr_tail").get<std::string>();
     r.frames = j.at("frames").get<int>();
@@ -47,7 +55,7 @@ RunRecord ParseRunReply(const std::string& line) {
     if (!j.at("ate_rmse").is_null()) r.ate_rmse = j.at("ate_rmse").get<double>();
     if (!j.at("usm").is_null()) r.usm = j.at("usm").get<double>();
     return r;
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const std::exception& e) {
     throw std::runtime_error(std::string("worker reply is not a run result: ") + e.what());
   }
 }

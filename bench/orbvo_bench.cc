@@ -24,13 +24,13 @@ int main(int argc, char** argv) {
   }
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Sequence sequence = ReadSequence(dir);
-  const MaskSchedule schedule = MaskSchedule::All(sequence.Frames(), sequence.Classes());
+  const TemporalMask mask(sequence.Frames(), sequence.Classes(), 1);
   using clock = std::chrono::steady_clock;
 
   // Without the cache: detection and description are part of the run.
   auto start = clock::now();
   const FeatureCache fresh = FeatureCache::Build(sequence, FeatureCacheOptions{});
-  const RunResult first = RunOrbvo(fresh, sequence.calibration, schedule, 1, OrbvoOptions{});
+  const RunResult first = RunOrbvo(fresh, sequence.calibration, mask, 1, OrbvoOptions{});
   const double uncached = std::chrono::duration<double>(clock::now() - start).count();
 
   // With the cache: every further run reuses it.
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   start = clock::now();
   int tracked = 0;
   for (int r = 0; r < runs; ++r) {
-    tracked += RunOrbvo(fresh, sequence.calibration, schedule, static_cast<uint64_t>(r), OrbvoOptions{}).TrackedFrames();
+    tracked += RunOrbvo(fresh, sequence.calibration, mask, static_cast<uint64_t>(r), OrbvoOptions{}).TrackedFrames();
   }
   const double cached = std::chrono::duration<double>(clock::now() - start).count() / runs;
   const double fps_cached = sequence.Frames() / cached, fps_uncached = sequence.Frames() / uncached;

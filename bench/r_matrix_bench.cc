@@ -17,11 +17,11 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(3);
   std::bernoulli_distribution bit(0.5);
   std::uniform_real_distribution<double> score(0.2, 0.9);
-  std::vector<maskfarm::MaskMatrix> masks;
+  std::vector<maskfarm::TemporalMask> masks;
   std::vector<double> scores;
   for (int z = 0; z < q; ++z) {
-    maskfarm::MaskMatrix m(frames, classes);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = bit(rng);
+    maskfarm::TemporalMask m(frames, classes);
+    for (uint8_t& b : m.bits) b = bit(rng);
     masks.push_back(std::move(m));
     scores.push_back(score(rng));
   }

@@ -4,8 +4,9 @@ maskfarm_library(maskfarm_dataset
   tum_reader.cc
   kitti_reader.cc
   euroc_reader.cc
-  semantic_masks.cc)
+  semantic_masks.cc
+  frame_image.cc)
 target_link_libraries(maskfarm_dataset
-  PUBLIC maskfarm_evaluation ${OpenCV_LIBS}
+  PUBLIC maskfarm_core maskfarm_evaluation ${OpenCV_LIBS}
   PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(maskfarm_dataset PUBLIC ${OpenCV_INCLUDE_DIRS})

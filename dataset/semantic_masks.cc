@@ -1,5 +1,6 @@
 #include "dataset/semantic_masks.h"
 
+#include "dataset/frame_image.h"
 #include "dataset/sequence_reader.h"
 
 #include <nlohmann/json.hpp>
@@ -70,14 +71,7 @@ void AttachSemanticMasks(Sequence& sequence, const std::vector<std::string>& ste
 namespace {
 
 cv::Mat ReadMaskImage(const std::string& path, const Calibration& calibration) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw std::runtime_error(path + ": unreadable PNG");
-  if (image.cols != calibration.width || image.rows != calibration.height) {
-    throw std::runtime_error(path + ": mask is " + std::to_string(image.cols) + "x" +
-                             std::to_string(image.rows) + ", images are " +
-                             std::to_string(calibration.width) + "x" +
-                             std::to_string(calibration.height));
-  }
+  const cv::Mat image = ReadFrameImage(path, cv::IMREAD_UNCHANGED, calibration, "mask");
   if (image.channels() != 1) throw std::runtime_error(path + ": mask must have one channel");
   return image;
 }

@@ -6,30 +6,19 @@
 
 namespace maskfarm {
 
-std::string LayoutName(SequenceLayout layout) {
-  switch (layout) {
-    case SequenceLayout::kTum: return "tum";
-    case SequenceLayout::kKitti: return "kitti";
-    case SequenceLayout::kEuroc: return "euroc";
-    case SequenceLayout::kSynthetic: return "synthetic";
-  }
-  return "?";
-}
+namespace {
 
-SensorMode ParseSensorMode(const std::string& name) {
-  if (name == "rgbd") return SensorMode::kRgbd;
-  if (name == "stereo") return SensorMode::kStereo;
-  if (name == "mono") return SensorMode::kMono;
-  throw std::invalid_argument("unknown mode '" + name + "' (rgbd, stereo or mono)");
-}
+constexpr EnumName<SequenceLayout> kLayoutNames[] = {{SequenceLayout::kTum, "tum"},
+                                                     {SequenceLayout::kKitti, "kitti"},
+                                                     {SequenceLayout::kEuroc, "euroc"},
+                                                     {SequenceLayout::kSynthetic, "synthetic"}};
 
-std::string SensorModeName(SensorMode mode) {
-  switch (mode) {
-    case SensorMode::kRgbd: return "rgbd";
-    case SensorMode::kStereo: return "stereo";
-    case SensorMode::kMono: return "mono";
-  }
-  return "?";
+}  // namespace
+
+std::string LayoutName(SequenceLayout layout) { return NameOf(kLayoutNames, layout); }
+
+DatasetKind DatasetKindOf(const Sequence& sequence) {
+  return sequence.layout == SequenceLayout::kKitti ? DatasetKind::kKitti : DatasetKind::kIndoor;
 }
 
 std::vector<double> Sequence::Stamps() const {
@@ -48,13 +37,13 @@ bool Sequence::Supports(SensorMode mode) const {
   return false;
 }
 
-std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence) {
+TemporalMask ReadOracle(const Sequence& sequence) {
   if (sequence.oracle.empty()) throw std::runtime_error(sequence.root + ": no oracle.txt");
   return ReadOracleFile(sequence.oracle, sequence.classes, sequence.Frames());
 }
 
-std::vector<std::vector<uint8_t>> ReadOracleFile(const std::string& path,
-                                                 const std::vector<std::string>& classes, int frames) {
+TemporalMask ReadOracleFile(const std::string& path, const std::vector<std::string>& classes,
+                            int frames) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   std::vector<std::string> columns;
@@ -86,11 +75,13 @@ std::vector<std::vector<uint8_t>> ReadOracleFile(const std::string& path,
     throw std::runtime_error(path + ": " + std::to_string(rows.size()) + " rows for " +
                              std::to_string(frames) + " frames");
   }
-  std::vector<std::vector<uint8_t>> oracle(rows.size(), std::vector<uint8_t>(classes.size(), 0));
+  TemporalMask oracle(frames, static_cast<int>(classes.size()));
   for (size_t c = 0; c < classes.size(); ++c) {
     for (size_t k = 0; k < columns.size(); ++k) {
       if (columns[k] != classes[c]) continue;
-      for (size_t f = 0; f < rows.size(); ++f) oracle[f][c] = rows[f][k];
+      for (size_t f = 0; f < rows.size(); ++f) {
+        oracle.Set(static_cast<int>(f), static_cast<int>(c), rows[f][k]);
+      }
     }
   }
   return oracle;

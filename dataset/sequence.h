@@ -2,7 +2,10 @@
 // A sequence as the farm sees it, whatever layout it came in: frames with their image files,
 // the camera calibration, semantic masks per class, and ground truth when there is some.
 
-#include "evaluation/trajectory.h"
+#include "core/sensor_mode.h"
+#include "core/temporal_mask.h"
+#include "evaluation/trajectory_io.h"
+#include "evaluation/usm.h"
 
 #include <map>
 #include <string>
@@ -12,10 +15,6 @@ namespace maskfarm {
 
 enum class SequenceLayout { kTum, kKitti, kEuroc, kSynthetic };
 std::string LayoutName(SequenceLayout layout);
-
-enum class SensorMode { kRgbd, kStereo, kMono };
-SensorMode ParseSensorMode(const std::string& name);  // "rgbd", "stereo", "mono"
-std::string SensorModeName(SensorMode mode);
 
 struct Calibration {
   int width = 0, height = 0;
@@ -67,12 +66,15 @@ struct Sequence {
   bool Supports(SensorMode mode) const;
 };
 
-// Per frame and class, 1 when the class moves (synthetic oracle.txt), in the given class order (a
-// class the file does not list never moves). Throws std::runtime_error naming the file when it
-// cannot be read or its rows do not match `frames`.
-std::vector<std::vector<uint8_t>> ReadOracleFile(const std::string& path,
-                                                 const std::vector<std::string>& classes, int frames);
+// KITTI or indoor: what the default USM lambda depends on.
+DatasetKind DatasetKindOf(const Sequence& sequence);
+
+// The motion truth of a synthetic sequence (oracle.txt) as a temporal mask: 1 where the class
+// moves, in the given class order (a class the file does not list never moves). Throws
+// std::runtime_error naming the file when it cannot be read or its rows do not match `frames`.
+TemporalMask ReadOracleFile(const std::string& path, const std::vector<std::string>& classes,
+                            int frames);
 // The same for a sequence's own oracle.txt.
-std::vector<std::vector<uint8_t>> ReadOracle(const Sequence& sequence);
+TemporalMask ReadOracle(const Sequence& sequence);
 
 }  // namespace maskfarm

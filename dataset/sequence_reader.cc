@@ -70,4 +70,12 @@ std::vector<Sequence> FindSequences(const std::string& dataset) {
   return sequences;
 }
 
+Trajectory ReadGroundTruth(const Sequence& sequence) {
+  if (sequence.groundtruth.empty()) {
+    throw std::runtime_error(sequence.root + ": the sequence has no ground truth");
+  }
+  return ReadTrajectory(sequence.groundtruth, sequence.groundtruth_format,
+                        sequence.groundtruth_times, DuplicateStamps::kKeepLast);
+}
+
 }  // namespace maskfarm

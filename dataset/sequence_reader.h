@@ -22,6 +22,10 @@ Sequence ReadSequence(const std::string& directory);
 // name. Throws when none is found.
 std::vector<Sequence> FindSequences(const std::string& dataset);
 
+// The sequence's ground truth (duplicate stamps resolved as evaluate_ate.py does). Throws when the
+// sequence has none.
+Trajectory ReadGroundTruth(const Sequence& sequence);
+
 // Layout readers, used by ReadSequence.
 Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout);
 Sequence ReadKittiSequence(const std::string& directory);

@@ -224,7 +224,7 @@ void Database::PutSequence(const SequenceRecord& r) {
               "INSERT OR REPLACE INTO sequences VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.Bind(1, r.name).Bind(2, r.root).Bind(3, r.layout).Bind(4, r.frames).Bind(5, ToJson(r.classes));
   s.Bind(6, r.stamps).Bind(7, ToJson(r.images)).Bind(8, r.config_json).Bind(9, r.config_hash);
-  s.Bind(10, r.data_hash).Bind(11, r.stage);
+  s.Bind(10, r.data_hash).Bind(11, SequenceStageName(r.stage));
   s.Run();
 }
 
@@ -242,7 +242,7 @@ SequenceRecord ReadSequenceRow(const Statement& s) {
   r.config_json = s.Text(7);
   r.config_hash = s.Text(8);
   r.data_hash = s.Text(9);
-  r.stage = s.Text(10);
+  r.stage = ParseSequenceStage(s.Text(10));
   return r;
 }
 
@@ -262,9 +262,9 @@ std::vector<SequenceRecord> Database::Sequences() const {
   return out;
 }
 
-void Database::SetStage(const std::string& sequence, const std::string& stage) {
+void Database::SetStage(const std::string& sequence, SequenceStage stage) {
   Statement s(handle_, path_, "UPDATE sequences SET stage = ? WHERE name = ?");
-  s.Bind(1, stage).Bind(2, sequence);
+  s.Bind(1, SequenceStageName(stage)).Bind(2, sequence);
   s.Run();
 }
 
@@ -299,7 +299,7 @@ void Database::PutRun(const RunRecord& r) {
   Statement s(handle_, path_,
               "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.Bind(1, r.sequence).Bind(2, RunKindName(r.kind)).Bind(3, r.item).Bind(4, r.repetition);
-  s.Bind(5, static_cast<long long>(r.seed)).Bind(6, r.status).Bind(7, r.exit_code);
+  s.Bind(5, static_cast<long long>(r.seed)).Bind(6, RunStatusName(r.status)).Bind(7, r.exit_code);
   s.Bind(8, r.stderr_tail).Bind(9, r.attempts).Bind(10, r.frames).Bind(11, r.tracked);
   s.Bind(12, r.tracking_rate).Bind(13, r.ate_rmse).Bind(14, r.usm).Bind(15, r.score);
   s.Bind(16, r.seconds);
@@ -317,7 +317,7 @@ std::vector<RunRecord> Database::Runs(const std::string& sequence) const {
     r.item = s.Text(2);
     r.repetition = static_cast<int>(s.Int(3));
     r.seed = static_cast<unsigned long long>(s.Int(4));
-    r.status = s.Text(5);
+    r.status = ParseRunStatus(s.Text(5));
     r.exit_code = static_cast<int>(s.Int(6));
     r.stderr_tail = s.Text(7);
     r.attempts = static_cast<int>(s.Int(8));

@@ -40,7 +40,7 @@ class Database {
   void PutSequence(const SequenceRecord& record);
   std::optional<SequenceRecord> FindSequence(const std::string& name) const;
   std::vector<SequenceRecord> Sequences() const;
-  void SetStage(const std::string& sequence, const std::string& stage);
+  void SetStage(const std::string& sequence, SequenceStage stage);
   // Removes a sequence and everything recorded for it.
   void DeleteSequence(const std::string& sequence);
 

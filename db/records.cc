@@ -1,23 +1,36 @@
 #include "db/records.h"
 
+#include "core/enum_names.h"
+
 #include <stdexcept>
 
 namespace maskfarm {
 
-std::string RunKindName(RunKind kind) {
-  switch (kind) {
-    case RunKind::kSample: return "sample";
-    case RunKind::kCandidate: return "candidate";
-    case RunKind::kBaseline: return "baseline";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumName<RunKind> kRunKindNames[] = {
+    {RunKind::kSample, "sample"},
+    {RunKind::kCandidate, "candidate"},
+    {RunKind::kBaseline, "baseline"}};
+
+constexpr EnumName<SequenceStage> kStageNames[] = {
+    {SequenceStage::kSampling, "sampling"},
+    {SequenceStage::kCandidates, "candidates"},
+    {SequenceStage::kEvaluating, "evaluating"},
+    {SequenceStage::kLabelled, "labelled"}};
+
+}  // namespace
+
+std::string RunKindName(RunKind kind) { return NameOf(kRunKindNames, kind); }
 
 RunKind ParseRunKind(const std::string& name) {
-  if (name == "sample") return RunKind::kSample;
-  if (name == "candidate") return RunKind::kCandidate;
-  if (name == "baseline") return RunKind::kBaseline;
-  throw std::invalid_argument("unknown run kind '" + name + "'");
+  return ParseName(kRunKindNames, name, "run kind");
+}
+
+std::string SequenceStageName(SequenceStage stage) { return NameOf(kStageNames, stage); }
+
+SequenceStage ParseSequenceStage(const std::string& name) {
+  return ParseName(kStageNames, name, "stage");
 }
 
 }  // namespace maskfarm

@@ -3,11 +3,18 @@
 // index, repetition), never autoincrement ids, so databases written on different machines for
 // different sequences merge by copying rows.
 
+#include "core/run_status.h"
+
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace maskfarm {
+
+// Where a sequence's annotation stands: the stage whose runs are under way (docs/farm.md).
+enum class SequenceStage { kSampling, kCandidates, kEvaluating, kLabelled };
+std::string SequenceStageName(SequenceStage stage);  // "sampling", ..., "labelled"
+SequenceStage ParseSequenceStage(const std::string& name);
 
 struct SequenceRecord {
   std::string name;         // key
@@ -20,7 +27,7 @@ struct SequenceRecord {
   std::string config_json;  // the effective farm config the sequence is annotated with
   std::string config_hash;
   std::string data_hash;    // frame lists and mask files
-  std::string stage;        // "sampling", "candidates", "labelled"
+  SequenceStage stage = SequenceStage::kSampling;
 };
 
 // What the runs are of: a sampled mask, a per-class threshold candidate, or a baseline.
@@ -34,7 +41,7 @@ struct RunRecord {
   std::string item;    // sample index, "c<class>.<candidate>", or "no_mask" / "full_mask"
   int repetition = 0;  // 0 .. runs-1
   unsigned long long seed = 0;
-  std::string status;  // "ok", "crashed", "timeout", "failed"
+  RunStatus status = RunStatus::kOk;
   int exit_code = 0;
   std::string stderr_tail;
   int attempts = 1;

@@ -1,5 +1,7 @@
 #include "evaluation/alignment.h"
 
+#include "core/enum_names.h"
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -7,30 +9,27 @@
 
 namespace maskfarm {
 
+namespace {
+
+constexpr EnumName<AlignmentKind> kAlignmentNames[] = {
+    {AlignmentKind::kSe3, "se3"},
+    {AlignmentKind::kSim3, "sim3"},
+    {AlignmentKind::kNone, "none"}};
+
+constexpr EnumName<AlignmentStatus> kStatusNames[] = {
+    {AlignmentStatus::kOk, "ok"},
+    {AlignmentStatus::kTooFewPairs, "too_few_pairs"},
+    {AlignmentStatus::kDegenerate, "degenerate"}};
+
+}  // namespace
+
 AlignmentKind ParseAlignmentKind(const std::string& name) {
-  if (name == "se3") return AlignmentKind::kSe3;
-  if (name == "sim3") return AlignmentKind::kSim3;
-  if (name == "none") return AlignmentKind::kNone;
-  throw std::invalid_argument("unknown alignment '" + name + "' (se3, sim3 or none)");
+  return ParseName(kAlignmentNames, name, "alignment");
 }
 
-std::string AlignmentName(AlignmentKind kind) {
-  switch (kind) {
-    case AlignmentKind::kSe3: return "se3";
-    case AlignmentKind::kSim3: return "sim3";
-    case AlignmentKind::kNone: return "none";
-  }
-  return "?";
-}
+std::string AlignmentName(AlignmentKind kind) { return NameOf(kAlignmentNames, kind); }
 
-std::string AlignmentStatusName(AlignmentStatus status) {
-  switch (status) {
-    case AlignmentStatus::kOk: return "ok";
-    case AlignmentStatus::kTooFewPairs: return "too_few_pairs";
-    case AlignmentStatus::kDegenerate: return "degenerate";
-  }
-  return "?";
-}
+std::string AlignmentStatusName(AlignmentStatus status) { return NameOf(kStatusNames, status); }
 
 Alignment AlignTrajectories(const std::vector<Eigen::Vector3d>& estimate,
                             const std::vector<Eigen::Vector3d>& reference, AlignmentKind kind) {

@@ -1,5 +1,7 @@
 #include "evaluation/association.h"
 
+#include "core/enum_names.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -7,21 +9,20 @@
 
 namespace maskfarm {
 
+namespace {
+
+constexpr EnumName<AssociationKind> kAssociationNames[] = {
+    {AssociationKind::kTum, "tum"},
+    {AssociationKind::kNearest, "nearest"},
+    {AssociationKind::kIndex, "index"}};
+
+}  // namespace
+
 AssociationKind ParseAssociationKind(const std::string& name) {
-  if (name == "tum") return AssociationKind::kTum;
-  if (name == "nearest") return AssociationKind::kNearest;
-  if (name == "index") return AssociationKind::kIndex;
-  throw std::invalid_argument("unknown association '" + name + "' (tum, nearest or index)");
+  return ParseName(kAssociationNames, name, "association");
 }
 
-std::string AssociationName(AssociationKind kind) {
-  switch (kind) {
-    case AssociationKind::kTum: return "tum";
-    case AssociationKind::kNearest: return "nearest";
-    case AssociationKind::kIndex: return "index";
-  }
-  return "?";
-}
+std::string AssociationName(AssociationKind kind) { return NameOf(kAssociationNames, kind); }
 
 double DefaultMaxDt(AssociationKind kind) { return kind == AssociationKind::kNearest ? 0.01 : 0.02; }
 

@@ -1,5 +1,7 @@
 #include "evaluation/trajectory_io.h"
 
+#include "core/enum_names.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -10,21 +12,20 @@
 
 namespace maskfarm {
 
+namespace {
+
+constexpr EnumName<TrajectoryFormat> kFormatNames[] = {
+    {TrajectoryFormat::kTum, "tum"},
+    {TrajectoryFormat::kKitti, "kitti"},
+    {TrajectoryFormat::kEuroc, "euroc"}};
+
+}  // namespace
+
 TrajectoryFormat ParseTrajectoryFormat(const std::string& name) {
-  if (name == "tum") return TrajectoryFormat::kTum;
-  if (name == "kitti") return TrajectoryFormat::kKitti;
-  if (name == "euroc") return TrajectoryFormat::kEuroc;
-  throw std::invalid_argument("unknown trajectory format '" + name + "' (tum, kitti or euroc)");
+  return ParseName(kFormatNames, name, "trajectory format");
 }
 
-std::string FormatName(TrajectoryFormat format) {
-  switch (format) {
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kKitti: return "kitti";
-    case TrajectoryFormat::kEuroc: return "euroc";
-  }
-  return "?";
-}
+std::string FormatName(TrajectoryFormat format) { return NameOf(kFormatNames, format); }
 
 namespace {
 

@@ -1,15 +1,22 @@
 #include "evaluation/usm.h"
 
+#include "core/enum_names.h"
+
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 
 namespace maskfarm {
 
+namespace {
+
+constexpr EnumName<DatasetKind> kDatasetKindNames[] = {{DatasetKind::kIndoor, "indoor"},
+                                                       {DatasetKind::kKitti, "kitti"}};
+
+}  // namespace
+
 DatasetKind ParseDatasetKind(const std::string& name) {
-  if (name == "indoor") return DatasetKind::kIndoor;
-  if (name == "kitti") return DatasetKind::kKitti;
-  throw std::invalid_argument("unknown dataset kind '" + name + "' (indoor or kitti)");
+  return ParseName(kDatasetKindNames, name, "dataset kind");
 }
 
 double DefaultLambda(DatasetKind kind) { return kind == DatasetKind::kKitti ? 0.1 : 10.0; }

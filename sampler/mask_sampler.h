@@ -3,7 +3,7 @@
 
 #include "sampler/random.h"
 #include "sampler/sample_space.h"
-#include "sampler/temporal_mask.h"
+#include "core/temporal_mask.h"
 
 #include <cstdint>
 #include <string>

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)" >/dev/null
-mf=build/annotator/maskfarm
+mf=build/maskfarm
 demo=build/demo
 mkdir -p "$demo/dataset"
 

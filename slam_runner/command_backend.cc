@@ -102,7 +102,7 @@ void ReadPoses(const Sequence& sequence, const fs::path& file, const std::string
 
 }  // namespace
 
-RunResult CommandBackend::Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) {
+RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) {
   const auto start = std::chrono::steady_clock::now();
   RunResult result;
   result.frames.resize(static_cast<size_t>(sequence.Frames()));
@@ -111,7 +111,7 @@ RunResult CommandBackend::Run(const Sequence& sequence, const MaskSchedule& sche
   fs::remove_all(run_dir);
   fs::create_directories(run_dir);
   const SequenceView view =
-      WriteSequenceView(sequence, schedule, options_.mode, (run_dir / "view").string(), options_.view);
+      WriteSequenceView(sequence, mask, options_.mode, (run_dir / "view").string(), options_.view);
   const fs::path output = run_dir / "trajectory.txt";
   const fs::path log = run_dir / "stderr.log";
   const std::string command = ExpandCommand(
@@ -119,13 +119,13 @@ RunResult CommandBackend::Run(const Sequence& sequence, const MaskSchedule& sche
                          {"seed", std::to_string(seed)}, {"workdir", run_dir.string()}});
   const int status = RunWithTimeout(command, log, options_.timeout_seconds);
   if (status == -1) {
-    result.status = "timeout";
+    result.status = RunStatus::kTimeout;
     result.exit_code = 128 + SIGKILL;
   } else if (status == -2) {
-    result.status = "failed";
+    result.status = RunStatus::kFailed;
     result.exit_code = -1;
   } else if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0)) {
-    result.status = "crashed";
+    result.status = RunStatus::kCrashed;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
   // Whatever it wrote before it ended counts: a SLAM that crashes has tracked nothing after.
@@ -133,15 +133,15 @@ RunResult CommandBackend::Run(const Sequence& sequence, const MaskSchedule& sche
     try {
       ReadPoses(sequence, output, options_.trajectory_format, result);
     } catch (const std::exception& e) {
-      result.status = "failed";
+      result.status = RunStatus::kFailed;
       result.log_tail = std::string("unreadable trajectory: ") + e.what() + "\n";
       for (auto& frame : result.frames) frame.tracked = false;
     }
-  } else if (result.status == "ok") {
-    result.status = "failed";
+  } else if (result.status == RunStatus::kOk) {
+    result.status = RunStatus::kFailed;
     result.log_tail = "the SLAM wrote no trajectory file\n";
   }
-  if (result.status != "ok") result.log_tail += Tail(log, 2000);
+  if (result.status != RunStatus::kOk) result.log_tail += Tail(log, 2000);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::error_code ignored;
   fs::remove_all(run_dir, ignored);

@@ -25,7 +25,7 @@ class CommandBackend : public SlamBackend {
   std::string Name() const override { return "command"; }
   // Never throws for what the SLAM does: a crash, a hang (killed at the timeout), a missing or
   // garbage trajectory end as a RunResult with that status and the poses it did produce.
-  RunResult Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) override;
+  RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) override;
 
  private:
   CommandBackendOptions options_;

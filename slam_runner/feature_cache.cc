@@ -1,6 +1,9 @@
 #include "slam_runner/feature_cache.h"
 
+#include "core/atomic_file.h"
+#include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
+#include "slam_runner/image_grid.h"
 #include "slam_runner/hamming.h"
 
 #include <opencv2/calib3d.hpp>
@@ -91,24 +94,6 @@ FrameFeatures ReadBlock(const uint8_t* block) {
   return f;
 }
 
-cv::Mat ReadGray(const std::string& path, const Calibration& calibration) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (image.empty()) throw std::runtime_error(path + ": missing or unreadable image");
-  if (image.cols != calibration.width || image.rows != calibration.height) {
-    throw std::runtime_error(path + ": image is " + std::to_string(image.cols) + "x" +
-                             std::to_string(image.rows) + ", calibration says " +
-                             std::to_string(calibration.width) + "x" +
-                             std::to_string(calibration.height));
-  }
-  return image;
-}
-
-int CellOf(const cv::Point2f& p, const FeatureCacheOptions& o, int cols, int rows) {
-  const int cx = std::clamp(static_cast<int>(p.x) / o.cell_size, 0, cols - 1);
-  const int cy = std::clamp(static_cast<int>(p.y) / o.cell_size, 0, rows - 1);
-  return cy * cols + cx;
-}
-
 // ORB keypoints kept per grid cell (the strongest `pool_per_cell`), with descriptors; sorted by
 // cell, then by decreasing response.
 void DetectPool(const cv::Mat& gray, const FeatureCacheOptions& o, int cols, int rows,
@@ -117,7 +102,7 @@ void DetectPool(const cv::Mat& gray, const FeatureCacheOptions& o, int cols, int
                              o.levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, o.fast_threshold);
   std::vector<cv::KeyPoint> detected;
   orb->detect(gray, detected);
-  for (auto& k : detected) k.class_id = CellOf(k.pt, o, cols, rows);
+  for (auto& k : detected) k.class_id = GridCell(k.pt.x, k.pt.y, o.cell_size, cols, rows);
   std::sort(detected.begin(), detected.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
     if (a.class_id != b.class_id) return a.class_id < b.class_id;
     if (a.response != b.response) return a.response > b.response;
@@ -241,7 +226,7 @@ float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const 
 Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, int cols, int rows) {
   const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
   const Calibration& c = sequence.calibration;
-  const cv::Mat gray = ReadGray(frame.image, c);
+  const cv::Mat gray = ReadFrameImage(frame.image, cv::IMREAD_GRAYSCALE, c);
   std::vector<cv::KeyPoint> keypoints;
   Pool pool;
   DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
@@ -261,7 +246,7 @@ Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, in
       pool.depth[i] = DepthAt(depth, keypoints[i], c.depth_factor, o);
     }
   } else if (o.mode == SensorMode::kStereo) {
-    pool.depth = StereoDepth(keypoints, pool.descriptors, gray, ReadGray(frame.right, c), sequence,
+    pool.depth = StereoDepth(keypoints, pool.descriptors, gray, ReadFrameImage(frame.right, cv::IMREAD_GRAYSCALE, c), sequence,
                              o, cols, rows);
   }
 
@@ -317,8 +302,8 @@ FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOpt
   }
   const Calibration& c = sequence.calibration;
   FeatureCache cache;
-  cache.grid_cols_ = (c.width + options.cell_size - 1) / options.cell_size;
-  cache.grid_rows_ = (c.height + options.cell_size - 1) / options.cell_size;
+  cache.grid_cols_ = GridCells(c.width, options.cell_size);
+  cache.grid_rows_ = GridCells(c.height, options.cell_size);
   cache.levels_ = options.levels;
   cache.scale_factor_ = options.scale_factor;
   cache.mode_ = options.mode;
@@ -385,18 +370,7 @@ void FeatureCache::Index() {
 }
 
 void FeatureCache::Save(const std::string& path) const {
-  // Unique per process: concurrent writers of the same cache must not share a partial file.
-  const std::string partial = path + ".partial-" + std::to_string(::getpid());
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data_), static_cast<std::streamsize>(size_));
-    out.close();
-    if (!out) {
-      std::filesystem::remove(partial);
-      throw std::runtime_error(path + ": cannot write feature cache (disk full?)");
-    }
-  }
-  std::filesystem::rename(partial, path);
+  WriteFileAtomically(path, data_, size_);
 }
 
 FeatureCache FeatureCache::Load(const std::string& path) {

@@ -1,5 +1,6 @@
 #include "slam_runner/masked_view.h"
 
+#include "core/atomic_file.h"
 #include "dataset/semantic_masks.h"
 
 #include <nlohmann/json.hpp>
@@ -20,13 +21,6 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error(path.string() + ": cannot write (disk full?)");
-}
 
 }  // namespace
 
@@ -60,16 +54,13 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
   cv::blur(filled, filled, cv::Size(61, 61));
   filled.copyTo(image, mask);
   fs::create_directories(target.parent_path());
-  // The extension stays last: it tells OpenCV the format.
-  const fs::path partial = target.parent_path() / (Stem(f.image) + ".partial-" + std::to_string(::getpid()) + ".png");
-  if (!cv::imwrite(partial.string(), image)) {
-    throw std::runtime_error(partial.string() + ": cannot write masked image");
-  }
-  fs::rename(partial, target);
+  const std::string partial = PartialPath(target.string());
+  if (!cv::imwrite(partial, image)) throw std::runtime_error(partial + ": cannot write masked image");
+  CommitPartial(partial, target.string());
   return target.string();
 }
 
-SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& schedule,
+SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mask,
                                SensorMode mode, const std::string& directory,
                                const MaskedViewOptions& options) {
   const fs::path dir(directory);
@@ -79,7 +70,7 @@ SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& sch
   const Calibration& c = sequence.calibration;
   std::vector<std::string> images;
   for (int f = 0; f < sequence.Frames(); ++f) {
-    images.push_back(MaskedImage(sequence, f, schedule.applied[static_cast<size_t>(f)], options));
+    images.push_back(MaskedImage(sequence, f, mask.ClassBits(f), options));
   }
   char stamp[32];
   if (sequence.layout == SequenceLayout::kKitti) {
@@ -97,7 +88,7 @@ SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& sch
       std::snprintf(stamp, sizeof stamp, "%.6e\n", sequence.frames[static_cast<size_t>(f)].stamp);
       times += stamp;
     }
-    WriteText(dir / "times.txt", times);
+    WriteFileAtomically(dir / "times.txt", times);
     fs::copy_file(fs::path(sequence.root) / "calib.txt", dir / "calib.txt");
     view.list = (dir / "times.txt").string();
     return view;
@@ -117,19 +108,18 @@ SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& sch
     }
     if (!frame.right.empty()) right += std::string(stamp) + " " + relative(frame.right) + "\n";
   }
-  WriteText(dir / "rgb.txt", rgb);
+  WriteFileAtomically(dir / "rgb.txt", rgb);
   if (mode == SensorMode::kRgbd) {
-    WriteText(dir / "depth.txt", depth);
-    WriteText(dir / "associations.txt", association);
+    WriteFileAtomically(dir / "depth.txt", depth);
+    WriteFileAtomically(dir / "associations.txt", association);
   }
-  if (mode == SensorMode::kStereo) WriteText(dir / "right.txt", right);
-  const char* modes[] = {"rgbd", "stereo", "mono"};
+  if (mode == SensorMode::kStereo) WriteFileAtomically(dir / "right.txt", right);
   nlohmann::json calibration = {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy},
                                 {"width", c.width}, {"height", c.height},
                                 {"depth_factor", c.depth_factor}, {"baseline", c.baseline},
                                 {"distortion", c.distortion},
-                                {"mode", modes[static_cast<int>(mode)]}};
-  WriteText(dir / "calibration.json", calibration.dump(2) + "\n");
+                                {"mode", SensorModeName(mode)}};
+  WriteFileAtomically(dir / "calibration.json", calibration.dump(2) + "\n");
   view.list = (dir / (mode == SensorMode::kRgbd ? "associations.txt" : "rgb.txt")).string();
   return view;
 }

@@ -28,7 +28,7 @@ struct SequenceView {
 };
 
 // Writes the view of one run into `directory` (created).
-SequenceView WriteSequenceView(const Sequence& sequence, const MaskSchedule& schedule,
+SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mask,
                                SensorMode mode, const std::string& directory,
                                const MaskedViewOptions& options);
 

@@ -2,6 +2,7 @@
 
 #include "slam_runner/feature_selection.h"
 #include "slam_runner/hamming.h"
+#include "slam_runner/image_grid.h"
 #include "slam_runner/orbvo_map.h"
 
 #include <opencv2/calib3d.hpp>
@@ -36,8 +37,8 @@ class FrameIndex {
   static constexpr int kCell = 16;
 
   void Build(const FrameFeatures& frame, const std::vector<uint32_t>& selected, int width, int height) {
-    cols_ = (width + kCell - 1) / kCell;
-    rows_ = (height + kCell - 1) / kCell;
+    cols_ = GridCells(width, kCell);
+    rows_ = GridCells(height, kCell);
     start_.assign(static_cast<size_t>(cols_ * rows_) + 1, 0);
     for (uint32_t i : selected) ++start_[static_cast<size_t>(CellOf(frame.x[i], frame.y[i])) + 1];
     for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
@@ -61,11 +62,7 @@ class FrameIndex {
   }
 
  private:
-  int CellOf(float x, float y) const {
-    const int cx = std::clamp(static_cast<int>(x) / kCell, 0, cols_ - 1);
-    const int cy = std::clamp(static_cast<int>(y) / kCell, 0, rows_ - 1);
-    return cy * cols_ + cx;
-  }
+  int CellOf(float x, float y) const { return GridCell(x, y, kCell, cols_, rows_); }
   int cols_ = 0, rows_ = 0;
   std::vector<uint32_t> start_, items_;
 };
@@ -87,14 +84,14 @@ class Tracker {
                                 : 0.08);
   }
 
-  RunResult Run(const MaskSchedule& schedule) {
+  RunResult Run(const TemporalMask& mask) {
     const auto start = std::chrono::steady_clock::now();
     RunResult result;
     result.frames.resize(static_cast<size_t>(cache_.Frames()));
     for (int f = 0; f < cache_.Frames(); ++f) {
       frame_ = f;
       features_ = &cache_.Frame(f);
-      SelectFeatures(*features_, cache_.Cells(), schedule.applied[static_cast<size_t>(f)],
+      SelectFeatures(*features_, cache_.Cells(), mask.ClassBits(f),
                      options_.features, selected_);
       Track(result);
     }
@@ -515,13 +512,13 @@ class Tracker {
 }  // namespace
 
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,
-                   const MaskSchedule& schedule, uint64_t seed, const OrbvoOptions& options) {
+                   const TemporalMask& mask, uint64_t seed, const OrbvoOptions& options) {
   options.Check();
-  if (schedule.Frames() != cache.Frames()) {
-    throw std::invalid_argument("the temporal mask has " + std::to_string(schedule.Frames()) +
+  if (mask.frames != cache.Frames()) {
+    throw std::invalid_argument("the temporal mask has " + std::to_string(mask.frames) +
                                 " frames, the sequence " + std::to_string(cache.Frames()));
   }
-  return Tracker(cache, calibration, seed, options).Run(schedule);
+  return Tracker(cache, calibration, seed, options).Run(mask);
 }
 
 void OrbvoBackend::SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache) {
@@ -534,8 +531,8 @@ std::shared_ptr<const FeatureCache> OrbvoBackend::Cache(const Sequence& sequence
   return cache;
 }
 
-RunResult OrbvoBackend::Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) {
-  return RunOrbvo(*Cache(sequence), sequence.calibration, schedule, seed, options_);
+RunResult OrbvoBackend::Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) {
+  return RunOrbvo(*Cache(sequence), sequence.calibration, mask, seed, options_);
 }
 
 }  // namespace maskfarm

@@ -36,7 +36,7 @@ struct OrbvoOptions {
 
 // Runs orbvo over a feature cache.
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,
-                   const MaskSchedule& schedule, uint64_t seed, const OrbvoOptions& options);
+                   const TemporalMask& mask, uint64_t seed, const OrbvoOptions& options);
 
 // The backend the farm uses: builds (or loads) a sequence's feature cache once, then every run
 // only selects, matches and estimates.
@@ -46,7 +46,7 @@ class OrbvoBackend : public SlamBackend {
       : options_(options), cache_options_(cache_options) {}
 
   std::string Name() const override { return "orbvo"; }
-  RunResult Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) override;
+  RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) override;
 
   // Uses an existing cache for `sequence` (e.g. a file mapped by every worker).
   void SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache);

@@ -2,7 +2,10 @@
 // The interface through which the farm runs a SLAM: one call per run, so that any SLAM, embedded
 // or external, plugs in.
 
+#include "core/run_status.h"
+#include "core/temporal_mask.h"
 #include "dataset/sequence.h"
+#include "evaluation/trajectory.h"
 
 #include <Eigen/Geometry>
 
@@ -11,19 +14,6 @@
 #include <vector>
 
 namespace maskfarm {
-
-// Which classes' semantic masks are applied at each frame: bit c of applied[f] set = class c is
-// masked at frame f (the temporal mask's row f). At most 32 classes.
-struct MaskSchedule {
-  std::vector<uint32_t> applied;
-
-  static MaskSchedule None(int frames) { return {std::vector<uint32_t>(static_cast<size_t>(frames), 0)}; }
-  static MaskSchedule All(int frames, int classes) {
-    const uint32_t all = classes >= 32 ? ~0u : ((1u << classes) - 1u);
-    return {std::vector<uint32_t>(static_cast<size_t>(frames), all)};
-  }
-  int Frames() const { return static_cast<int>(applied.size()); }
-};
 
 struct FrameResult {
   bool tracked = false;
@@ -34,9 +24,9 @@ struct RunResult {
   std::vector<FrameResult> frames;  // one per sequence frame
   double seconds = 0.0;             // wall time of the run
   int map_resets = 0;               // times the SLAM lost tracking for good and started a new map
-  // How the run ended: "ok", or for an external SLAM "crashed" (signal or non-zero exit),
-  // "timeout", "failed" (no usable trajectory). The frames hold what it tracked before that.
-  std::string status = "ok";
+  // How the run ended; an external SLAM may also crash, time out or fail (no usable trajectory).
+  // The frames hold what it tracked before that.
+  RunStatus status = RunStatus::kOk;
   int exit_code = 0;
   std::string log_tail;  // the end of its stderr, for a run that did not end well
   int TrackedFrames() const;
@@ -46,10 +36,14 @@ class SlamBackend {
  public:
   virtual ~SlamBackend() = default;
   virtual std::string Name() const = 0;
-  // Runs the SLAM once over the sequence, applying the semantic masks as `schedule` says; `seed`
-  // drives its randomness (RANSAC), so the same (sequence, schedule, seed) gives the same run.
-  virtual RunResult Run(const Sequence& sequence, const MaskSchedule& schedule, uint64_t seed) = 0;
+  // Runs the SLAM once over the sequence, applying the semantic masks of class c at frame f where
+  // mask.At(f, c) is 1; `seed` drives its randomness (RANSAC), so the same (sequence, mask, seed)
+  // gives the same run.
+  virtual RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) = 0;
 };
+
+// The tracked frames' poses with the frames' stamps.
+Trajectory RunTrajectory(const Sequence& sequence, const RunResult& run);
 
 inline int RunResult::TrackedFrames() const {
   int n = 0;

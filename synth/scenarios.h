@@ -16,7 +16,7 @@ struct ScenarioOptions {
   int frames = 300;
   int width = 640;
   int height = 480;
-  CameraMode mode = CameraMode::kRgbd;
+  SensorMode mode = SensorMode::kRgbd;
 
   void Check() const;  // throws std::invalid_argument: unknown scenario, < 60 frames, tiny images
 };

@@ -4,22 +4,6 @@
 
 namespace maskfarm::synth {
 
-CameraMode ParseCameraMode(const std::string& name) {
-  if (name == "rgbd") return CameraMode::kRgbd;
-  if (name == "stereo") return CameraMode::kStereo;
-  if (name == "mono") return CameraMode::kMono;
-  throw std::invalid_argument("unknown mode '" + name + "' (rgbd, stereo or mono)");
-}
-
-std::string CameraModeName(CameraMode mode) {
-  switch (mode) {
-    case CameraMode::kRgbd: return "rgbd";
-    case CameraMode::kStereo: return "stereo";
-    case CameraMode::kMono: return "mono";
-  }
-  return "?";
-}
-
 namespace {
 
 bool PosesDiffer(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {

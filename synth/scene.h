@@ -2,6 +2,8 @@
 // A synthetic dynamic scene: a textured room, textured boxes that may move, and a camera path,
 // all given per frame so that rendering frame k needs nothing but the scene.
 
+#include "core/sensor_mode.h"
+
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
@@ -9,10 +11,6 @@
 #include <vector>
 
 namespace maskfarm::synth {
-
-enum class CameraMode { kRgbd, kStereo, kMono };
-CameraMode ParseCameraMode(const std::string& name);  // "rgbd", "stereo", "mono"
-std::string CameraModeName(CameraMode mode);
 
 // Pinhole camera; x right, y down, z forward. The stereo right camera sits `baseline` metres
 // along the left camera's +x axis, rectified (same intrinsics and orientation).
@@ -39,7 +37,7 @@ struct SceneObject {
 
 struct Scene {
   std::string name;
-  CameraMode mode = CameraMode::kRgbd;
+  SensorMode mode = SensorMode::kRgbd;
   PinholeCamera camera;
   double fps = 30.0;
   // The room is the inside of the box [room_min, room_max]; faces in the order -x, +x, -y, +y,

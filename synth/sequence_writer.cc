@@ -1,5 +1,6 @@
 #include "synth/sequence_writer.h"
 
+#include "core/atomic_file.h"
 #include "synth/renderer.h"
 
 #include <nlohmann/json.hpp>
@@ -26,13 +27,6 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image, params)) {
     throw std::runtime_error(path.string() + ": cannot write PNG");
   }
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error(path.string() + ": cannot write file");
 }
 
 std::string FrameList(const Scene& scene, const std::string& what, const std::string& folder) {
@@ -77,7 +71,7 @@ nlohmann::json Calibration(const Scene& scene) {
                       {"width", c.width},   {"height", c.height},
                       {"depth_factor", kDepthFactor},
                       {"baseline", c.baseline},
-                      {"mode", CameraModeName(scene.mode)},
+                      {"mode", SensorModeName(scene.mode)},
                       {"fps", scene.fps}};
   return j;
 }
@@ -86,12 +80,12 @@ void WriteFrame(const Scene& scene, int f, const fs::path& dir) {
   const std::string stem = FrameStem(scene, f);
   const RenderedView left = RenderView(scene, f);
   WritePng(dir / "rgb" / (stem + ".png"), left.image);
-  if (scene.mode == CameraMode::kRgbd) {
+  if (scene.mode == SensorMode::kRgbd) {
     cv::Mat depth16;
     left.depth.convertTo(depth16, CV_16U, kDepthFactor);  // saturates beyond 13.1 m
     WritePng(dir / "depth" / (stem + ".png"), depth16);
   }
-  if (scene.mode == CameraMode::kStereo) {
+  if (scene.mode == SensorMode::kStereo) {
     WritePng(dir / "right" / (stem + ".png"), RenderView(scene, f, true).image);
   }
   for (const std::string& cls : scene.classes) {
@@ -122,8 +116,8 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
   fs::remove_all(staging, error);
   for (const char* sub : {"rgb", "depth", "right", "masks"}) {
     const bool wanted = std::string(sub) == "rgb" || std::string(sub) == "masks" ||
-                        (std::string(sub) == "depth" && scene.mode == CameraMode::kRgbd) ||
-                        (std::string(sub) == "right" && scene.mode == CameraMode::kStereo);
+                        (std::string(sub) == "depth" && scene.mode == SensorMode::kRgbd) ||
+                        (std::string(sub) == "right" && scene.mode == SensorMode::kStereo);
     if (wanted && !fs::create_directories(staging / sub, error) && error) {
       throw std::runtime_error((staging / sub).string() + ": cannot create directory: " +
                                error.message());
@@ -133,17 +127,17 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
 
   tbb::parallel_for(0, scene.Frames(), [&](int f) { WriteFrame(scene, f, staging); });
 
-  WriteText(staging / "rgb.txt", FrameList(scene, "color images", "rgb"));
-  if (scene.mode == CameraMode::kRgbd) {
-    WriteText(staging / "depth.txt", FrameList(scene, "depth maps", "depth"));
+  WriteFileAtomically(staging / "rgb.txt", FrameList(scene, "color images", "rgb"));
+  if (scene.mode == SensorMode::kRgbd) {
+    WriteFileAtomically(staging / "depth.txt", FrameList(scene, "depth maps", "depth"));
   }
-  if (scene.mode == CameraMode::kStereo) {
-    WriteText(staging / "right.txt", FrameList(scene, "right color images", "right"));
+  if (scene.mode == SensorMode::kStereo) {
+    WriteFileAtomically(staging / "right.txt", FrameList(scene, "right color images", "right"));
   }
-  WriteText(staging / "groundtruth.txt", GroundTruth(scene));
-  WriteText(staging / "oracle.txt", Oracle(scene));
-  WriteText(staging / "calibration.json", Calibration(scene).dump(2) + "\n");
-  WriteText(staging / "synth.json",
+  WriteFileAtomically(staging / "groundtruth.txt", GroundTruth(scene));
+  WriteFileAtomically(staging / "oracle.txt", Oracle(scene));
+  WriteFileAtomically(staging / "calibration.json", Calibration(scene).dump(2) + "\n");
+  WriteFileAtomically(staging / "synth.json",
             nlohmann::json{{"scenario", scene.name}, {"seed", scene.seed},
                            {"frames", scene.Frames()}, {"classes", scene.classes}}
                     .dump(2) + "\n");

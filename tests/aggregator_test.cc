@@ -2,7 +2,7 @@
 #include "aggregator/normalized_r.h"
 #include "aggregator/r_matrix.h"
 #include "aggregator/selection.h"
-#include "sampler/temporal_mask.h"
+#include "core/temporal_mask.h"
 
 #include <catch2/catch.hpp>
 #include <tbb/task_arena.h>
@@ -13,13 +13,13 @@ using namespace maskfarm;
 
 namespace {
 
-std::vector<MaskMatrix> RandomMasks(std::mt19937_64& rng, int q, int frames, int classes) {
-  std::vector<MaskMatrix> masks;
+std::vector<TemporalMask> RandomMasks(std::mt19937_64& rng, int q, int frames, int classes) {
+  std::vector<TemporalMask> masks;
   std::bernoulli_distribution bit(0.4);
   for (int z = 0; z < q; ++z) {
-    MaskMatrix m(frames, classes);
+    TemporalMask m(frames, classes);
     for (int f = 0; f < frames; ++f)
-      for (int c = 0; c < classes; ++c) m(f, c) = bit(rng);
+      for (int c = 0; c < classes; ++c) m.Set(f, c, bit(rng));
     masks.push_back(m);
   }
   return masks;
@@ -48,13 +48,15 @@ TEST_CASE("fast R equals the naive double sum on random inputs", "[aggregator]")
 
 TEST_CASE("R points to the frames whose masking raised the score", "[aggregator]") {
   // Masking frames 2-3 helps, masking frames 6-7 hurts; the gate ignores tiny differences.
-  std::vector<MaskMatrix> masks;
+  std::vector<TemporalMask> masks;
   std::vector<double> scores;
   for (int a = 0; a < 2; ++a) {
     for (int b = 0; b < 2; ++b) {
-      MaskMatrix m = MaskMatrix::Zero(8, 1);
-      m(2, 0) = m(3, 0) = static_cast<uint8_t>(a);
-      m(6, 0) = m(7, 0) = static_cast<uint8_t>(b);
+      TemporalMask m(8, 1);
+      m.Set(2, 0, static_cast<uint8_t>(a));
+      m.Set(3, 0, static_cast<uint8_t>(a));
+      m.Set(6, 0, static_cast<uint8_t>(b));
+      m.Set(7, 0, static_cast<uint8_t>(b));
       masks.push_back(m);
       scores.push_back(0.5 + 0.3 * a - 0.2 * b);
     }
@@ -81,7 +83,7 @@ TEST_CASE("fast R is identical for any thread count", "[aggregator]") {
 }
 
 TEST_CASE("R rejects mismatched inputs", "[aggregator]") {
-  std::vector<MaskMatrix> masks = {MaskMatrix::Zero(4, 1), MaskMatrix::Zero(5, 1)};
+  std::vector<TemporalMask> masks = {TemporalMask(4, 1), TemporalMask(5, 1)};
   REQUIRE_THROWS_WITH(ComputeR(masks, {0.1, 0.2}, NoiseModel{}), Catch::Contains("mask 0 is 4x1"));
   REQUIRE_THROWS_WITH(ComputeR(masks, {0.1}, NoiseModel{}), Catch::Contains("one score per mask"));
 }
@@ -147,10 +149,12 @@ TEST_CASE("the label concatenates the per-class winners", "[aggregator]") {
   REQUIRE(winners.size() == 2);
   REQUIRE(winners[0].candidate == 3);
   REQUIRE(winners[1].candidate == 6);
-  const MaskMatrix label = ConcatenateLabel(candidates, winners, 4, 2);
-  MaskMatrix expected(4, 2);
-  expected.col(0) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[3].column.data());
-  expected.col(1) = Eigen::Map<const Eigen::Matrix<uint8_t, 4, 1>>(candidates[6].column.data());
+  const TemporalMask label = ConcatenateLabel(candidates, winners, 4, 2);
+  TemporalMask expected(4, 2);
+  for (int f = 0; f < 4; ++f) {
+    expected.Set(f, 0, candidates[3].column[static_cast<size_t>(f)]);
+    expected.Set(f, 1, candidates[6].column[static_cast<size_t>(f)]);
+  }
   REQUIRE(label == expected);
 }
 

@@ -1,6 +1,6 @@
 // Runs the maskfarm executable as a user would and checks its output and exit codes.
 #include "run_command.h"
-#include "sampler/temporal_mask.h"
+#include "core/temporal_mask.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>

@@ -102,7 +102,7 @@ TEST_CASE("missing, corrupt and mis-sized files are errors naming the file", "[d
   REQUIRE(with_masks.classes == std::vector<std::string>{"person"});
   REQUIRE(with_masks.frames_without_masks == 4);  // only frame 0 has a mask file
   REQUIRE_THAT(ErrorOf([&] { LoadClassMask(with_masks, 0, 0); }),
-               Catch::Contains("100.000000.png: mask is 320x240, images are 640x480"));
+               Catch::Contains("100.000000.png: mask is 320x240, calibration says 640x480"));
   REQUIRE(LoadClassMask(with_masks, 1, 0).empty());  // no file: the class is absent
 }
 

@@ -54,12 +54,12 @@ std::string Fingerprint(const std::string& path) {
   const Database db(path, Database::Mode::kReadOnly);
   std::string out;
   for (const auto& s : db.Sequences()) {
-    out += s.name + " " + s.stage + "\n";
+    out += s.name + " " + SequenceStageName(s.stage) + "\n";
     for (const auto& m : db.Samples(s.name)) out += m.mask + "\n";
     for (const auto& r : db.Runs(s.name)) {
       char line[256];
       std::snprintf(line, sizeof line, "%s %s %d %llu %s %d %.17g\n", RunKindName(r.kind).c_str(),
-                    r.item.c_str(), r.repetition, r.seed, r.status.c_str(), r.tracked, r.score);
+                    r.item.c_str(), r.repetition, r.seed, RunStatusName(r.status).c_str(), r.tracked, r.score);
       out += line;
     }
     for (const auto& c : db.Candidates(s.name)) out += c.column + "\n";
@@ -96,7 +96,7 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   const auto sequences = db.Sequences();
   REQUIRE(sequences.size() == 2);
   for (const auto& s : sequences) {
-    REQUIRE(s.stage == "labelled");
+    REQUIRE(s.stage == SequenceStage::kLabelled);
     const auto candidates = db.Candidates(s.name);
     // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each.
     REQUIRE(db.Runs(s.name).size() == 2 * (8 + 3 + candidates.size()));
@@ -254,8 +254,8 @@ TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[f
   REQUIRE(runs.size() >= 3 + 3);
   int tracked = 0;
   for (const auto& run : runs) {
-    INFO(run.item << " " << run.status << " " << run.stderr_tail);
-    REQUIRE(run.status == "ok");
+    INFO(run.item << " " << RunStatusName(run.status) << " " << run.stderr_tail);
+    REQUIRE(run.status == RunStatus::kOk);
     tracked += run.tracked;
   }
   REQUIRE(tracked > 0);
@@ -283,13 +283,13 @@ TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained a
     const Database db(dir.Db(), Database::Mode::kReadOnly);
     REQUIRE(db.IntegrityOk());
     for (const auto& run : db.Runs("late-mover")) {
-      REQUIRE(run.status == c.status);
+      REQUIRE(RunStatusName(run.status) == c.status);
       REQUIRE(run.tracked == 0);
       REQUIRE(run.score == 0.0);
       if (std::string(c.status) != "failed") REQUIRE(run.attempts == 2);  // retried once
       if (std::string(c.status) == "failed") REQUIRE_THAT(run.stderr_tail, Catch::Contains("trajectory"));
     }
-    REQUIRE(db.FindSequence("late-mover")->stage == "labelled");
+    REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kLabelled);
   }
 }
 

@@ -1,7 +1,7 @@
 #include "dataset/sequence_reader.h"
 #include "slam_runner/feature_selection.h"
 #include "slam_runner/orbvo.h"
-#include "slam_runner/run_scoring.h"
+#include "annotator/run_scoring.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>
@@ -25,25 +25,16 @@ struct Fixture {
     groundtruth = ReadGroundTruth(sequence);
   }
 
-  RunScore Score(const MaskSchedule& schedule, uint64_t seed = 1) const {
-    const RunResult run = RunOrbvo(cache, sequence.calibration, schedule, seed, OrbvoOptions{});
+  RunScore Score(const TemporalMask& mask, uint64_t seed = 1) const {
+    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, OrbvoOptions{});
     ScoringOptions scoring;
     scoring.alignment = cache.Mode() == SensorMode::kMono ? AlignmentKind::kSim3 : AlignmentKind::kSe3;
     return ScoreRun(sequence, groundtruth, run, scoring);
   }
 
-  MaskSchedule Oracle() const {
-    const auto oracle = ReadOracle(sequence);
-    MaskSchedule schedule = MaskSchedule::None(sequence.Frames());
-    for (size_t f = 0; f < oracle.size(); ++f) {
-      for (size_t c = 0; c < oracle[f].size(); ++c) {
-        if (oracle[f][c]) schedule.applied[f] |= 1u << c;
-      }
-    }
-    return schedule;
-  }
-  MaskSchedule None() const { return MaskSchedule::None(sequence.Frames()); }
-  MaskSchedule All() const { return MaskSchedule::All(sequence.Frames(), sequence.Classes()); }
+  TemporalMask Oracle() const { return ReadOracle(sequence); }
+  TemporalMask None() const { return TemporalMask(sequence.Frames(), sequence.Classes(), 0); }
+  TemporalMask All() const { return TemporalMask(sequence.Frames(), sequence.Classes(), 1); }
 };
 
 std::string Describe(const RunScore& s) {
@@ -106,7 +97,7 @@ TEST_CASE("two-class: masking the moving person, not the parked car, beats both"
 
 TEST_CASE("orbvo is deterministic per seed, and the seed changes its RANSAC draws", "[orbvo]") {
   const Fixture f("inversion", "rgbd");
-  const MaskSchedule mask = f.Oracle();
+  const TemporalMask mask = f.Oracle();
   auto run = [&](uint64_t seed) { return RunOrbvo(f.cache, f.sequence.calibration, mask, seed, OrbvoOptions{}); };
   const RunResult a = run(7), b = run(7), c = run(8);
   bool identical = true, differs = false;
@@ -162,6 +153,6 @@ TEST_CASE("feature selection spreads the budget and never takes a masked feature
 
 TEST_CASE("a temporal mask of the wrong length is refused", "[orbvo]") {
   const Fixture f("static", "rgbd");
-  REQUIRE_THROWS_WITH(RunOrbvo(f.cache, f.sequence.calibration, MaskSchedule::None(10), 1, OrbvoOptions{}),
+  REQUIRE_THROWS_WITH(RunOrbvo(f.cache, f.sequence.calibration, TemporalMask(10, 1), 1, OrbvoOptions{}),
                       Catch::Contains("10 frames, the sequence 300"));
 }

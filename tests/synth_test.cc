@@ -20,7 +20,7 @@ synth::Scene SceneOf(const std::string& scenario, const std::string& mode) {
   synth::ScenarioOptions options;
   options.name = scenario;
   options.seed = 1;
-  options.mode = synth::ParseCameraMode(mode);
+  options.mode = ParseSensorMode(mode);
   return synth::BuildScenario(options);
 }
 
@@ -137,8 +137,8 @@ TEST_CASE("the oracle marks exactly the frames where an object of the class move
     REQUIRE(cls < sequence.classes.size());
     int blocks = 0;
     for (int f = 0; f < sequence.Frames(); ++f) {
-      const bool moving = oracle[static_cast<size_t>(f)][cls] != 0;
-      if (moving && (f == 0 || !oracle[static_cast<size_t>(f - 1)][cls])) ++blocks;
+      const bool moving = oracle.At(f, static_cast<int>(cls)) != 0;
+      if (moving && (f == 0 || !oracle.At(f - 1, static_cast<int>(cls)))) ++blocks;
       // Cross-check with the object's pose: moving means its pose changes around this frame.
       const auto& pose = std::find_if(scene.objects.begin(), scene.objects.end(),
                                       [&](const auto& o) { return o.class_name == e.cls; })->pose;
@@ -150,7 +150,7 @@ TEST_CASE("the oracle marks exactly the frames where an object of the class move
     }
     INFO(e.scenario << " " << e.cls);
     REQUIRE(blocks == e.blocks);
-    REQUIRE((oracle.back()[cls] != 0) == e.to_the_end);
+    REQUIRE((oracle.At(oracle.frames - 1, static_cast<int>(cls)) != 0) == e.to_the_end);
   }
 }
 

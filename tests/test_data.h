@@ -15,7 +15,7 @@ inline std::string SyntheticSequence(const std::string& scenario, const std::str
     maskfarm::synth::ScenarioOptions options;
     options.name = scenario;
     options.seed = 1;
-    options.mode = maskfarm::synth::ParseCameraMode(mode);
+    options.mode = maskfarm::ParseSensorMode(mode);
     maskfarm::synth::WriteSequence(maskfarm::synth::BuildScenario(options), dir.string(), {true});
   }
   return dir.string();

@@ -1,3 +1,0 @@
-#include "annotator/command_line.h"
-
-int main(int argc, char** argv) { return maskfarm::MaskfarmMain(argc, argv); }

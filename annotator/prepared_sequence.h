@@ -1,0 +1,32 @@
+#pragma once
+// A sequence checked and made ready for the farm before the database is touched: its input
+// validated, its data hash, its USM lambda and (for orbvo) its feature cache.
+
+#include "annotator/farm_config.h"
+#include "dataset/sequence.h"
+
+#include <string>
+
+namespace maskfarm {
+
+struct PreparedSequence {
+  Sequence sequence;
+  SensorMode mode = SensorMode::kRgbd;
+  double lambda = 0.0;     // USM, 1/m
+  std::string data_hash;   // the identity of the input (DataHash)
+  std::string cache_path;  // orbvo's feature cache; empty for external SLAMs
+};
+
+// The folder beside the database for derived files: feature caches, masked views, worker config.
+std::string WorkDir(const std::string& database);
+
+// Checks the sequence against the config (masks, ground truth, mode, k0/k1), builds the feature
+// cache into WorkDir(database) when the backend is orbvo (which decodes every image), or decodes
+// every image and mask otherwise. Throws std::runtime_error naming the file and the problem.
+PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& database,
+                         bool progress);
+
+// Frame stamps, image/depth/mask file names and sizes: what tells a changed dataset.
+std::string DataHash(const Sequence& sequence);
+
+}  // namespace maskfarm

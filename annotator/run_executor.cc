@@ -1,0 +1,108 @@
+#include "annotator/run_executor.h"
+
+#include "annotator/progress.h"
+#include "annotator/run_protocol.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string SelfExecutable() {
+  char self[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the maskfarm executable (/proc/self/exe)");
+  self[n] = '\0';
+  return self;
+}
+
+void WriteWorkerConfig(const FarmConfig& config, const std::string& path) {
+  std::ofstream out(path);
+  out << config.ToJson().dump(2) << "\n";
+  if (!out) throw std::runtime_error(path + ": cannot write (disk full?)");
+}
+
+void CopyKey(const PlannedRun& run, const std::string& sequence, int attempts, RunRecord& record) {
+  record.sequence = sequence;
+  record.kind = run.kind;
+  record.item = run.item;
+  record.repetition = run.repetition;
+  record.seed = run.seed;
+  record.attempts = attempts;
+}
+
+}  // namespace
+
+WorkerRunExecutor::WorkerRunExecutor(const PreparedSequence& prepared, const FarmConfig& config,
+                                     const std::string& database, int jobs, bool progress)
+    : prepared_(prepared), config_(config), database_(database), jobs_(jobs), progress_(progress) {}
+
+void WorkerRunExecutor::StartWorkers() {
+  const fs::path work = fs::path(WorkDir(database_)) / prepared_.sequence.name;
+  fs::create_directories(work);
+  const std::string config_path = (work / "config.json").string();
+  WriteWorkerConfig(config_, config_path);
+  char lambda[32];
+  std::snprintf(lambda, sizeof lambda, "%.17g", prepared_.lambda);
+  const int jobs = jobs_ > 0 ? jobs_ : static_cast<int>(std::thread::hardware_concurrency());
+  pool_ = std::make_unique<WorkerPool>(
+      std::vector<std::string>{SelfExecutable(), "worker", "--sequence", prepared_.sequence.root,
+                               "--config", config_path, "--mode", SensorModeName(prepared_.mode),
+                               "--cache", prepared_.cache_path, "--workdir", work.string(),
+                               "--lambda", lambda},
+      std::max(1, jobs));
+}
+
+RunRecord WorkerRunExecutor::FailedRun(const WorkerOutcome& outcome) const {
+  const size_t error_at = outcome.stderr_tail.find("maskfarm worker: error:");
+  if (error_at != std::string::npos) {
+    // Committed runs stay; the job resumes once the cause is fixed.
+    const std::string line = outcome.stderr_tail.substr(error_at);
+    throw std::runtime_error(line.substr(0, line.find('\n')));
+  }
+  RunRecord record;
+  record.status = outcome.timed_out ? RunStatus::kTimeout : RunStatus::kCrashed;
+  record.exit_code = outcome.exit_status;
+  record.stderr_tail = outcome.stderr_tail;
+  record.frames = prepared_.sequence.Frames();
+  return record;
+}
+
+void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const std::string& what,
+                                   const RecordRun& record) {
+  if (runs.empty()) return;
+  if (!pool_) StartWorkers();
+  Progress progress(what, static_cast<long>(runs.size()), progress_);
+  const double timeout =
+      config_.backend == "command" ? config_.run_timeout + 60.0 : config_.run_timeout;
+  std::vector<int> attempts(runs.size(), 0);
+  for (size_t i = 0; i < runs.size(); ++i) pool_->Submit({i, TaskLine(runs[i]), timeout});
+  long finished = 0;
+  while (auto outcome = pool_->Next()) {
+    const PlannedRun& run = runs[outcome->id];
+    const int attempt = ++attempts[outcome->id];
+    RunRecord result = outcome->answered ? ParseRunReply(outcome->reply) : FailedRun(*outcome);
+    const bool failed =
+        result.status == RunStatus::kCrashed || result.status == RunStatus::kTimeout;
+    if (failed && attempt <= config_.retries) {
+      pool_->Submit({outcome->id, TaskLine(run), timeout});
+      continue;
+    }
+    CopyKey(run, prepared_.sequence.name, attempt, result);
+    record(result);
+    progress.Update(++finished);
+  }
+  progress.Finish();
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,47 @@
+#include "annotator/sequence_state.h"
+
+#include "core/statistics.h"
+
+namespace maskfarm {
+
+std::set<Database::RunKey> SequenceState::RunKeys() const {
+  std::set<Database::RunKey> keys;
+  for (const RunRecord& r : runs) keys.insert({r.kind, r.item, r.repetition});
+  return keys;
+}
+
+std::map<std::pair<RunKind, std::string>, double> SequenceState::ItemScores() const {
+  std::map<std::pair<RunKind, std::string>, std::vector<double>> scores;
+  for (const RunRecord& r : runs) scores[{r.kind, r.item}].push_back(r.score);
+  std::map<std::pair<RunKind, std::string>, double> medians;
+  for (auto& [key, values] : scores) medians[key] = Median(values);
+  return medians;
+}
+
+SequenceState LoadState(const Database& db, const std::string& sequence) {
+  SequenceState state;
+  state.sequence = db.FindSequence(sequence);
+  if (!state.sequence) return state;
+  state.samples = db.Samples(sequence);
+  state.runs = db.Runs(sequence);
+  state.candidates = db.Candidates(sequence);
+  state.label = db.FindLabel(sequence);
+  return state;
+}
+
+void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived) {
+  db.Transaction([&] {
+    if (derived.sequence) {
+      SequenceRecord record = *derived.sequence;
+      record.stage = derived.next;
+      db.PutSequence(record);
+    }
+    for (const SampleRecord& s : derived.samples) db.PutSample(s);
+    for (const RColumnRecord& r : derived.r_columns) db.PutRColumn(r);
+    for (const CandidateRecord& c : derived.candidates) db.PutCandidate(c);
+    if (derived.label) db.PutLabel(*derived.label);
+    db.SetStage(sequence, derived.next);
+  });
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,43 @@
+#pragma once
+// What the database holds for one sequence, read in one go, and what a stage adds to it: the
+// input and the output of the stages' pure functions (annotator/stage.h).
+
+#include "db/database.h"
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace maskfarm {
+
+struct SequenceState {
+  std::optional<SequenceRecord> sequence;  // absent: not started
+  std::vector<SampleRecord> samples;
+  std::vector<RunRecord> runs;
+  std::vector<CandidateRecord> candidates;
+  std::optional<LabelRecord> label;
+
+  std::set<Database::RunKey> RunKeys() const;
+  // The median score of each item over its recorded repetitions.
+  std::map<std::pair<RunKind, std::string>, double> ItemScores() const;
+};
+
+SequenceState LoadState(const Database& db, const std::string& sequence);
+
+// What a stage records once its runs are done, all in one transaction.
+struct DerivedRecords {
+  std::optional<SequenceRecord> sequence;  // a new sequence (its `stage` is `next`)
+  std::vector<SampleRecord> samples;
+  std::vector<RColumnRecord> r_columns;
+  std::vector<CandidateRecord> candidates;
+  std::optional<LabelRecord> label;
+  SequenceStage next = SequenceStage::kSampling;  // the sequence's stage afterwards
+};
+
+// Writes `derived` for `sequence` and moves it to `derived.next`, in one transaction.
+void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived);
+
+}  // namespace maskfarm

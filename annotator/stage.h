@@ -1,0 +1,69 @@
+#pragma once
+// A stage of a sequence's annotation (docs/farm.md, "How the farm is built"). A stage is two pure
+// functions of what the database records:
+//   Plan(state)   -> the runs the stage needs (all of them; the job loop skips recorded ones),
+//   Derive(state) -> what it records once those runs are recorded, in one transaction.
+// Because neither depends on when, where or in which order runs were done, resuming after a
+// kill, --jobs and new stages all come from one job loop (annotator/annotation_job.h).
+
+#include "annotator/farm_config.h"
+#include "annotator/planned_run.h"
+#include "annotator/prepared_sequence.h"
+#include "annotator/sequence_state.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace maskfarm {
+
+// What the stages know of a sequence besides its recorded state.
+struct StageContext {
+  const PreparedSequence& prepared;
+  const FarmConfig& config;
+
+  const std::string& Name() const { return prepared.sequence.name; }
+  int Frames() const { return prepared.sequence.Frames(); }
+  int Classes() const { return prepared.sequence.Classes(); }
+};
+
+class Stage {
+ public:
+  // `recorded_as`: the recorded stage of a sequence whose runs for this stage are under way; none
+  // for the stage that starts a sequence (it is due when nothing is recorded).
+  Stage(std::string name, std::optional<SequenceStage> recorded_as)
+      : name_(std::move(name)), recorded_as_(recorded_as) {}
+  virtual ~Stage() = default;
+
+  const std::string& Name() const { return name_; }  // for progress lines and messages
+  std::optional<SequenceStage> RecordedAs() const { return recorded_as_; }
+  virtual std::vector<PlannedRun> Plan(const StageContext& context,
+                                       const SequenceState& state) const = 0;
+  virtual DerivedRecords Derive(const StageContext& context, const SequenceState& state) const = 0;
+
+  // True when the sequence is at this stage.
+  bool IsDue(const SequenceState& state) const;
+
+ private:
+  std::string name_;
+  std::optional<SequenceStage> recorded_as_;
+};
+
+using StageList = std::vector<std::unique_ptr<const Stage>>;
+
+// The paper's annotation (Sec. 3.2): start (samples), sampling (sample and baseline runs, then R
+// and candidates), candidates (candidate runs, then the label), evaluating (the label's runs).
+StageList PaperStages();
+
+// The seed of repetition r of every mask of a sequence: a function of the config's seed, the
+// sequence and r only (common random numbers: masks are compared under the same RANSAC draws, and
+// a resumed or differently parallelised job draws the same runs).
+uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition);
+
+// `config.runs` repetitions of one item, each with its RunSeed.
+void AddRepetitions(const StageContext& context, RunKind kind, const std::string& item,
+                    std::shared_ptr<const TemporalMask> mask, std::vector<PlannedRun>& runs);
+
+}  // namespace maskfarm

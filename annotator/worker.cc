@@ -1,0 +1,75 @@
+#include "annotator/worker.h"
+
+#include "annotator/farm_config.h"
+#include "annotator/run_protocol.h"
+#include "annotator/run_scoring.h"
+#include "dataset/sequence_reader.h"
+#include "slam_runner/command_backend.h"
+#include "slam_runner/orbvo.h"
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace maskfarm {
+
+namespace {
+
+std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmConfig& config,
+                                         SensorMode mode, const WorkerOptions& worker) {
+  if (config.backend == "orbvo") {
+    OrbvoOptions orbvo;
+    orbvo.features = config.features;
+    FeatureCacheOptions cache;
+    cache.mode = mode;
+    auto backend = std::make_unique<OrbvoBackend>(orbvo, cache);
+    backend->SetCache(sequence,
+                      std::make_shared<const FeatureCache>(FeatureCache::Load(worker.cache)));
+    return backend;
+  }
+  CommandBackendOptions options;
+  options.command = config.command.command;
+  options.trajectory_format = config.command.trajectory_format;
+  options.timeout_seconds = config.run_timeout;
+  options.work_dir = worker.workdir + "/runs";
+  options.mode = mode;
+  options.view.cache_dir = worker.workdir + "/masked";
+  options.view.mask_margin = config.command.mask_margin;
+  std::filesystem::create_directories(options.work_dir);
+  return std::make_unique<CommandBackend>(options);
+}
+
+RunRecord Outcome(const RunResult& run, const RunScore& score) {
+  RunRecord record;
+  record.status = run.status;
+  record.exit_code = run.exit_code;
+  record.stderr_tail = run.log_tail;
+  record.frames = score.frames;
+  record.tracked = score.tracked;
+  record.tracking_rate = score.tracking_rate;
+  record.ate_rmse = score.ate_rmse;
+  record.usm = score.usm;
+  record.score = score.Value();
+  record.seconds = run.seconds;
+  return record;
+}
+
+}  // namespace
+
+void ServeRuns(const WorkerOptions& options, std::istream& tasks, std::ostream& replies) {
+  const Sequence sequence = ReadSequence(options.sequence);
+  const FarmConfig config = FarmConfig::FromFile(options.config);
+  const SensorMode mode = ParseSensorMode(options.mode);
+  const Trajectory groundtruth = ReadGroundTruth(sequence);
+  const auto backend = MakeBackend(sequence, config, mode, options);
+  const ScoringOptions scoring = ScoringOptions::For(sequence, mode, options.lambda);
+  std::string line;
+  while (std::getline(tasks, line)) {
+    const PlannedRun task = ParseTaskLine(line);
+    const RunResult run = backend->Run(sequence, *task.mask, task.seed);
+    replies << RunReplyLine(Outcome(run, ScoreRun(sequence, groundtruth, run, scoring)))
+            << std::endl;
+  }
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,95 @@
+#include "cli/command_line.h"
+
+#include <iostream>
+#include <sstream>
+
+namespace maskfarm {
+
+namespace po = boost::program_options;
+
+namespace {
+
+std::string GlobalUsage() {
+  std::ostringstream out;
+  out << "usage: maskfarm <command> [options]\n"
+         "       maskfarm --help | --version\n\n"
+         "commands:\n";
+  for (const Command& c : Commands()) {
+    out << "  " << c.name << std::string(c.name.size() < 10 ? 10 - c.name.size() : 1, ' ')
+        << c.summary << "\n";
+  }
+  out << "\n'maskfarm <command> --help' describes a command's options.\n";
+  return out.str();
+}
+
+}  // namespace
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"count", "print |E(l, k0, k1)|, the number of valid temporal masks", CountCommand},
+      {"sample", "draw temporal masks uniformly from E(l, k0, k1)^p", SampleCommand},
+      {"synth", "render a synthetic dynamic sequence (the embedded default dataset)", SynthCommand},
+      {"slam", "run the embedded SLAM (orbvo) on a sequence, with or without masks", SlamCommand},
+      {"eval", "ATE, tracking rate and USM of a trajectory against ground truth", EvalCommand},
+      {"annotate", "label a dataset: sample, run, aggregate, select (resumable, into SQLite)", AnnotateCommand},
+      {"status", "per sequence: stage, runs done / total, failures, ETA", StatusCommand},
+      {"export", "write the labels for training: JSON, CSV or NumPy", ExportCommand},
+      {"report", "tables and pictures of labels against the never/always-mask baselines", ReportCommand},
+      {"config", "print or check a farm config", ConfigCommand},
+      {"worker", "(internal) the process SLAM runs execute in", WorkerCommand},
+  };
+  return commands;
+}
+
+int RunCommand(const std::string& name, const std::string& synopsis,
+               po::options_description options, const std::vector<std::string>& args,
+               const std::function<int(const po::variables_map&)>& body,
+               const po::positional_options_description* positional) {
+  options.add_options()("help,h", "show this help");
+  const std::string usage = "usage: maskfarm " + name + " " + synopsis + "\n";
+  po::variables_map values;
+  try {
+    po::command_line_parser parser(args);
+    parser.options(options);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), values);
+    if (values.count("help")) {
+      std::cout << usage << "\n" << options;
+      return kExitOk;
+    }
+    po::notify(values);
+  } catch (const po::error& e) {
+    std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n" << usage << options;
+    return kExitUsage;
+  }
+  try {
+    return body(values);
+  } catch (const std::exception& e) {
+    std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+int MaskfarmMain(int argc, char** argv) {
+  std::ios::sync_with_stdio(false);
+  if (argc < 2) {
+    std::cerr << "maskfarm: error: no command given\n" << GlobalUsage();
+    return kExitUsage;
+  }
+  const std::string first = argv[1];
+  if (first == "--help" || first == "-h" || first == "help") {
+    std::cout << GlobalUsage();
+    return kExitOk;
+  }
+  if (first == "--version") {
+    std::cout << "maskfarm " << MASKFARM_VERSION << "\n";
+    return kExitOk;
+  }
+  for (const Command& c : Commands()) {
+    if (c.name == first) return c.run(std::vector<std::string>(argv + 2, argv + argc));
+  }
+  std::cerr << "maskfarm: error: unknown command '" << first << "'\n" << GlobalUsage();
+  return kExitUsage;
+}
+
+}  // namespace maskfarm

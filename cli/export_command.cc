@@ -1,0 +1,32 @@
+#include "cli/command_line.h"
+#include "results/label_export.h"
+
+#include <iostream>
+
+namespace maskfarm {
+
+namespace po = boost::program_options;
+
+int ExportCommand(const std::vector<std::string>& args) {
+  po::options_description options("export options");
+  options.add_options()
+      ("db", po::value<std::string>()->required(), "annotation database")
+      ("out", po::value<std::string>()->required(), "output folder")
+      ("format", po::value<std::string>()->default_value("json"), "json, csv or npy")
+      ("training-index", "also write <sequence>.index.json: 49 past frames + frame k, per k >= 49")
+      ("seed", po::value<unsigned long long>()->default_value(0), "seed of the training index");
+  return RunCommand("export", "--db FILE --out DIR --format json|csv|npy", options, args,
+                    [](const po::variables_map& v) {
+                      ExportOptions e;
+                      e.format = ParseLabelFormat(v["format"].as<std::string>());
+                      e.out = v["out"].as<std::string>();
+                      e.training_index = v.count("training-index") > 0;
+                      e.seed = v["seed"].as<unsigned long long>();
+                      const Database db(v["db"].as<std::string>(), Database::Mode::kReadOnly);
+                      const int written = ExportLabels(db, e);
+                      std::cerr << "export: " << written << " sequence(s) -> " << e.out << "\n";
+                      return kExitOk;
+                    });
+}
+
+}  // namespace maskfarm

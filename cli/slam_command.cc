@@ -1,0 +1,115 @@
+#include "annotator/run_scoring.h"
+#include "cli/command_line.h"
+#include "core/temporal_mask.h"
+#include "dataset/sequence_reader.h"
+#include "evaluation/trajectory_io.h"
+#include "slam_runner/orbvo.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+
+namespace maskfarm {
+
+namespace po = boost::program_options;
+
+namespace {
+
+TemporalMask MaskFromFile(const std::string& path, const Sequence& sequence) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open temporal mask");
+  std::string line;
+  std::getline(in, line);
+  TemporalMask mask;
+  try {
+    mask = ParseMaskLine(line);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ":1: " + e.what());
+  }
+  if (mask.frames != sequence.Frames() || mask.classes != sequence.Classes()) {
+    throw std::runtime_error(path + ": temporal mask is " + std::to_string(mask.frames) +
+                             " frames x " + std::to_string(mask.classes) + " classes, the sequence " +
+                             std::to_string(sequence.Frames()) + " x " +
+                             std::to_string(sequence.Classes()));
+  }
+  return mask;
+}
+
+int RunSlam(const po::variables_map& v) {
+  const Sequence sequence = ReadSequence(v["sequence"].as<std::string>());
+  const SensorMode mode =
+      v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
+  const int masks = static_cast<int>(v.count("mask-none") + v.count("mask-all") + v.count("mask"));
+  if (masks > 1) throw std::invalid_argument("give at most one of --mask-none, --mask-all, --mask");
+  const TemporalMask mask =
+      v.count("mask") ? MaskFromFile(v["mask"].as<std::string>(), sequence)
+                      : TemporalMask(sequence.Frames(), sequence.Classes(), v.count("mask-all") ? 1 : 0);
+
+  FeatureCacheOptions cache_options;
+  cache_options.mode = mode;
+  const auto start = std::chrono::steady_clock::now();
+  const bool cached = v.count("cache") && std::ifstream(v["cache"].as<std::string>()).good();
+  const FeatureCache cache = cached ? FeatureCache::Load(v["cache"].as<std::string>())
+                                    : FeatureCache::Build(sequence, cache_options);
+  if (v.count("cache") && !cached) cache.Save(v["cache"].as<std::string>());
+  const double cache_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (cache.Frames() != sequence.Frames() || cache.Mode() != mode) {
+    throw std::runtime_error(v["cache"].as<std::string>() + ": feature cache is for another " +
+                             "sequence or mode");
+  }
+
+  const RunResult run = RunOrbvo(cache, sequence.calibration, mask,
+                                 v["seed"].as<unsigned long long>(), OrbvoOptions{});
+  const Trajectory trajectory = RunTrajectory(sequence, run);
+  WriteTumTrajectory(v["out"].as<std::string>(), trajectory);
+
+  nlohmann::json r;
+  r["sequence"] = sequence.name;
+  r["mode"] = SensorModeName(mode);
+  r["frames"] = sequence.Frames();
+  r["tracked"] = run.TrackedFrames();
+  r["map_resets"] = run.map_resets;
+  r["fps"] = run.seconds > 0 ? sequence.Frames() / run.seconds : 0.0;
+  r["run_seconds"] = run.seconds;
+  r["cache_seconds"] = cache_seconds;
+  if (!sequence.groundtruth.empty()) {
+    const ScoringOptions scoring = ScoringOptions::For(
+        sequence, mode, v.count("lambda") ? std::optional<double>(v["lambda"].as<double>()) : std::nullopt);
+    const RunScore score = ScoreRun(sequence, ReadGroundTruth(sequence), run, scoring);
+    r["ate_rmse"] = score.ate_rmse ? nlohmann::json(*score.ate_rmse) : nlohmann::json(nullptr);
+    r["tracking_rate"] = score.tracking_rate;
+    r["usm"] = score.usm ? nlohmann::json(*score.usm) : nlohmann::json(nullptr);
+    r["alignment"] = AlignmentName(scoring.alignment);
+    r["status"] = score.alignment_status;
+    r["lambda"] = scoring.lambda;
+  }
+  if (v.count("json")) {
+    std::cout << r.dump() << "\n";
+  } else {
+    for (const auto& [key, value] : r.items()) std::cout << key << ": " << value << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int SlamCommand(const std::vector<std::string>& args) {
+  po::options_description options("slam options");
+  options.add_options()
+      ("sequence", po::value<std::string>()->required(), "sequence directory")
+      ("mode", po::value<std::string>(), "rgbd, stereo or mono (default: the sequence's)")
+      ("mask-none", "apply no semantic mask (default)")
+      ("mask-all", "apply every class's mask on every frame")
+      ("mask", po::value<std::string>(), "temporal mask file: one line in `maskfarm sample` format")
+      ("seed", po::value<unsigned long long>()->default_value(0), "RANSAC seed of the run")
+      ("out", po::value<std::string>()->required(), "trajectory to write (TUM format)")
+      ("cache", po::value<std::string>(), "feature cache file: loaded if present, else built and saved")
+      ("lambda", po::value<double>(), "USM lambda, 1/m (default 10, 0.1 for KITTI)")
+      ("json", "print one JSON object");
+  return RunCommand("slam", "--sequence DIR --out TRAJ.txt [options]", options, args, RunSlam);
+}
+
+}  // namespace maskfarm

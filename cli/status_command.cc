@@ -1,0 +1,57 @@
+#include "cli/command_line.h"
+#include "results/results.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+namespace maskfarm {
+
+namespace po = boost::program_options;
+
+namespace {
+
+nlohmann::json StatusJson(const SequenceStatus& s) {
+  return {{"sequence", s.sequence},          {"stage", SequenceStageName(s.stage)},
+          {"runs_done", s.runs_done},        {"runs_total", s.runs_total},
+          {"runs_total_final", s.runs_total_final}, {"failures", s.failures},
+          {"eta_seconds", s.eta_seconds}};
+}
+
+void PrintTable(const std::vector<SequenceStatus>& statuses) {
+  std::printf("%-24s %-11s %15s %9s %10s\n", "sequence", "stage", "runs", "failures", "ETA");
+  for (const SequenceStatus& s : statuses) {
+    char runs[48];
+    std::snprintf(runs, sizeof runs, "%ld/%ld%s", s.runs_done, s.runs_total, s.runs_total_final ? "" : "+");
+    std::printf("%-24s %-11s %15s %9ld %9.0fs\n", s.sequence.c_str(), SequenceStageName(s.stage).c_str(),
+                runs, s.failures, s.eta_seconds);
+  }
+}
+
+}  // namespace
+
+int StatusCommand(const std::vector<std::string>& args) {
+  po::options_description options("status options");
+  options.add_options()
+      ("db", po::value<std::string>()->required(), "annotation database")
+      ("jobs", po::value<int>()->default_value(0), "workers assumed for the ETA (0: cores)")
+      ("json", "print one JSON object");
+  return RunCommand("status", "--db FILE [--json]", options, args, [](const po::variables_map& v) {
+    const Database db(v["db"].as<std::string>(), Database::Mode::kReadOnly);
+    const int jobs = v["jobs"].as<int>() > 0 ? v["jobs"].as<int>()
+                                             : static_cast<int>(std::thread::hardware_concurrency());
+    const std::vector<SequenceStatus> statuses = LoadStatus(db, jobs);
+    if (!v.count("json")) {
+      PrintTable(statuses);
+      return kExitOk;
+    }
+    nlohmann::json out = nlohmann::json::array();
+    for (const SequenceStatus& s : statuses) out.push_back(StatusJson(s));
+    std::cout << nlohmann::json{{"sequences", out}}.dump() << "\n";
+    return kExitOk;
+  });
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,25 @@
+#pragma once
+// How one SLAM run ended, as the SLAM backends report it and the database records it.
+
+#include "core/enum_names.h"
+
+namespace maskfarm {
+
+enum class RunStatus {
+  kOk,       // the SLAM ran to the end (it may still have tracked little)
+  kCrashed,  // signal or non-zero exit of the SLAM or of the worker running it
+  kTimeout,  // killed after run_timeout
+  kFailed,   // ended, but left no usable trajectory
+};
+
+inline constexpr EnumName<RunStatus> kRunStatusNames[] = {{RunStatus::kOk, "ok"},
+                                                          {RunStatus::kCrashed, "crashed"},
+                                                          {RunStatus::kTimeout, "timeout"},
+                                                          {RunStatus::kFailed, "failed"}};
+
+inline std::string RunStatusName(RunStatus status) { return NameOf(kRunStatusNames, status); }
+inline RunStatus ParseRunStatus(const std::string& name) {
+  return ParseName(kRunStatusNames, name, "run status");
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,168 @@
+#include "results/label_export.h"
+
+#include "core/atomic_file.h"
+#include "core/enum_names.h"
+#include "core/temporal_mask.h"
+#include "results/results.h"
+#include "sampler/random.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr EnumName<LabelFormat> kFormatNames[] = {
+    {LabelFormat::kJson, "json"}, {LabelFormat::kCsv, "csv"}, {LabelFormat::kNpy, "npy"}};
+
+nlohmann::json Scores(const ItemSummary& s) {
+  auto value = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
+  return {{"usm", value(s.usm)},
+          {"ate_rmse", value(s.ate_rmse)},
+          {"tracking_rate", value(s.tracking_rate)},
+          {"runs", s.runs},
+          {"failures", s.failures}};
+}
+
+// Frames x classes, 0/1.
+nlohmann::json LabelRows(const TemporalMask& label) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int f = 0; f < label.frames; ++f) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < label.classes; ++c) row.push_back(static_cast<int>(label.At(f, c)));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// NumPy .npy, format 1.0: magic, header dict padded to a multiple of 64 bytes, raw uint8 data
+// (frames x classes, row-major).
+std::string Npy(const TemporalMask& label) {
+  std::string header = "{'descr': '|u1', 'fortran_order': False, 'shape': (" +
+                       std::to_string(label.frames) + ", " + std::to_string(label.classes) + "), }";
+  const size_t total = 10 + header.size() + 1;
+  header += std::string((64 - total % 64) % 64, ' ') + "\n";
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  const auto length = static_cast<uint16_t>(header.size());
+  out += static_cast<char>(length & 0xff);
+  out += static_cast<char>(length >> 8);
+  out += header;
+  for (int f = 0; f < label.frames; ++f)
+    for (int c = 0; c < label.classes; ++c) out += static_cast<char>(label.At(f, c));
+  return out;
+}
+
+std::string Csv(const SequenceRecord& s, const TemporalMask& label) {
+  std::string csv = "frame,stamp,image";
+  for (const auto& c : s.classes) csv += "," + c;
+  csv += "\n";
+  for (int f = 0; f < s.frames; ++f) {
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.6f", s.stamps[static_cast<size_t>(f)]);
+    csv += std::to_string(f) + "," + stamp + "," + s.images[static_cast<size_t>(f)];
+    for (int c = 0; c < label.classes; ++c) csv += "," + std::to_string(label.At(f, c));
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string ScoresCsv(const nlohmann::json& scores) {
+  std::string table = "what,usm,ate_rmse,tracking_rate\n";
+  for (const char* what : {"label", "no_mask", "full_mask"}) {
+    table += std::string(what);
+    for (const char* key : {"usm", "ate_rmse", "tracking_rate"}) {
+      const auto& value = scores[what][key];
+      table += "," + (value.is_null() ? std::string() : std::to_string(value.get<double>()));
+    }
+    table += "\n";
+  }
+  return table;
+}
+
+// The paper's training samples: for each frame k >= 49, 49 distinct earlier frames (seeded,
+// sorted) followed by k.
+nlohmann::json TrainingIndex(int frames, uint64_t seed, const std::string& sequence) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (int k = 49; k < frames; ++k) {
+    Rng rng(StreamKey(seed, sequence, static_cast<uint64_t>(k), 0x7ea));
+    std::vector<int> pool(static_cast<size_t>(k));
+    for (int i = 0; i < k; ++i) pool[static_cast<size_t>(i)] = i;
+    for (int i = 0; i < 49; ++i) {  // partial Fisher-Yates with our own range mapping
+      const auto j = static_cast<size_t>(i) + rng.UniformBelow(static_cast<uint64_t>(k - i));
+      std::swap(pool[static_cast<size_t>(i)], pool[j]);
+    }
+    std::vector<int> chosen(pool.begin(), pool.begin() + 49);
+    std::sort(chosen.begin(), chosen.end());
+    chosen.push_back(k);
+    samples.push_back(chosen);
+  }
+  return samples;
+}
+
+void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
+  const SequenceRecord& s = r.sequence;
+  const fs::path out(options.out);
+  const TemporalMask label = ParseMaskLine(r.label->mask);
+  const nlohmann::json scores = {{"label", Scores(r.labelled)},
+                                 {"no_mask", Scores(r.no_mask)},
+                                 {"full_mask", Scores(r.full_mask)}};
+  const nlohmann::json meta = {{"sequence", s.name},
+                               {"classes", s.classes},
+                               {"stamps", s.stamps},
+                               {"images", s.images},
+                               {"scores", scores}};
+  auto write = [&](const std::string& suffix, const std::string& bytes) {
+    WriteFileAtomically((out / (s.name + suffix)).string(), bytes);
+  };
+  if (options.format == LabelFormat::kJson) {
+    nlohmann::json j = meta;
+    j["labels"] = LabelRows(label);
+    write(".json", j.dump(1) + "\n");
+  } else if (options.format == LabelFormat::kCsv) {
+    write(".csv", Csv(s, label));
+    write(".scores.csv", ScoresCsv(scores));
+  } else {
+    write(".npy", Npy(label));
+    write(".meta.json", meta.dump(1) + "\n");
+  }
+  if (options.training_index) {
+    const nlohmann::json index = {{"sequence", s.name},
+                                  {"samples", TrainingIndex(s.frames, options.seed, s.name)}};
+    write(".index.json", index.dump() + "\n");
+  }
+}
+
+}  // namespace
+
+LabelFormat ParseLabelFormat(const std::string& name) {
+  return ParseName(kFormatNames, name, "format");
+}
+
+int ExportLabels(const Database& db, const ExportOptions& options) {
+  fs::create_directories(options.out);
+  int written = 0;
+  for (const SequenceRecord& s : db.Sequences()) {
+    const SequenceResults r = LoadResults(db, s);
+    if (!r.label || s.stage != SequenceStage::kLabelled) {
+      std::cerr << "export: " << s.name << " is not labelled yet (stage "
+                << SequenceStageName(s.stage) << "), skipped\n";
+      continue;
+    }
+    ExportSequence(r, options);
+    ++written;
+  }
+  return written;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,142 @@
+#include "results/report.h"
+
+#include "core/atomic_file.h"
+#include "core/statistics.h"
+#include "core/temporal_mask.h"
+#include "dataset/sequence.h"
+#include "results/results.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+namespace maskfarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Cell(const std::optional<double>& v, int decimals) {
+  if (!v) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, *v);
+  return text;
+}
+
+std::string Row(const std::string& name, const ItemSummary& s) {
+  return "| " + name + " | " + Cell(s.ate_rmse, 4) + " | " + Cell(s.tracking_rate, 3) + " | " +
+         Cell(s.usm, 3) + " | " + std::to_string(s.failures) + "/" + std::to_string(s.runs) +
+         " |\n";
+}
+
+// The oracle of a synthetic sequence, or nothing.
+TemporalMask OracleOf(const SequenceRecord& s) {
+  const fs::path path = fs::path(s.root) / "oracle.txt";
+  if (!fs::exists(path)) return {};
+  try {
+    return ReadOracleFile(path.string(), s.classes, s.frames);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "report: " << e.what() << " (oracle not drawn)\n";
+    return {};
+  }
+}
+
+// Per class: the normalised R curve, the chosen threshold, the label and the oracle, over frames.
+void WritePicture(const SequenceResults& r, const fs::path& path) {
+  const auto& s = r.sequence;
+  const int width = 1000, panel = 170, margin = 50;
+  const int classes = static_cast<int>(s.classes.size());
+  cv::Mat image(40 + panel * classes, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const TemporalMask label = ParseMaskLine(r.label->mask);
+  const auto oracle = OracleOf(s);
+  auto x_of = [&](int f) {
+    return margin + static_cast<int>((width - 2 * margin) * (f + 0.5) / s.frames);
+  };
+  cv::putText(image, s.name + ": normalised R, threshold, label (blue), oracle (red)", {margin, 26},
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (int c = 0; c < classes; ++c) {
+    const int top = 40 + c * panel, plot = panel - 60;
+    auto y_of = [&](double v) { return top + 10 + static_cast<int>((1.0 - v) * plot); };
+    cv::rectangle(image, {margin, y_of(1.0)}, {width - margin, y_of(0.0)},
+                  cv::Scalar(200, 200, 200));
+    const RColumnRecord& column = r.r[static_cast<size_t>(c)];
+    std::vector<cv::Point> curve;
+    for (int f = 0; f < s.frames; ++f)
+      curve.emplace_back(x_of(f), y_of(column.normalized[static_cast<size_t>(f)]));
+    cv::polylines(image, curve, false, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    const int chosen = r.label->chosen_candidates[static_cast<size_t>(c)];
+    for (const CandidateRecord& cand : r.candidates) {
+      if (cand.class_index != c || cand.index != chosen || cand.thresholds.empty()) continue;
+      const double t = *std::min_element(cand.thresholds.begin(), cand.thresholds.end());
+      cv::line(image, {margin, y_of(t)}, {width - margin, y_of(t)}, cv::Scalar(0, 160, 0), 1);
+      cv::putText(image, "t=" + Cell(t, 2), {width - margin + 4, y_of(t) + 4},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 120, 0), 1, cv::LINE_AA);
+    }
+    const int band = top + plot + 18;
+    for (int f = 0; f < s.frames; ++f) {
+      const int x0 = x_of(f) - (width - 2 * margin) / (2 * s.frames),
+                x1 = x_of(f) + (width - 2 * margin) / (2 * s.frames) + 1;
+      if (label.At(f, c))
+        cv::rectangle(image, {x0, band}, {x1, band + 10}, cv::Scalar(200, 90, 20), cv::FILLED);
+      if (oracle.frames == s.frames && oracle.classes == classes && oracle.At(f, c)) {
+        cv::rectangle(image, {x0, band + 14}, {x1, band + 24}, cv::Scalar(40, 40, 220), cv::FILLED);
+      }
+    }
+    cv::putText(image,
+                s.classes[static_cast<size_t>(c)] +
+                    (column.informative ? "" : " (R constant: no evidence)"),
+                {margin + 4, top + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  if (!cv::imwrite(path.string(), image))
+    throw std::runtime_error(path.string() + ": cannot write PNG");
+}
+
+}  // namespace
+
+std::string WriteReport(const Database& db, const std::string& out) {
+  fs::create_directories(out);
+  std::string md = "# maskfarm report\n\nMedians over each item's runs. ATE RMSE in metres.\n\n";
+  std::vector<double> ate[3], tr[3], usm[3];
+  const char* names[3] = {"never mask", "always mask", "label"};
+  for (const SequenceRecord& s : db.Sequences()) {
+    const SequenceResults r = LoadResults(db, s);
+    if (!r.label || s.stage != SequenceStage::kLabelled) {
+      md += "## " + s.name + "\n\nnot labelled yet (stage " + SequenceStageName(s.stage) + ")\n\n";
+      continue;
+    }
+    md += "## " + s.name + "\n\n| | ATE RMSE | TR | USM | failed runs |\n|---|---|---|---|---|\n";
+    const ItemSummary* items[3] = {&r.no_mask, &r.full_mask, &r.labelled};
+    for (int i = 0; i < 3; ++i) {
+      md += Row(names[i], *items[i]);
+      if (items[i]->ate_rmse) ate[i].push_back(*items[i]->ate_rmse);
+      if (items[i]->tracking_rate) tr[i].push_back(*items[i]->tracking_rate);
+      if (items[i]->usm) usm[i].push_back(*items[i]->usm);
+    }
+    if (r.labelled.usm && r.no_mask.usm && r.full_mask.usm) {
+      const double best = std::max(*r.no_mask.usm, *r.full_mask.usm);
+      char line[160];
+      std::snprintf(line, sizeof line, "\nlabel - best baseline: %+.4f USM\n",
+                    *r.labelled.usm - best);
+      md += line;
+    }
+    const std::string picture = s.name + ".png";
+    WritePicture(r, fs::path(out) / picture);
+    md += "\n![" + s.name + "](" + picture + ")\n\n";
+  }
+  md += "## Dataset (medians over sequences)\n\n| | ATE RMSE | TR | USM |\n|---|---|---|---|\n";
+  for (int i = 0; i < 3; ++i) {
+    auto median = [](const std::vector<double>& v) {
+      return v.empty() ? std::optional<double>() : std::optional<double>(Median(v));
+    };
+    md += "| " + std::string(names[i]) + " | " + Cell(median(ate[i]), 4) + " | " +
+          Cell(median(tr[i]), 3) + " | " + Cell(median(usm[i]), 3) + " |\n";
+  }
+  WriteFileAtomically((fs::path(out) / "report.md").string(), md);
+  return md;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,81 @@
+// The module structure the README's layout table claims, read from the sources: which module's
+// headers each module includes. (CMakeLists.txt checks the same of the libraries' link lines.)
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Module -> the project modules its sources may include (itself always).
+const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
+  static const std::map<std::string, std::set<std::string>> allowed = {
+      {"core", {}},
+      {"sampler", {"core"}},
+      {"aggregator", {"core"}},
+      {"db", {"core"}},
+      {"evaluation", {"core"}},
+      {"synth", {"core"}},
+      {"dataset", {"core", "evaluation"}},
+      {"slam_runner", {"core", "evaluation", "dataset"}},
+      {"annotator", {"core", "sampler", "aggregator", "db", "evaluation", "dataset", "slam_runner"}},
+      {"results", {"core", "db", "dataset", "sampler", "annotator"}},
+      {"cli", {"core", "sampler", "evaluation", "synth", "dataset", "slam_runner", "annotator", "results"}},
+  };
+  return allowed;
+}
+
+std::vector<fs::path> Sources(const std::string& module) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(fs::path(MASKFARM_SOURCE_DIR) / module)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".h" || ext == ".cc") files.push_back(entry.path());
+  }
+  return files;
+}
+
+}  // namespace
+
+TEST_CASE("layout: each module includes only the modules the README allows", "[layout]") {
+  const std::regex project_include(R"re(^\s*#\s*include\s*"([a-z_]+)/[^"]+")re");
+  for (const auto& [module, allowed] : AllowedIncludes()) {
+    const auto files = Sources(module);
+    REQUIRE_FALSE(files.empty());
+    for (const fs::path& file : files) {
+      std::ifstream in(file);
+      std::string line;
+      int number = 0;
+      while (std::getline(in, line)) {
+        ++number;
+        std::smatch match;
+        if (!std::regex_search(line, match, project_include)) continue;
+        const std::string used = match[1];
+        INFO(file.string() << ":" << number << ": " << line);
+        CHECK((used == module || allowed.count(used) == 1));
+      }
+    }
+  }
+}
+
+TEST_CASE("layout: every module folder is in the table, and no annotator file exceeds 400 lines", "[layout]") {
+  for (const auto& entry : fs::directory_iterator(MASKFARM_SOURCE_DIR)) {
+    if (!entry.is_directory() || !fs::exists(entry.path() / "CMakeLists.txt")) continue;
+    const std::string name = entry.path().filename().string();
+    if (name == "tests" || name == "bench" || name == "build") continue;
+    INFO("module folder " << name);
+    CHECK(AllowedIncludes().count(name) == 1);
+  }
+  for (const fs::path& file : Sources("annotator")) {
+    std::ifstream in(file);
+    long lines = 0;
+    for (std::string line; std::getline(in, line);) ++lines;
+    INFO(file.string() << ": " << lines << " lines");
+    CHECK(lines <= 400);
+  }
+}

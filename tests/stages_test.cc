@@ -1,0 +1,242 @@
+// The farm's stages and job loop on an in-memory database, with runs done in-process by a
+// scoring rule whose best mask is known: no worker processes, no SLAM, no timing.
+#include "annotator/annotation_job.h"
+#include "db/database.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+using namespace maskfarm;
+
+namespace {
+
+constexpr int kFrames = 80;
+
+// A sequence that exists only in memory: the stages need its name, frames and classes.
+PreparedSequence MemorySequence(int classes) {
+  PreparedSequence p;
+  p.sequence.name = "unit";
+  p.sequence.root = "/nowhere/unit";
+  p.sequence.layout = SequenceLayout::kSynthetic;
+  for (int f = 0; f < kFrames; ++f) p.sequence.frames.push_back({0.1 * f, "f.png", "", ""});
+  for (int c = 0; c < classes; ++c) p.sequence.classes.push_back("class" + std::to_string(c));
+  p.lambda = 10.0;
+  p.data_hash = "0123456789abcdef";
+  return p;
+}
+
+FarmConfig SmallConfig() {
+  FarmConfig config;
+  config.samples = 40;
+  config.runs = 2;
+  config.k0 = 8;
+  config.k1 = 8;
+  config.seed = 5;
+  return config;
+}
+
+// Masking class 0 helps on frames [30, 50) and hurts elsewhere; class 1 always hurts a little.
+// The repetition adds a small, mask-independent offset, as common random numbers do.
+double KnownScore(const PlannedRun& run) {
+  const TemporalMask& m = *run.mask;
+  double score = 0.4 + 0.001 * run.repetition;
+  for (int f = 0; f < m.frames; ++f) {
+    const bool helps = f >= 30 && f < 50;
+    if (m.At(f, 0)) score += helps ? 0.025 : -0.01;
+    if (m.classes > 1 && m.At(f, 1)) score -= 0.002;
+  }
+  return score;
+}
+
+// Does runs in-process; `stop_after` recorded runs in all, it throws as a kill would.
+struct InProcessRuns {
+  long stop_after = -1;
+  long done = 0;
+  std::multiset<std::string> keys;  // every run done, to check none is done twice
+
+  void operator()(const std::vector<PlannedRun>& runs, const std::string&, const RecordRun& record) {
+    for (const PlannedRun& run : runs) {
+      if (done == stop_after) throw std::runtime_error("killed");
+      RunRecord r;
+      r.sequence = "unit";
+      r.kind = run.kind;
+      r.item = run.item;
+      r.repetition = run.repetition;
+      r.seed = run.seed;
+      r.frames = run.mask->frames;
+      r.tracked = r.frames;
+      r.tracking_rate = 1.0;
+      r.usm = KnownScore(run);
+      r.score = *r.usm;
+      record(r);
+      keys.insert(RunKindName(run.kind) + "/" + run.item + "/" + std::to_string(run.repetition));
+      ++done;
+    }
+  }
+  ExecuteRuns Execute() {
+    return [this](const std::vector<PlannedRun>& runs, const std::string& what, const RecordRun& record) {
+      (*this)(runs, what, record);
+    };
+  }
+};
+
+// Everything a job records, without run times.
+std::string Recorded(const Database& db) {
+  std::string out;
+  for (const SequenceRecord& s : db.Sequences()) out += s.name + " " + SequenceStageName(s.stage) + "\n";
+  for (const SampleRecord& s : db.Samples("unit")) out += std::to_string(s.index) + " " + s.mask + "\n";
+  for (const RunRecord& r : db.Runs("unit")) {
+    out += RunKindName(r.kind) + " " + r.item + " " + std::to_string(r.repetition) + " " +
+           std::to_string(r.seed) + " " + std::to_string(r.score) + "\n";
+  }
+  for (const RColumnRecord& r : db.RColumns("unit")) {
+    for (double v : r.r) out += std::to_string(v) + " ";
+    out += "\n";
+  }
+  for (const CandidateRecord& c : db.Candidates("unit")) out += c.column + "\n";
+  if (const auto label = db.FindLabel("unit")) out += "label " + label->mask + "\n";
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("stages: the start stage records the sampled masks; sampling plans both baselines and every sample", "[stages]") {
+  Database db(":memory:");
+  const PreparedSequence p = MemorySequence(1);
+  const FarmConfig config = SmallConfig();
+  const StageContext context{p, config};
+  const StageList stages = PaperStages();
+  InProcessRuns runs;
+  runs.stop_after = 0;
+  REQUIRE_THROWS_WITH(AdvanceSequence(db, context, stages, runs.Execute()), "killed");
+
+  const SequenceState state = LoadState(db, "unit");
+  REQUIRE(state.sequence);
+  REQUIRE(state.sequence->stage == SequenceStage::kSampling);
+  REQUIRE(state.sequence->config_hash == config.Hash());
+  REQUIRE(state.samples.size() == 40);
+  for (const SampleRecord& s : state.samples) {
+    REQUIRE(ColumnRespectsRuns(ParseMaskLine(s.mask), 0, config.k0, config.k1));
+  }
+  REQUIRE(stages[0]->Plan(context, state).empty());
+  REQUIRE_FALSE(stages[0]->IsDue(state));
+  REQUIRE(stages[1]->IsDue(state));
+
+  const std::vector<PlannedRun> plan = stages[1]->Plan(context, state);
+  REQUIRE(plan.size() == (40 + 2) * 2);
+  std::set<Database::RunKey> keys;
+  for (const PlannedRun& run : plan) {
+    keys.insert(run.Key());
+    // Common random numbers: a repetition has one seed whatever the mask.
+    REQUIRE(run.seed == RunSeed(config.seed, "unit", run.repetition));
+    REQUIRE(run.mask->frames == kFrames);
+  }
+  REQUIRE(keys.size() == plan.size());
+  REQUIRE(RunSeed(config.seed, "unit", 0) != RunSeed(config.seed, "unit", 1));
+  REQUIRE(RunSeed(config.seed, "unit", 0) != RunSeed(config.seed, "other", 0));
+  REQUIRE(keys.count({RunKind::kBaseline, kNoMaskItem, 1}));
+  REQUIRE(keys.count({RunKind::kBaseline, kFullMaskItem, 0}));
+  REQUIRE(keys.count({RunKind::kSample, "39", 1}));
+}
+
+TEST_CASE("stages: the job loop labels the frames whose masking raises the score", "[stages]") {
+  Database db(":memory:");
+  const PreparedSequence p = MemorySequence(2);
+  const FarmConfig config = SmallConfig();
+  InProcessRuns runs;
+  AdvanceSequence(db, {p, config}, PaperStages(), runs.Execute());
+
+  const SequenceState state = LoadState(db, "unit");
+  REQUIRE(state.sequence->stage == SequenceStage::kLabelled);
+  const TemporalMask label = ParseMaskLine(state.label->mask);
+  int agree = 0;
+  for (int f = 0; f < kFrames; ++f) agree += label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0);
+  INFO("label " << state.label->mask);
+  REQUIRE(agree >= kFrames * 9 / 10);
+  for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 1) == 0);  // class 1 only ever hurts
+  // Candidates are runs of one class, the other classes unmasked.
+  for (const CandidateRecord& c : state.candidates) {
+    REQUIRE(static_cast<int>(c.column.size()) == kFrames);
+    REQUIRE(std::count(c.column.begin(), c.column.end(), '1') == c.masked_frames);
+  }
+  const auto scores = state.ItemScores();
+  const double label_score = scores.at({RunKind::kBaseline, kLabelItem});
+  REQUIRE(label_score > scores.at({RunKind::kBaseline, kNoMaskItem}));
+  REQUIRE(label_score > scores.at({RunKind::kBaseline, kFullMaskItem}));
+  // Every planned run was done exactly once.
+  REQUIRE(static_cast<long>(runs.keys.size()) == runs.done);
+  REQUIRE(state.runs.size() == static_cast<size_t>(runs.done));
+}
+
+TEST_CASE("stages: a job killed after any number of runs resumes to the same records, redoing none", "[stages]") {
+  const PreparedSequence p = MemorySequence(2);
+  const FarmConfig config = SmallConfig();
+  const StageList stages = PaperStages();
+  Database reference(":memory:");
+  InProcessRuns all;
+  AdvanceSequence(reference, {p, config}, stages, all.Execute());
+  const std::string expected = Recorded(reference);
+  const long total = all.done;
+  REQUIRE(total > (40 + 3) * 2);  // candidates ran too
+
+  // Kills at the first run, inside each stage, at a stage's last run, and after the last run.
+  for (long kill_at : {0L, 1L, 61L, 83L, 84L, 85L, total / 2, total - 3, total - 1, total}) {
+    INFO("killed after " << kill_at << " of " << total << " runs");
+    Database db(":memory:");
+    InProcessRuns first;
+    first.stop_after = kill_at;
+    if (kill_at < total) {
+      REQUIRE_THROWS_WITH(AdvanceSequence(db, {p, config}, stages, first.Execute()), "killed");
+      REQUIRE(LoadState(db, "unit").sequence->stage != SequenceStage::kLabelled);
+    } else {
+      AdvanceSequence(db, {p, config}, stages, first.Execute());
+    }
+    InProcessRuns resumed;
+    AdvanceSequence(db, {p, config}, stages, resumed.Execute());
+    REQUIRE(Recorded(db) == expected);
+    REQUIRE(first.done + resumed.done == total);
+    for (const std::string& key : resumed.keys) REQUIRE(first.keys.count(key) == 0);
+  }
+}
+
+TEST_CASE("stages: derived records are a function of the recorded runs only", "[stages]") {
+  Database db(":memory:");
+  const PreparedSequence p = MemorySequence(1);
+  const FarmConfig config = SmallConfig();
+  const StageList stages = PaperStages();
+  InProcessRuns runs;
+  runs.stop_after = (40 + 2) * 2;  // every sampling run, then a kill before the next stage's first
+  REQUIRE_THROWS(AdvanceSequence(db, {p, config}, stages, runs.Execute()));
+  SequenceState state = LoadState(db, "unit");
+  REQUIRE(state.sequence->stage == SequenceStage::kCandidates);
+  // Deriving again from the same runs, in another order, gives the same records.
+  const DerivedRecords a = stages[1]->Derive({p, config}, state);
+  std::reverse(state.runs.begin(), state.runs.end());
+  const DerivedRecords b = stages[1]->Derive({p, config}, state);
+  REQUIRE(a.candidates.size() == b.candidates.size());
+  REQUIRE(a.candidates.size() == LoadState(db, "unit").candidates.size());
+  for (size_t i = 0; i < a.candidates.size(); ++i) REQUIRE(a.candidates[i].column == b.candidates[i].column);
+  REQUIRE(a.r_columns[0].r == b.r_columns[0].r);
+  REQUIRE(a.next == SequenceStage::kCandidates);
+  // Candidate runs apply their class only.
+  for (const PlannedRun& run : stages[2]->Plan({p, config}, state)) {
+    REQUIRE(run.kind == RunKind::kCandidate);
+    REQUIRE(run.item.rfind("c0.", 0) == 0);
+  }
+}
+
+TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
+  Database db(":memory:");
+  const PreparedSequence p = MemorySequence(1);
+  const FarmConfig config = SmallConfig();
+  InProcessRuns runs;
+  AdvanceSequence(db, {p, config}, PaperStages(), runs.Execute());
+  const std::string before = Recorded(db);
+  InProcessRuns again;
+  AdvanceSequence(db, {p, config}, PaperStages(), again.Execute());
+  REQUIRE(again.done == 0);
+  REQUIRE(Recorded(db) == before);
+}
