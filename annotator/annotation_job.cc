@@ -77,15 +77,15 @@ void AdvanceSequence(Database& db, const StageContext& context, const StageList&
   const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
   for (const auto& stage : stages) {
     SequenceState state = LoadState(db, context.Name());
-    if (!stage->IsDue(state)) continue;
-    const std::vector<PlannedRun> missing = NotRecorded(stage->Plan(context, state), state);
-    execute(missing, stage->Name() + " " + context.Name(), record);
+    if (!stage.IsDue(state)) continue;
+    const std::vector<PlannedRun> missing = NotRecorded(stage.plan(context, state), state);
+    execute(missing, stage.name + " " + context.Name(), record);
     if (!missing.empty()) state = LoadState(db, context.Name());
     if (!NotRecorded(missing, state).empty()) {
       throw std::runtime_error(db.Path() + ": " + context.Name() + ": runs of stage " +
-                               stage->Name() + " were not recorded");
+                               stage.name + " were not recorded");
     }
-    RecordDerived(db, context.Name(), stage->Derive(context, state));
+    RecordDerived(db, context.Name(), stage.derive(context, state), stage.moves_to);
   }
 }
 

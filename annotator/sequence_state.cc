@@ -18,6 +18,14 @@ std::map<std::pair<RunKind, std::string>, double> SequenceState::ItemScores() co
   return medians;
 }
 
+std::vector<double> SequenceState::MedianScores(RunKind kind,
+                                                const std::vector<std::string>& items) const {
+  const auto scores = ItemScores();
+  std::vector<double> values;
+  for (const std::string& item : items) values.push_back(scores.at({kind, item}));
+  return values;
+}
+
 SequenceState LoadState(const Database& db, const std::string& sequence) {
   SequenceState state;
   state.sequence = db.FindSequence(sequence);
@@ -29,18 +37,19 @@ SequenceState LoadState(const Database& db, const std::string& sequence) {
   return state;
 }
 
-void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived) {
+void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived,
+                   SequenceStage next) {
   db.Transaction([&] {
     if (derived.sequence) {
       SequenceRecord record = *derived.sequence;
-      record.stage = derived.next;
+      record.stage = next;
       db.PutSequence(record);
     }
     for (const SampleRecord& s : derived.samples) db.PutSample(s);
     for (const RColumnRecord& r : derived.r_columns) db.PutRColumn(r);
     for (const CandidateRecord& c : derived.candidates) db.PutCandidate(c);
     if (derived.label) db.PutLabel(*derived.label);
-    db.SetStage(sequence, derived.next);
+    db.SetStage(sequence, next);
   });
 }
 

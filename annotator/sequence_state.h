@@ -23,21 +23,23 @@ struct SequenceState {
   std::set<Database::RunKey> RunKeys() const;
   // The median score of each item over its recorded repetitions.
   std::map<std::pair<RunKind, std::string>, double> ItemScores() const;
+  // The same for the given items, in their order; throws when an item has no recorded run.
+  std::vector<double> MedianScores(RunKind kind, const std::vector<std::string>& items) const;
 };
 
 SequenceState LoadState(const Database& db, const std::string& sequence);
 
 // What a stage records once its runs are done, all in one transaction.
 struct DerivedRecords {
-  std::optional<SequenceRecord> sequence;  // a new sequence (its `stage` is `next`)
+  std::optional<SequenceRecord> sequence;  // a new sequence
   std::vector<SampleRecord> samples;
   std::vector<RColumnRecord> r_columns;
   std::vector<CandidateRecord> candidates;
   std::optional<LabelRecord> label;
-  SequenceStage next = SequenceStage::kSampling;  // the sequence's stage afterwards
 };
 
-// Writes `derived` for `sequence` and moves it to `derived.next`, in one transaction.
-void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived);
+// Writes `derived` for `sequence` and moves the sequence to stage `next`, in one transaction.
+void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived,
+                   SequenceStage next);
 
 }  // namespace maskfarm

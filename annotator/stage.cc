@@ -5,8 +5,7 @@
 namespace maskfarm {
 
 bool Stage::IsDue(const SequenceState& state) const {
-  const auto recorded = RecordedAs();
-  return state.sequence ? recorded && *recorded == state.sequence->stage : !recorded;
+  return state.sequence ? recorded_as && *recorded_as == state.sequence->stage : !recorded_as;
 }
 
 uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition) {

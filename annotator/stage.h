@@ -11,10 +11,10 @@
 #include "annotator/prepared_sequence.h"
 #include "annotator/sequence_state.h"
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace maskfarm {
@@ -29,29 +29,21 @@ struct StageContext {
   int Classes() const { return prepared.sequence.Classes(); }
 };
 
-class Stage {
- public:
-  // `recorded_as`: the recorded stage of a sequence whose runs for this stage are under way; none
-  // for the stage that starts a sequence (it is due when nothing is recorded).
-  Stage(std::string name, std::optional<SequenceStage> recorded_as)
-      : name_(std::move(name)), recorded_as_(recorded_as) {}
-  virtual ~Stage() = default;
-
-  const std::string& Name() const { return name_; }  // for progress lines and messages
-  std::optional<SequenceStage> RecordedAs() const { return recorded_as_; }
-  virtual std::vector<PlannedRun> Plan(const StageContext& context,
-                                       const SequenceState& state) const = 0;
-  virtual DerivedRecords Derive(const StageContext& context, const SequenceState& state) const = 0;
+struct Stage {
+  std::string name;  // for progress lines and messages
+  // The recorded stage of a sequence whose runs for this stage are under way; none for the stage
+  // that starts a sequence (it is due when nothing is recorded).
+  std::optional<SequenceStage> recorded_as;
+  // The sequence's stage once this one has recorded what it derives.
+  SequenceStage moves_to = SequenceStage::kLabelled;
+  std::function<std::vector<PlannedRun>(const StageContext&, const SequenceState&)> plan;
+  std::function<DerivedRecords(const StageContext&, const SequenceState&)> derive;
 
   // True when the sequence is at this stage.
   bool IsDue(const SequenceState& state) const;
-
- private:
-  std::string name_;
-  std::optional<SequenceStage> recorded_as_;
 };
 
-using StageList = std::vector<std::unique_ptr<const Stage>>;
+using StageList = std::vector<Stage>;
 
 // The paper's annotation (Sec. 3.2): start (samples), sampling (sample and baseline runs, then R
 // and candidates), candidates (candidate runs, then the label), evaluating (the label's runs).

@@ -124,7 +124,7 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
   for (const auto& f : depth) depth_stamps.push_back(f.stamp);
   for (const auto& f : right) right_stamps.push_back(f.stamp);
   std::vector<long> depth_of(rgb.size(), -1), right_of(rgb.size(), -1);
-  for (auto [r, d] : AssociateTum(rgb_stamps, depth_stamps, 0.02)) depth_of[r] = static_cast<long>(d);
+  for (auto [r, d] : AssociateTum(rgb_stamps, depth_stamps, kTumMaxDt)) depth_of[r] = static_cast<long>(d);
   for (auto [r, s] : AssociateTum(rgb_stamps, right_stamps, 0.005)) right_of[r] = static_cast<long>(s);
   if (!right.empty() && right.size() != rgb.size()) {
     throw std::runtime_error((dir / "right.txt").string() + ": " + std::to_string(right.size()) +

@@ -24,7 +24,9 @@ AssociationKind ParseAssociationKind(const std::string& name) {
 
 std::string AssociationName(AssociationKind kind) { return NameOf(kAssociationNames, kind); }
 
-double DefaultMaxDt(AssociationKind kind) { return kind == AssociationKind::kNearest ? 0.01 : 0.02; }
+double DefaultMaxDt(AssociationKind kind) {
+  return kind == AssociationKind::kNearest ? kNearestMaxDt : kTumMaxDt;
+}
 
 Matches AssociateTum(const std::vector<double>& reference, const std::vector<double>& estimate,
                      double max_dt) {

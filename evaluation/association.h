@@ -15,7 +15,10 @@ enum class AssociationKind {
 
 AssociationKind ParseAssociationKind(const std::string& name);  // "tum", "nearest", "index"
 std::string AssociationName(AssociationKind kind);
-// 0.02 s for TUM (evaluate_ate.py's default), 0.01 s for evo's nearest.
+// The association windows: TUM's (evaluate_ate.py's and associate.py's default) and evo's.
+inline constexpr double kTumMaxDt = 0.02;
+inline constexpr double kNearestMaxDt = 0.01;
+// kTumMaxDt for TUM (and by index), kNearestMaxDt for evo's nearest.
 double DefaultMaxDt(AssociationKind kind);
 
 // (index in reference, index in estimate), sorted by reference stamp.

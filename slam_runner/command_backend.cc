@@ -93,7 +93,7 @@ void ReadPoses(const Sequence& sequence, const fs::path& file, const std::string
     }
     return;
   }
-  for (auto [f, p] : AssociateTum(sequence.Stamps(), trajectory.stamps, 0.02)) {
+  for (auto [f, p] : AssociateTum(sequence.Stamps(), trajectory.stamps, kTumMaxDt)) {
     result.frames[f].tracked = true;
     result.frames[f].camera_to_world.linear() = trajectory.orientations[p].toRotationMatrix();
     result.frames[f].camera_to_world.translation() = trajectory.positions[p];

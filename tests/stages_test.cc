@@ -103,7 +103,7 @@ std::string Recorded(const Database& db) {
 
 }  // namespace
 
-TEST_CASE("stages: the start stage records the sampled masks; sampling plans both baselines and every sample", "[stages]") {
+TEST_CASE("stages: the start stage records the sampled masks, sampling plans both baselines and every sample", "[stages]") {
   Database db(":memory:");
   const PreparedSequence p = MemorySequence(1);
   const FarmConfig config = SmallConfig();
@@ -121,11 +121,11 @@ TEST_CASE("stages: the start stage records the sampled masks; sampling plans bot
   for (const SampleRecord& s : state.samples) {
     REQUIRE(ColumnRespectsRuns(ParseMaskLine(s.mask), 0, config.k0, config.k1));
   }
-  REQUIRE(stages[0]->Plan(context, state).empty());
-  REQUIRE_FALSE(stages[0]->IsDue(state));
-  REQUIRE(stages[1]->IsDue(state));
+  REQUIRE(stages[0].plan(context, state).empty());
+  REQUIRE_FALSE(stages[0].IsDue(state));
+  REQUIRE(stages[1].IsDue(state));
 
-  const std::vector<PlannedRun> plan = stages[1]->Plan(context, state);
+  const std::vector<PlannedRun> plan = stages[1].plan(context, state);
   REQUIRE(plan.size() == (40 + 2) * 2);
   std::set<Database::RunKey> keys;
   for (const PlannedRun& run : plan) {
@@ -213,16 +213,16 @@ TEST_CASE("stages: derived records are a function of the recorded runs only", "[
   SequenceState state = LoadState(db, "unit");
   REQUIRE(state.sequence->stage == SequenceStage::kCandidates);
   // Deriving again from the same runs, in another order, gives the same records.
-  const DerivedRecords a = stages[1]->Derive({p, config}, state);
+  const DerivedRecords a = stages[1].derive({p, config}, state);
   std::reverse(state.runs.begin(), state.runs.end());
-  const DerivedRecords b = stages[1]->Derive({p, config}, state);
+  const DerivedRecords b = stages[1].derive({p, config}, state);
   REQUIRE(a.candidates.size() == b.candidates.size());
   REQUIRE(a.candidates.size() == LoadState(db, "unit").candidates.size());
   for (size_t i = 0; i < a.candidates.size(); ++i) REQUIRE(a.candidates[i].column == b.candidates[i].column);
   REQUIRE(a.r_columns[0].r == b.r_columns[0].r);
-  REQUIRE(a.next == SequenceStage::kCandidates);
+  REQUIRE(stages[1].moves_to == SequenceStage::kCandidates);
   // Candidate runs apply their class only.
-  for (const PlannedRun& run : stages[2]->Plan({p, config}, state)) {
+  for (const PlannedRun& run : stages[2].plan({p, config}, state)) {
     REQUIRE(run.kind == RunKind::kCandidate);
     REQUIRE(run.item.rfind("c0.", 0) == 0);
   }
