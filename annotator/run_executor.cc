@@ -3,10 +3,12 @@
 #include "annotator/progress.h"
 #include "annotator/run_protocol.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -32,6 +34,16 @@ void WriteWorkerConfig(const FarmConfig& config, const std::string& path) {
   if (!out) throw std::runtime_error(path + ": cannot write (disk full?)");
 }
 
+// Test hook: MASKFARM_TEST_KILL_AFTER_RUNS=N makes the coordinator SIGKILL itself right after it
+// commits its Nth run, so tests kill at chosen points of the job instead of at chosen times.
+void KillAfterRunsHook() {
+  static long left = [] {
+    const char* value = std::getenv("MASKFARM_TEST_KILL_AFTER_RUNS");
+    return value ? std::atol(value) : 0L;
+  }();
+  if (left > 0 && --left == 0) ::raise(SIGKILL);
+}
+
 void CopyKey(const PlannedRun& run, const std::string& sequence, int attempts, RunRecord& record) {
   record.sequence = sequence;
   record.kind = run.kind;
@@ -55,12 +67,13 @@ void WorkerRunExecutor::StartWorkers() {
   char lambda[32];
   std::snprintf(lambda, sizeof lambda, "%.17g", prepared_.lambda);
   const int jobs = jobs_ > 0 ? jobs_ : static_cast<int>(std::thread::hardware_concurrency());
+  workers_ = static_cast<size_t>(std::max(1, jobs));
   pool_ = std::make_unique<WorkerPool>(
       std::vector<std::string>{SelfExecutable(), "worker", "--sequence", prepared_.sequence.root,
                                "--config", config_path, "--mode", SensorModeName(prepared_.mode),
                                "--cache", prepared_.cache_path, "--workdir", work.string(),
                                "--lambda", lambda},
-      std::max(1, jobs));
+      static_cast<int>(workers_));
 }
 
 RunRecord WorkerRunExecutor::FailedRun(const WorkerOutcome& outcome) const {
@@ -86,21 +99,31 @@ void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const st
   const double timeout =
       config_.backend == "command" ? config_.run_timeout + 60.0 : config_.run_timeout;
   std::vector<int> attempts(runs.size(), 0);
-  for (size_t i = 0; i < runs.size(); ++i) pool_->Submit({i, TaskLine(runs[i]), timeout});
+  // A few tasks ahead of the workers, not all: a task carries its mask (700 kB at 10^5 frames).
+  size_t submitted = 0;
+  auto submit_more = [&] {
+    for (; submitted < runs.size() && pool_->Pending() < 2 * workers_; ++submitted) {
+      pool_->Submit({submitted, TaskMessage(runs[submitted]), timeout});
+    }
+  };
+  submit_more();
   long finished = 0;
   while (auto outcome = pool_->Next()) {
     const PlannedRun& run = runs[outcome->id];
     const int attempt = ++attempts[outcome->id];
-    RunRecord result = outcome->answered ? ParseRunReply(outcome->reply) : FailedRun(*outcome);
+    RunRecord result = outcome->answered ? ParseReply(outcome->reply) : FailedRun(*outcome);
     const bool failed =
         result.status == RunStatus::kCrashed || result.status == RunStatus::kTimeout;
     if (failed && attempt <= config_.retries) {
-      pool_->Submit({outcome->id, TaskLine(run), timeout});
+      pool_->Submit({outcome->id, TaskMessage(run), timeout});
       continue;
     }
+    if (result.frames == 0) result.frames = prepared_.sequence.Frames();
     CopyKey(run, prepared_.sequence.name, attempt, result);
     record(result);
+    KillAfterRunsHook();
     progress.Update(++finished);
+    submit_more();
   }
   progress.Finish();
 }

@@ -43,6 +43,7 @@ class WorkerRunExecutor {
   std::string database_;
   int jobs_;
   bool progress_;
+  size_t workers_ = 1;
   std::unique_ptr<WorkerPool> pool_;
 };
 

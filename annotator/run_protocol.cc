@@ -6,7 +6,7 @@
 
 namespace maskfarm {
 
-std::string TaskLine(const PlannedRun& run) {
+std::string TaskMessage(const PlannedRun& run) {
   return nlohmann::json{{"kind", RunKindName(run.kind)},
                         {"item", run.item},
                         {"repetition", run.repetition},
@@ -15,8 +15,8 @@ std::string TaskLine(const PlannedRun& run) {
       .dump();
 }
 
-PlannedRun ParseTaskLine(const std::string& line) {
-  const auto j = nlohmann::json::parse(line);
+PlannedRun ParseTaskMessage(const std::string& message) {
+  const auto j = nlohmann::json::parse(message);
   PlannedRun run;
   run.kind = ParseRunKind(j.at("kind").get<std::string>());
   run.item = j.at("item").get<std::string>();
@@ -26,7 +26,7 @@ PlannedRun ParseTaskLine(const std::string& line) {
   return run;
 }
 
-std::string RunReplyLine(const RunRecord& r) {
+std::string ReplyMessage(const RunRecord& r) {
   nlohmann::json j = {{"status", RunStatusName(r.status)},
                       {"exit_code", r.exit_code},
                       {"stderr_tail", r.stderr_tail},
@@ -40,10 +40,19 @@ std::string RunReplyLine(const RunRecord& r) {
   return j.dump();
 }
 
-RunRecord ParseRunReply(const std::string& line) {
+std::string ErrorReplyMessage(const std::string& error) {
+  return nlohmann::json{{"error", error}}.dump();
+}
+
+RunRecord ParseReply(const std::string& message) {
   try {
-    const auto j = nlohmann::json::parse(line);
+    const auto j = nlohmann::json::parse(message);
     RunRecord r;
+    if (j.contains("error")) {
+      r.status = RunStatus::kError;
+      r.stderr_tail = "maskfarm worker: " + j.at("error").get<std::string>();
+      return r;
+    }
     r.status = ParseRunStatus(j.at("status").get<std::string>());
     r.exit_code = j.at("exit_code").get<int>();
     r.stderr_tail = j.at("stderr_tail").get<std::string>();

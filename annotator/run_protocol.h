@@ -1,5 +1,5 @@
 #pragma once
-// The lines the coordinator and its workers exchange: one JSON object per line.
+// The messages the coordinator and its workers exchange (JSON, framed: annotator/frame_protocol.h).
 
 #include "annotator/planned_run.h"
 #include "db/records.h"
@@ -9,11 +9,13 @@
 namespace maskfarm {
 
 // A task: the planned run, mask included (in `maskfarm sample`'s line format).
-std::string TaskLine(const PlannedRun& run);
-PlannedRun ParseTaskLine(const std::string& line);
+std::string TaskMessage(const PlannedRun& run);
+PlannedRun ParseTaskMessage(const std::string& message);
 
-// A worker's answer: the run's outcome as a RunRecord without its key fields.
-std::string RunReplyLine(const RunRecord& record);
-RunRecord ParseRunReply(const std::string& line);  // throws std::runtime_error on garbage
+// A worker's answer: the run's outcome as a RunRecord without its key fields, or the error that
+// kept the worker from doing the task (read back as a kError run with the message as its tail).
+std::string ReplyMessage(const RunRecord& record);
+std::string ErrorReplyMessage(const std::string& error);
+RunRecord ParseReply(const std::string& message);  // throws std::runtime_error on garbage
 
 }  // namespace maskfarm

@@ -1,6 +1,7 @@
 #include "annotator/worker.h"
 
 #include "annotator/farm_config.h"
+#include "annotator/frame_protocol.h"
 #include "annotator/run_protocol.h"
 #include "annotator/run_scoring.h"
 #include "dataset/sequence_reader.h"
@@ -56,19 +57,23 @@ RunRecord Outcome(const RunResult& run, const RunScore& score) {
 
 }  // namespace
 
-void ServeRuns(const WorkerOptions& options, std::istream& tasks, std::ostream& replies) {
+void ServeRuns(const WorkerOptions& options, int task_fd, int reply_fd) {
   const Sequence sequence = ReadSequence(options.sequence);
   const FarmConfig config = FarmConfig::FromFile(options.config);
   const SensorMode mode = ParseSensorMode(options.mode);
   const Trajectory groundtruth = ReadGroundTruth(sequence);
   const auto backend = MakeBackend(sequence, config, mode, options);
   const ScoringOptions scoring = ScoringOptions::For(sequence, mode, options.lambda);
-  std::string line;
-  while (std::getline(tasks, line)) {
-    const PlannedRun task = ParseTaskLine(line);
-    const RunResult run = backend->Run(sequence, *task.mask, task.seed);
-    replies << RunReplyLine(Outcome(run, ScoreRun(sequence, groundtruth, run, scoring)))
-            << std::endl;
+  while (const auto message = ReadFrame(task_fd)) {
+    std::string reply;
+    try {
+      const PlannedRun task = ParseTaskMessage(*message);
+      const RunResult run = backend->Run(sequence, *task.mask, task.seed);
+      reply = ReplyMessage(Outcome(run, ScoreRun(sequence, groundtruth, run, scoring)));
+    } catch (const std::exception& e) {
+      reply = ErrorReplyMessage(e.what());
+    }
+    WriteFrame(reply_fd, reply);
   }
 }
 

@@ -1,8 +1,8 @@
 #pragma once
-// The worker side of the farm: the loop a `maskfarm worker` process runs. It reads one task line
-// at a time, runs the SLAM, scores the run and answers one reply line (annotator/run_protocol.h).
+// The worker side of the farm: the loop a `maskfarm worker` process runs. It reads one task at a
+// time, runs the SLAM, scores the run and answers one reply (annotator/run_protocol.h), framed on
+// dedicated descriptors (annotator/frame_protocol.h).
 
-#include <iosfwd>
 #include <string>
 
 namespace maskfarm {
@@ -16,8 +16,10 @@ struct WorkerOptions {
   double lambda = 0.0;   // USM, 1/m
 };
 
-// Serves tasks until `tasks` ends. Throws on input that breaks every run (unreadable sequence,
-// config or cache): the coordinator stops the job rather than record every run as failed.
-void ServeRuns(const WorkerOptions& options, std::istream& tasks, std::ostream& replies);
+// Serves tasks from `task_fd` until it ends, replying on `reply_fd`. A task that fails (the run
+// throws) gets an error reply and the loop goes on. Throws on input that breaks every run
+// (unreadable sequence, config or cache): the coordinator stops the job rather than record every
+// run as failed.
+void ServeRuns(const WorkerOptions& options, int task_fd, int reply_fd);
 
 }  // namespace maskfarm

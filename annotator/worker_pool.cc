@@ -1,5 +1,7 @@
 #include "annotator/worker_pool.h"
 
+#include "annotator/frame_protocol.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -17,14 +19,38 @@ namespace {
 
 constexpr size_t kStderrTail = 2000;
 
-void WriteAll(int fd, const std::string& text) {
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw std::runtime_error("worker pipe closed");
-    done += static_cast<size_t>(n);
+void Pipe(int fds[2]) {
+  if (::pipe2(fds, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("cannot create worker pipes: ") + std::strerror(errno));
   }
+}
+
+// In the child: puts `fd` at `target` (both may be any numbers, including each other's).
+void MoveTo(int fd, int target) {
+  if (fd != target) ::dup2(fd, target);
+  ::fcntl(target, F_SETFD, 0);
+}
+
+[[noreturn]] void ExecWorker(const std::vector<std::string>& argv, pid_t parent, int tasks,
+                             int replies, int log) {
+  // Workers die with the coordinator, even when it is SIGKILLed.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(1);
+  // Out of the way of 0-4 first, so no dup2 below overwrites a descriptor still needed.
+  tasks = ::fcntl(tasks, F_DUPFD_CLOEXEC, 10);
+  replies = ::fcntl(replies, F_DUPFD_CLOEXEC, 10);
+  log = ::fcntl(log, F_DUPFD_CLOEXEC, 10);
+  const int null = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  MoveTo(null, 0);
+  MoveTo(log, 1);
+  MoveTo(log, 2);
+  MoveTo(tasks, kTaskFd);
+  MoveTo(replies, kReplyFd);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  ::execv(args[0], args.data());
+  ::_exit(127);
 }
 
 }  // namespace
@@ -40,34 +66,25 @@ WorkerPool::~WorkerPool() {
 }
 
 void WorkerPool::Start(Worker& w) {
-  int in[2], out[2], err[2];
-  if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC)) {
-    throw std::runtime_error(std::string("cannot create worker pipes: ") + std::strerror(errno));
-  }
+  int tasks[2], replies[2], log[2];
+  Pipe(tasks);
+  Pipe(replies);
+  Pipe(log);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("cannot start a worker: ") + std::strerror(errno));
-  if (pid == 0) {
-    // Workers die with the coordinator, even when it is SIGKILLed.
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(1);
-    ::dup2(in[0], 0);
-    ::dup2(out[1], 1);
-    ::dup2(err[1], 2);
-    std::vector<char*> args;
-    for (auto& a : argv_) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  ::close(in[0]);
-  ::close(out[1]);
-  ::close(err[1]);
+  if (pid == 0) ExecWorker(argv_, parent, tasks[0], replies[1], log[1]);
+  ::close(tasks[0]);
+  ::close(replies[1]);
+  ::close(log[1]);
   w.pid = pid;
-  w.to_child = in[1];
-  w.from_child = out[0];
-  w.errors = err[0];
+  w.to_child = tasks[1];
+  w.from_child = replies[0];
+  w.errors = log[0];
+  // Never block on a worker: a large task waits in the outbox while the others are served.
+  ::fcntl(w.to_child, F_SETFL, O_NONBLOCK);
   ::fcntl(w.errors, F_SETFL, O_NONBLOCK);
+  w.outbox.clear();
   w.reply_buffer.clear();
   w.stderr_tail.clear();
   w.task.reset();
@@ -102,11 +119,30 @@ void WorkerPool::Dispatch() {
     w.task = std::move(queue_.front());
     queue_.pop_front();
     w.started = std::chrono::steady_clock::now();
-    try {
-      WriteAll(w.to_child, w.task->line + "\n");
-    } catch (const std::runtime_error&) {
-      // The worker died between tasks; Next() reaps it and reports this task.
+    w.outbox = Frame(w.task->payload);
+    Flush(w);
+  }
+}
+
+void WorkerPool::Flush(Worker& w) {
+  while (!w.outbox.empty()) {
+    const ssize_t n = ::write(w.to_child, w.outbox.data(), w.outbox.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && errno == EAGAIN) return;  // the pipe is full: poll says when to go on
+    if (n <= 0) {
+      w.outbox.clear();  // the worker died; Next() reaps it and reports its task
+      return;
     }
+    w.outbox.erase(0, static_cast<size_t>(n));
+  }
+}
+
+void WorkerPool::ReadLog(Worker& w) {
+  char buffer[65536];
+  ssize_t n;
+  while ((n = ::read(w.errors, buffer, sizeof buffer)) > 0) {
+    w.stderr_tail.append(buffer, static_cast<size_t>(n));
+    if (w.stderr_tail.size() > 4 * kStderrTail) w.stderr_tail.erase(0, w.stderr_tail.size() - kStderrTail);
   }
 }
 
@@ -114,17 +150,15 @@ std::optional<WorkerOutcome> WorkerPool::Reap(Worker& w, bool timed_out) {
   WorkerOutcome outcome;
   outcome.id = w.task ? w.task->id : 0;
   outcome.timed_out = timed_out;
-  if (timed_out) ::kill(w.pid, SIGKILL);
-  // Drain what the worker said before it went.
-  char buffer[4096];
-  ssize_t n;
-  while ((n = ::read(w.errors, buffer, sizeof buffer)) > 0) w.stderr_tail.append(buffer, static_cast<size_t>(n));
+  ::kill(w.pid, SIGKILL);  // it may be alive still: timed out, or it broke the protocol
+  int status = 0;
+  ::waitpid(w.pid, &status, 0);
+  ReadLog(w);  // what it said before it went
   ::close(w.to_child);
   ::close(w.from_child);
   ::close(w.errors);
-  int status = 0;
-  ::waitpid(w.pid, &status, 0);
   outcome.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (timed_out) outcome.exit_status = 128 + SIGKILL;
   if (w.stderr_tail.size() > kStderrTail) w.stderr_tail = w.stderr_tail.substr(w.stderr_tail.size() - kStderrTail);
   outcome.stderr_tail = w.stderr_tail;
   const bool had_task = w.task.has_value();
@@ -143,6 +177,7 @@ std::optional<WorkerOutcome> WorkerPool::Next() {
     for (Worker& w : workers_) {
       fds.push_back({w.from_child, POLLIN, 0});
       fds.push_back({w.errors, POLLIN, 0});
+      fds.push_back({w.to_child, static_cast<short>(w.outbox.empty() ? 0 : POLLOUT), 0});
     }
     // Wake up at the earliest deadline of a running task.
     double wait = 1.0;
@@ -156,30 +191,30 @@ std::optional<WorkerOutcome> WorkerPool::Next() {
     if (ready < 0 && errno != EINTR) throw std::runtime_error("poll on workers failed");
     for (size_t i = 0; i < workers_.size(); ++i) {
       Worker& w = workers_[i];
-      char buffer[65536];
-      if (fds[2 * i + 1].revents & POLLIN) {
-        const ssize_t n = ::read(w.errors, buffer, sizeof buffer);
-        if (n > 0) {
-          w.stderr_tail.append(buffer, static_cast<size_t>(n));
-          if (w.stderr_tail.size() > 4 * kStderrTail) {
-            w.stderr_tail.erase(0, w.stderr_tail.size() - kStderrTail);
-          }
-        }
-      }
-      if (fds[2 * i].revents & (POLLIN | POLLHUP | POLLERR)) {
+      if (fds[3 * i + 2].revents & (POLLOUT | POLLERR | POLLHUP)) Flush(w);
+      if (fds[3 * i + 1].revents & POLLIN) ReadLog(w);
+      if (fds[3 * i].revents & (POLLIN | POLLHUP | POLLERR)) {
+        char buffer[65536];
         const ssize_t n = ::read(w.from_child, buffer, sizeof buffer);
         if (n <= 0) {
           if (auto outcome = Reap(w, false)) return outcome;
           continue;
         }
         w.reply_buffer.append(buffer, static_cast<size_t>(n));
-        const size_t newline = w.reply_buffer.find('\n');
-        if (newline != std::string::npos && w.task) {
+        std::string reply;
+        bool whole = false;
+        try {
+          whole = TakeFrame(w.reply_buffer, reply);
+        } catch (const std::runtime_error& e) {
+          w.stderr_tail += std::string("\nmaskfarm: the worker broke the protocol: ") + e.what() + "\n";
+          if (auto outcome = Reap(w, false)) return outcome;
+          continue;
+        }
+        if (whole && w.task) {
           WorkerOutcome outcome;
           outcome.id = w.task->id;
           outcome.answered = true;
-          outcome.reply = w.reply_buffer.substr(0, newline);
-          w.reply_buffer.erase(0, newline + 1);
+          outcome.reply = std::move(reply);
           w.task.reset();
           w.stderr_tail.clear();
           Dispatch();

@@ -1,6 +1,7 @@
 #pragma once
 // Worker processes for SLAM runs. Each worker is this executable started as `maskfarm worker`,
-// reading one task per line on stdin and answering one result per line on stdout. A worker that
+// reading task frames on its fd 3 and answering one reply frame per task on its fd 4
+// (annotator/frame_protocol.h); its stdout and stderr are its log. A worker that
 // crashes (signal, abort), hangs past its task's timeout, or exits is replaced; its task comes
 // back as a failed outcome with the exit status and the tail of its stderr. The coordinator is the
 // only process that writes the database.
@@ -16,13 +17,13 @@ namespace maskfarm {
 
 struct WorkerTask {
   uint64_t id = 0;
-  std::string line;        // one line of JSON, no newline
+  std::string payload;     // the task message (JSON)
   double timeout_seconds = 600.0;
 };
 
 struct WorkerOutcome {
   uint64_t id = 0;
-  bool answered = false;   // the worker replied: `reply` holds its line
+  bool answered = false;   // the worker replied: `reply` holds its message
   std::string reply;
   bool timed_out = false;  // killed after timeout_seconds
   int exit_status = 0;     // when not answered: the exit code, or 128 + signal
@@ -45,7 +46,8 @@ class WorkerPool {
  private:
   struct Worker {
     int pid = -1;
-    int to_child = -1, from_child = -1, errors = -1;
+    int to_child = -1, from_child = -1, errors = -1;  // tasks (non-blocking), replies, log
+    std::string outbox;                               // task bytes not yet written
     std::string reply_buffer, stderr_tail;
     std::optional<WorkerTask> task;
     std::chrono::steady_clock::time_point started;
@@ -54,6 +56,8 @@ class WorkerPool {
   void Start(Worker& w);
   void Stop(Worker& w, bool kill);
   void Dispatch();
+  void Flush(Worker& w);
+  void ReadLog(Worker& w);
   std::optional<WorkerOutcome> Reap(Worker& w, bool timed_out);
 
   std::vector<std::string> argv_;

@@ -1,9 +1,8 @@
 // `maskfarm worker`: the process the farm runs SLAM runs in (started by the coordinator, not by
 // people).
+#include "annotator/frame_protocol.h"
 #include "annotator/worker.h"
 #include "cli/command_line.h"
-
-#include <iostream>
 
 namespace maskfarm {
 
@@ -27,7 +26,7 @@ int WorkerCommand(const std::vector<std::string>& args) {
                       worker.cache = v["cache"].as<std::string>();
                       worker.workdir = v["workdir"].as<std::string>();
                       worker.lambda = v["lambda"].as<double>();
-                      ServeRuns(worker, std::cin, std::cout);
+                      ServeRuns(worker, kTaskFd, kReplyFd);
                       return kExitOk;
                     });
 }

@@ -10,12 +10,19 @@ enum class RunStatus {
   kCrashed,  // signal or non-zero exit of the SLAM or of the worker running it
   kTimeout,  // killed after run_timeout
   kFailed,   // ended, but left no usable trajectory
+  // Not done at all, for a reason outside the SLAM (its program could not be started, the worker
+  // failed on the task): not a score, so a resumed job plans the run again.
+  kError,
 };
+
+// Whether a recorded run is final: everything but an error, which is tried again on resume.
+inline bool IsFinal(RunStatus status) { return status != RunStatus::kError; }
 
 inline constexpr EnumName<RunStatus> kRunStatusNames[] = {{RunStatus::kOk, "ok"},
                                                           {RunStatus::kCrashed, "crashed"},
                                                           {RunStatus::kTimeout, "timeout"},
-                                                          {RunStatus::kFailed, "failed"}};
+                                                          {RunStatus::kFailed, "failed"},
+                                                          {RunStatus::kError, "error"}};
 
 inline std::string RunStatusName(RunStatus status) { return NameOf(kRunStatusNames, status); }
 inline RunStatus ParseRunStatus(const std::string& name) {

@@ -30,4 +30,6 @@ add_test(NAME synthetic_test_data
 set_tests_properties(synthetic_test_data PROPERTIES FIXTURES_SETUP synthetic_data TIMEOUT 600)
 # --warn NoTests: a test name that matches nothing (CTest splits names at ";") fails instead of
 # passing silently.
-catch_discover_tests(maskfarm_tests EXTRA_ARGS --warn NoTests PROPERTIES FIXTURES_REQUIRED synthetic_data)
+# A test that prints the marker of tests/skip.h is reported as skipped, not passed.
+catch_discover_tests(maskfarm_tests EXTRA_ARGS --warn NoTests PROPERTIES FIXTURES_REQUIRED synthetic_data
+                     SKIP_REGULAR_EXPRESSION "maskfarm test skipped:")

@@ -2,6 +2,7 @@
 // bad SLAMs.
 #include "db/database.h"
 #include "run_command.h"
+#include "skip.h"
 #include "slam_runner/masked_view.h"
 #include "dataset/sequence_reader.h"
 #include "test_data.h"
@@ -134,22 +135,23 @@ TEST_CASE("the result does not depend on --jobs", "[farm]") {
   REQUIRE(Fingerprint(dir.Db("one.sqlite")) == Fingerprint(dir.Db("two.sqlite")));
 }
 
-TEST_CASE("killed with SIGKILL at random points and resumed, the job ends as an uninterrupted one", "[farm]") {
+TEST_CASE("killed with SIGKILL at chosen points and resumed, the job ends as an uninterrupted one", "[farm]") {
   const FarmDir dir("kill", {"late-mover", "two-class"}, kSmallConfig);
   REQUIRE(RunMaskfarm(dir.Args(dir.Db("reference.sqlite"))).exit_code == 0);
-  std::mt19937 rng(12345);
-  std::uniform_int_distribution<int> delay_ms(300, 2500);
   std::map<std::string, double> committed;  // run key -> its recorded duration, before a kill
-  for (int kill = 0; kill < 4; ++kill) {
-    const pid_t pid = Spawn(dir.Args(dir.Db()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!fs::exists(dir.Db())) continue;  // killed before the database existed
+  bool interrupted_a_sequence = false;
+  // Each job is killed right after it commits its Nth run (a test hook in the coordinator): inside
+  // the first stage, at a stage boundary (20 = every sample and baseline run of late-mover), in
+  // the candidates, and in the second sequence. The points are events, not times.
+  for (const int n : {1, 19, 7, 25}) {
+    const CommandResult killed = RunMaskfarmWith("MASKFARM_TEST_KILL_AFTER_RUNS=" + std::to_string(n),
+                                                 dir.Args(dir.Db()));
+    INFO("kill after " << n << " runs: " << killed.out);
+    REQUIRE(killed.signal == SIGKILL);
     const Database db(dir.Db(), Database::Mode::kReadOnly);
     REQUIRE(db.IntegrityOk());
     for (const auto& s : db.Sequences()) {
+      interrupted_a_sequence |= s.stage != SequenceStage::kLabelled;
       for (const auto& r : db.Runs(s.name)) {
         const std::string key = s.name + RunKindName(r.kind) + r.item + std::to_string(r.repetition);
         // A committed run is never run again: its row keeps the duration it was first stored with.
@@ -158,11 +160,12 @@ TEST_CASE("killed with SIGKILL at random points and resumed, the job ends as an 
       }
     }
   }
+  REQUIRE(interrupted_a_sequence);
+  REQUIRE(committed.size() == 1 + 19 + 7 + 25);
   const CommandResult final_run = RunMaskfarm(dir.Args(dir.Db()));
   INFO(final_run.out);
   REQUIRE(final_run.exit_code == 0);
   REQUIRE(Fingerprint(dir.Db()) == Fingerprint(dir.Db("reference.sqlite")));
-  REQUIRE(!committed.empty());
 }
 
 TEST_CASE("bad configs and data: one-line errors, and the database stays as it was", "[farm]") {
@@ -193,7 +196,7 @@ TEST_CASE("bad configs and data: one-line errors, and the database stays as it w
   std::ofstream(dir.root / "farm.json") << kSmallConfig;
   // Read-only database file.
   fs::permissions(dir.Db(), fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
-  if (::geteuid() != 0) {  // root writes regardless of permissions
+  if (::geteuid() != 0) {  // root writes regardless of permissions: the file system case below
     r = RunMaskfarm(dir.Args(dir.Db()) + " --redo late-mover");
     REQUIRE(r.exit_code == 1);
   }
@@ -321,7 +324,7 @@ TEST_CASE("a full disk stops the job with a clear message, and the database stay
   const fs::path mount = fs::temp_directory_path() / "maskfarm_full_disk";
   fs::create_directories(mount);
   if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=6m tmpfs " + mount.string() + " 2>/dev/null").c_str()) != 0) {
-    WARN("skipped: mounting a small tmpfs needs root and mount(8)");
+    MASKFARM_SKIP("mounting a small tmpfs needs root and mount(8)");
     return;
   }
   struct Unmount {

@@ -9,12 +9,15 @@
 #include <sys/wait.h>
 
 struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
+  int exit_code = -1;  // -1 when killed by a signal
+  int signal = 0;      // the signal that killed it
+  std::string out;     // stdout and stderr together
 };
 
-inline CommandResult RunMaskfarm(const std::string& arguments) {
-  const std::string command = std::string(MASKFARM_BINARY) + " " + arguments + " 2>&1";
+// `environment`: "NAME=value ..." set for this command only.
+inline CommandResult RunMaskfarmWith(const std::string& environment, const std::string& arguments) {
+  const std::string command =
+      environment + " exec " + std::string(MASKFARM_BINARY) + " " + arguments + " 2>&1";
   CommandResult result;
   FILE* pipe = popen(command.c_str(), "r");
   REQUIRE(pipe != nullptr);
@@ -22,6 +25,10 @@ inline CommandResult RunMaskfarm(const std::string& arguments) {
   size_t n;
   while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
   const int status = pclose(pipe);
+  // The shell exec'd maskfarm: its own status comes back.
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return result;
 }
+
+inline CommandResult RunMaskfarm(const std::string& arguments) { return RunMaskfarmWith("", arguments); }
