@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 
 namespace maskfarm {
@@ -62,6 +63,53 @@ std::vector<PlannedRun> NotRecorded(std::vector<PlannedRun> planned, const Seque
   return planned;
 }
 
+// One line: the end of a failed run's stderr, newlines folded.
+std::string OneLine(const std::string& tail) {
+  std::string line;
+  for (char c : tail.size() > 300 ? tail.substr(tail.size() - 300) : tail) {
+    line += c == '\n' || c == '\r' ? ' ' : c;
+  }
+  const size_t first = line.find_first_not_of(' ');
+  return first == std::string::npos ? std::string("(no output)") : line.substr(first);
+}
+
+// Why a stage's recorded runs do not let the sequence go on, or nothing.
+std::optional<std::string> StageFailure(const Stage& stage, const std::vector<PlannedRun>& planned,
+                                        const SequenceState& state, double max_failure_rate) {
+  std::map<Database::RunKey, const RunRecord*> recorded;
+  for (const RunRecord& r : state.runs) recorded[{r.kind, r.item, r.repetition}] = &r;
+  long errors = 0, not_ok = 0;
+  const RunRecord* example = nullptr;
+  std::map<std::string, std::pair<int, int>> baselines;  // item -> (runs, runs not ok)
+  for (const PlannedRun& run : planned) {
+    const RunRecord* r = recorded.at(run.Key());
+    const bool ok = r->status == RunStatus::kOk;
+    errors += r->status == RunStatus::kError;
+    not_ok += !ok;
+    if (!ok && (!example || r->status == RunStatus::kError)) example = r;
+    if (run.kind == RunKind::kBaseline) {
+      baselines[run.item].first += 1;
+      baselines[run.item].second += !ok;
+    }
+  }
+  std::string reason;
+  const std::string counts = std::to_string(planned.size()) + " runs of stage " + stage.name;
+  if (errors > 0) {
+    reason = std::to_string(errors) + " of " + counts + " could not be done";
+  } else if (not_ok > max_failure_rate * static_cast<double>(planned.size())) {
+    reason = std::to_string(not_ok) + " of " + counts + " did not end ok (max_failure_rate " +
+             std::to_string(max_failure_rate).substr(0, 4) + ")";
+  } else {
+    for (const auto& [item, count] : baselines) {
+      if (count.first > 0 && count.second == count.first) reason = "the baseline " + item + " never ran ok";
+    }
+  }
+  if (reason.empty()) return std::nullopt;
+  return reason + "; e.g. " + RunKindName(example->kind) + " " + example->item + " " +
+         RunStatusName(example->status) + " (exit " + std::to_string(example->exit_code) +
+         "): " + OneLine(example->stderr_tail);
+}
+
 void ReportLabelled(const SequenceState& state) {
   const auto scores = state.ItemScores();
   std::cerr << "annotate: " << state.sequence->name << " labelled; median USM: never mask "
@@ -72,21 +120,30 @@ void ReportLabelled(const SequenceState& state) {
 
 }  // namespace
 
-void AdvanceSequence(Database& db, const StageContext& context, const StageList& stages,
-                     const ExecuteRuns& execute) {
+std::optional<std::string> AdvanceSequence(Database& db, const StageContext& context,
+                                           const StageList& stages, const ExecuteRuns& execute) {
   const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
   for (const auto& stage : stages) {
     SequenceState state = LoadState(db, context.Name());
     if (!stage.IsDue(state)) continue;
-    const std::vector<PlannedRun> missing = NotRecorded(stage.plan(context, state), state);
+    if (!state.sequence->failure.empty()) db.SetFailure(context.Name(), "");  // try it again
+    const std::vector<PlannedRun> planned = stage.plan(context, state);
+    const std::vector<PlannedRun> missing = NotRecorded(planned, state);
     execute(missing, stage.name + " " + context.Name(), record);
     if (!missing.empty()) state = LoadState(db, context.Name());
-    if (!NotRecorded(missing, state).empty()) {
-      throw std::runtime_error(db.Path() + ": " + context.Name() + ": runs of stage " +
-                               stage.name + " were not recorded");
+    for (const PlannedRun& run : missing) {
+      if (!state.FindRun(run.Key())) {
+        throw std::runtime_error(db.Path() + ": " + context.Name() + ": runs of stage " +
+                                 stage.name + " were not recorded");
+      }
+    }
+    if (auto failure = StageFailure(stage, planned, state, context.config.max_failure_rate)) {
+      db.SetFailure(context.Name(), *failure);
+      return failure;
     }
     RecordDerived(db, context.Name(), stage.derive(context, state), stage.moves_to);
   }
+  return std::nullopt;
 }
 
 void Annotate(const AnnotateOptions& options) {
@@ -102,16 +159,28 @@ void Annotate(const AnnotateOptions& options) {
   }
   Database db(options.database);
   const StageList stages = PaperStages();
+  std::vector<std::string> failed;
   for (const auto& p : prepared) {
     if (options.redo.count(p.sequence.name) && db.FindSequence(p.sequence.name)) {
       db.DeleteSequence(p.sequence.name);
     }
     const StageContext context{p, options.config};
     WorkerRunExecutor workers(p, options.config, options.database, options.jobs, options.progress);
-    AdvanceSequence(db, context, stages,
-                    [&](const std::vector<PlannedRun>& runs, const std::string& what,
-                        const RecordRun& record) { workers(runs, what, record); });
-    if (options.progress) ReportLabelled(LoadState(db, p.sequence.name));
+    const auto failure = AdvanceSequence(
+        db, context, stages,
+        [&](const std::vector<PlannedRun>& runs, const std::string& what,
+            const RecordRun& record) { workers(runs, what, record); });
+    if (failure) {
+      failed.push_back(p.sequence.name + " failed: " + *failure);
+      std::cerr << "annotate: " << failed.back() << "\n";
+    } else if (options.progress) {
+      ReportLabelled(LoadState(db, p.sequence.name));
+    }
+  }
+  if (!failed.empty()) {
+    throw std::runtime_error(db.Path() + ": " + std::to_string(failed.size()) + " of " +
+                             std::to_string(prepared.size()) + " sequence(s) failed (maskfarm status " +
+                             "says why; fix the cause and run again, or --redo): " + failed.front());
   }
 }
 

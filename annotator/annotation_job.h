@@ -30,8 +30,11 @@ void Annotate(const AnnotateOptions& options);
 
 // The job loop for one sequence: for each stage that is due, do its planned runs that are not
 // recorded (each committed as it finishes), then record what it derives in one transaction.
-// Stops after the last stage, or throws (what is committed stays: calling it again resumes).
-void AdvanceSequence(Database& db, const StageContext& context, const StageList& stages,
-                     const ExecuteRuns& execute);
+// A stage whose runs could not all be done, or failed beyond `max_failure_rate`, or whose
+// baselines never ran, stops the sequence: its failure is recorded and returned (one line). Returns
+// nothing once the last stage is done; throws when the job itself breaks (what is committed
+// stays: calling it again resumes, and tries a failed sequence again).
+std::optional<std::string> AdvanceSequence(Database& db, const StageContext& context,
+                                           const StageList& stages, const ExecuteRuns& execute);
 
 }  // namespace maskfarm

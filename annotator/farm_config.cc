@@ -15,6 +15,10 @@ FarmConfig::FarmConfig() : thresholds(AggregationOptions::DefaultThresholds()) {
 
 namespace {
 
+// Part of every config hash: bumped when the same config gives other results (a new code
+// version's scoring or stages), so a database is never resumed across such a change.
+const std::string kConfigFormat = "maskfarm-config-2|";
+
 [[noreturn]] void Bad(const std::string& source, const std::string& what) {
   throw std::invalid_argument(source + ": " + what);
 }
@@ -35,7 +39,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   static const std::set<std::string> known = {"samples", "runs", "k0", "k1", "thresholds",
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
                                               "mode", "run_timeout", "retries", "features",
-                                              "label_min_runs"};
+                                              "label_min_runs", "max_failure_rate"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -54,6 +58,9 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("retries")) c.retries = Get<int>(json, "retries", source);
   if (json.contains("features")) c.features = Get<int>(json, "features", source);
   if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
+  if (json.contains("max_failure_rate")) {
+    c.max_failure_rate = Get<double>(json, "max_failure_rate", source);
+  }
   if (json.contains("backend")) {
     const auto& b = json.at("backend");
     if (b.is_string()) {
@@ -97,7 +104,7 @@ nlohmann::json FarmConfig::ToJson() const {
                       {"k1", k1},           {"thresholds", thresholds}, {"sigma_a", sigma_a},
                       {"sigma_r", sigma_r}, {"seed", seed},           {"run_timeout", run_timeout},
                       {"retries", retries}, {"features", features},
-                      {"label_min_runs", label_min_runs}};
+                      {"label_min_runs", label_min_runs}, {"max_failure_rate", max_failure_rate}};
   j["lambda"] = lambda ? nlohmann::json(*lambda) : nlohmann::json(nullptr);
   j["mode"] = mode;
   if (backend == "orbvo") {
@@ -135,12 +142,15 @@ void FarmConfig::Check() const {
   if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
   if (retries < 0) throw std::invalid_argument("retries must be >= 0");
   if (features < 50) throw std::invalid_argument("features must be >= 50");
+  if (!(max_failure_rate >= 0 && max_failure_rate <= 1)) {
+    throw std::invalid_argument("max_failure_rate must be in [0, 1]");
+  }
 }
 
 std::string FarmConfig::Hash() const {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx",
-                static_cast<unsigned long long>(StableHash(ToJson().dump())));
+                static_cast<unsigned long long>(StableHash(kConfigFormat + ToJson().dump())));
   return text;
 }
 

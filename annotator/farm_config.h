@@ -40,6 +40,9 @@ struct FarmConfig {
   // Project threshold candidates onto E(l, k0, k1), so labels change no faster than the samples
   // do (docs/method.md); false: the paper's raw [R >= t] columns.
   bool label_min_runs = true;
+  // More than this fraction of a stage's runs not ok (crashed, timed out, failed, error) stops the
+  // sequence as failed instead of labelling it from what little ran.
+  double max_failure_rate = 0.5;
 
   FarmConfig();
   // Throws std::invalid_argument naming `source` and the key: unknown keys, wrong types,

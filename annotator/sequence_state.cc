@@ -6,7 +6,9 @@ namespace maskfarm {
 
 std::set<Database::RunKey> SequenceState::RunKeys() const {
   std::set<Database::RunKey> keys;
-  for (const RunRecord& r : runs) keys.insert({r.kind, r.item, r.repetition});
+  for (const RunRecord& r : runs) {
+    if (IsFinal(r.status)) keys.insert({r.kind, r.item, r.repetition});
+  }
   return keys;
 }
 
@@ -24,6 +26,13 @@ std::vector<double> SequenceState::MedianScores(RunKind kind,
   std::vector<double> values;
   for (const std::string& item : items) values.push_back(scores.at({kind, item}));
   return values;
+}
+
+const RunRecord* SequenceState::FindRun(const Database::RunKey& key) const {
+  for (const RunRecord& r : runs) {
+    if (Database::RunKey{r.kind, r.item, r.repetition} == key) return &r;
+  }
+  return nullptr;
 }
 
 SequenceState LoadState(const Database& db, const std::string& sequence) {

@@ -20,11 +20,13 @@ struct SequenceState {
   std::vector<CandidateRecord> candidates;
   std::optional<LabelRecord> label;
 
+  // The keys of the runs that are done for good (an error run is to be done again).
   std::set<Database::RunKey> RunKeys() const;
   // The median score of each item over its recorded repetitions.
   std::map<std::pair<RunKind, std::string>, double> ItemScores() const;
   // The same for the given items, in their order; throws when an item has no recorded run.
   std::vector<double> MedianScores(RunKind kind, const std::vector<std::string>& items) const;
+  const RunRecord* FindRun(const Database::RunKey& key) const;
 };
 
 SequenceState LoadState(const Database& db, const std::string& sequence);

@@ -13,11 +13,21 @@ namespace po = boost::program_options;
 
 namespace {
 
+// "failed" for a sequence that stopped; its `failed_in` says where.
+std::string StageText(const SequenceStatus& s) {
+  return s.failure.empty() ? SequenceStageName(s.stage) : "failed";
+}
+
 nlohmann::json StatusJson(const SequenceStatus& s) {
-  return {{"sequence", s.sequence},          {"stage", SequenceStageName(s.stage)},
+  nlohmann::json j = {{"sequence", s.sequence},          {"stage", StageText(s)},
           {"runs_done", s.runs_done},        {"runs_total", s.runs_total},
           {"runs_total_final", s.runs_total_final}, {"failures", s.failures},
           {"eta_seconds", s.eta_seconds}};
+  if (!s.failure.empty()) {
+    j["failed_in"] = SequenceStageName(s.stage);
+    j["failure"] = s.failure;
+  }
+  return j;
 }
 
 void PrintTable(const std::vector<SequenceStatus>& statuses) {
@@ -25,8 +35,10 @@ void PrintTable(const std::vector<SequenceStatus>& statuses) {
   for (const SequenceStatus& s : statuses) {
     char runs[48];
     std::snprintf(runs, sizeof runs, "%ld/%ld%s", s.runs_done, s.runs_total, s.runs_total_final ? "" : "+");
-    std::printf("%-24s %-11s %15s %9ld %9.0fs\n", s.sequence.c_str(), SequenceStageName(s.stage).c_str(),
-                runs, s.failures, s.eta_seconds);
+    std::printf("%-24s %-11s %15s %9ld %9.0fs\n", s.sequence.c_str(), StageText(s).c_str(), runs,
+                s.failures, s.failure.empty() ? s.eta_seconds : 0.0);
+    if (!s.failure.empty()) std::printf("  %s failed in stage %s: %s\n", s.sequence.c_str(),
+                                        SequenceStageName(s.stage).c_str(), s.failure.c_str());
   }
 }
 

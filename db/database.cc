@@ -71,6 +71,7 @@ class Statement {
     return p ? std::string(reinterpret_cast<const char*>(p)) : std::string();
   }
   long long Int(int c) const { return sqlite3_column_int64(statement_, c); }
+  int Columns() const { return sqlite3_column_count(statement_); }
   double Real(int c) const { return sqlite3_column_double(statement_, c); }
   std::optional<double> OptionalReal(int c) const {
     if (sqlite3_column_type(statement_, c) == SQLITE_NULL) return std::nullopt;
@@ -108,7 +109,8 @@ CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE sequences (
   name TEXT PRIMARY KEY, root TEXT NOT NULL, layout TEXT NOT NULL, frames INTEGER NOT NULL,
   classes TEXT NOT NULL, stamps BLOB NOT NULL, images TEXT NOT NULL,
-  config TEXT NOT NULL, config_hash TEXT NOT NULL, data_hash TEXT NOT NULL, stage TEXT NOT NULL);
+  config TEXT NOT NULL, config_hash TEXT NOT NULL, data_hash TEXT NOT NULL, stage TEXT NOT NULL,
+  failure TEXT NOT NULL DEFAULT '');
 CREATE TABLE samples (
   sequence TEXT NOT NULL REFERENCES sequences(name), idx INTEGER NOT NULL, mask TEXT NOT NULL,
   PRIMARY KEY (sequence, idx));
@@ -162,7 +164,9 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
     }
     if (version == 0 && tables == 0 && mode == Mode::kReadWrite) {
       CreateSchema();
-    } else if (version != kSchemaVersion) {
+    } else if (version == 1 && mode == Mode::kReadWrite) {
+      Migrate();
+    } else if (version != kSchemaVersion && !(version == 1 && mode == Mode::kReadOnly)) {
       throw std::runtime_error(path_ + ": database schema version " + std::to_string(version) +
                                ", this maskfarm reads version " + std::to_string(kSchemaVersion));
     }
@@ -195,6 +199,14 @@ void Database::Execute(const std::string& sql) const {
   }
 }
 
+// Version 1 had no `failure` column; everything else is as it was.
+void Database::Migrate() {
+  Transaction([&] {
+    Execute("ALTER TABLE sequences ADD COLUMN failure TEXT NOT NULL DEFAULT ''");
+    Execute("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  });
+}
+
 void Database::CreateSchema() {
   Transaction([&] {
     Execute(kSchema);
@@ -221,10 +233,10 @@ bool Database::IntegrityOk() const {
 
 void Database::PutSequence(const SequenceRecord& r) {
   Statement s(handle_, path_,
-              "INSERT OR REPLACE INTO sequences VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "INSERT OR REPLACE INTO sequences VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.Bind(1, r.name).Bind(2, r.root).Bind(3, r.layout).Bind(4, r.frames).Bind(5, ToJson(r.classes));
   s.Bind(6, r.stamps).Bind(7, ToJson(r.images)).Bind(8, r.config_json).Bind(9, r.config_hash);
-  s.Bind(10, r.data_hash).Bind(11, SequenceStageName(r.stage));
+  s.Bind(10, r.data_hash).Bind(11, SequenceStageName(r.stage)).Bind(12, r.failure);
   s.Run();
 }
 
@@ -243,6 +255,7 @@ SequenceRecord ReadSequenceRow(const Statement& s) {
   r.config_hash = s.Text(8);
   r.data_hash = s.Text(9);
   r.stage = ParseSequenceStage(s.Text(10));
+  if (s.Columns() > 11) r.failure = s.Text(11);  // a version 1 file, read-only, has no failure
   return r;
 }
 
@@ -265,6 +278,12 @@ std::vector<SequenceRecord> Database::Sequences() const {
 void Database::SetStage(const std::string& sequence, SequenceStage stage) {
   Statement s(handle_, path_, "UPDATE sequences SET stage = ? WHERE name = ?");
   s.Bind(1, SequenceStageName(stage)).Bind(2, sequence);
+  s.Run();
+}
+
+void Database::SetFailure(const std::string& sequence, const std::string& failure) {
+  Statement s(handle_, path_, "UPDATE sequences SET failure = ? WHERE name = ?");
+  s.Bind(1, failure).Bind(2, sequence);
   s.Run();
 }
 

@@ -17,7 +17,8 @@ namespace maskfarm {
 class Database {
  public:
   // Bumped whenever the schema changes; a file written by another version is refused.
-  static constexpr int kSchemaVersion = 1;
+  // Version 1 files are upgraded when opened for writing.
+  static constexpr int kSchemaVersion = 2;
 
   enum class Mode { kReadWrite, kReadOnly };
 
@@ -41,6 +42,8 @@ class Database {
   std::optional<SequenceRecord> FindSequence(const std::string& name) const;
   std::vector<SequenceRecord> Sequences() const;
   void SetStage(const std::string& sequence, SequenceStage stage);
+  // Empty: the sequence has not failed (or is being tried again).
+  void SetFailure(const std::string& sequence, const std::string& failure);
   // Removes a sequence and everything recorded for it.
   void DeleteSequence(const std::string& sequence);
 
@@ -68,6 +71,7 @@ class Database {
  private:
   void Execute(const std::string& sql) const;
   void CreateSchema();
+  void Migrate();
 
   std::string path_;
   sqlite3* handle_ = nullptr;

@@ -28,6 +28,9 @@ struct SequenceRecord {
   std::string config_hash;
   std::string data_hash;    // frame lists and mask files
   SequenceStage stage = SequenceStage::kSampling;
+  // Why the sequence stopped in `stage` (one line, with the stderr tail of a failed run); empty
+  // while it has not failed. A resumed job tries it again; --redo starts it from scratch.
+  std::string failure;
 };
 
 // What the runs are of: a sampled mask, a per-class threshold candidate, or a baseline.

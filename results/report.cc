@@ -105,7 +105,10 @@ std::string WriteReport(const Database& db, const std::string& out) {
   for (const SequenceRecord& s : db.Sequences()) {
     const SequenceResults r = LoadResults(db, s);
     if (!r.label || s.stage != SequenceStage::kLabelled) {
-      md += "## " + s.name + "\n\nnot labelled yet (stage " + SequenceStageName(s.stage) + ")\n\n";
+      md += "## " + s.name + "\n\n" +
+            (s.failure.empty() ? "not labelled yet (stage " + SequenceStageName(s.stage) + ")"
+                               : "failed in stage " + SequenceStageName(s.stage) + ": " + s.failure) +
+            "\n\n";
       continue;
     }
     md += "## " + s.name + "\n\n| | ATE RMSE | TR | USM | failed runs |\n|---|---|---|---|---|\n";

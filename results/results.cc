@@ -64,6 +64,7 @@ std::vector<SequenceStatus> LoadStatus(const Database& db, int jobs) {
     SequenceStatus status;
     status.sequence = s.name;
     status.stage = s.stage;
+    status.failure = s.failure;
     status.runs_done = r.runs_done;
     status.runs_total = labelled ? r.runs_done : r.runs_total;
     status.runs_total_final = r.total_known || labelled;

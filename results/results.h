@@ -33,6 +33,7 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence);
 struct SequenceStatus {
   std::string sequence;
   SequenceStage stage = SequenceStage::kSampling;
+  std::string failure;  // non-empty: the sequence stopped in `stage`, and why
   long runs_done = 0;
   long runs_total = 0;
   bool runs_total_final = false;  // false while the candidate count is unknown

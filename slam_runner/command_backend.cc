@@ -122,8 +122,13 @@ RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask
     result.status = RunStatus::kTimeout;
     result.exit_code = 128 + SIGKILL;
   } else if (status == -2) {
-    result.status = RunStatus::kFailed;
+    result.status = RunStatus::kError;
     result.exit_code = -1;
+    result.log_tail = "cannot start a process for the SLAM\n";
+  } else if (WIFEXITED(status) && (WEXITSTATUS(status) == 126 || WEXITSTATUS(status) == 127)) {
+    // The shell's "not executable" and "not found": nothing ran, which is no score of the SLAM.
+    result.status = RunStatus::kError;
+    result.exit_code = WEXITSTATUS(status);
   } else if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0)) {
     result.status = RunStatus::kCrashed;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -240,7 +240,7 @@ TEST_CASE("a database of another schema version is refused", "[farm]") {
   }
   const CommandResult r = RunMaskfarm("status --db " + path.string());
   REQUIRE(r.exit_code == 1);
-  REQUIRE_THAT(r.out, Catch::Contains("database schema version 99, this maskfarm reads version 1"));
+  REQUIRE_THAT(r.out, Catch::Contains("database schema version 99, this maskfarm reads version 2"));
 }
 
 TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[farm][command]") {
@@ -266,7 +266,7 @@ TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[f
   REQUIRE(fs::exists(dir.Db() + ".work/inversion/masked/00000001"));
 }
 
-TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained and recorded", "[farm][command]") {
+TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained, recorded, and fails the sequence", "[farm][command]") {
   struct Case {
     const char* name;
     const char* command;
@@ -282,7 +282,10 @@ TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained a
                                      "backend": {"type": "command", "command": ")") + c.command + R"("}})");
     const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
     INFO(c.name << ": " << r.out);
-    REQUIRE(r.exit_code == 0);  // the job goes on: a bad SLAM is a score, not a crash of the farm
+    // Contained: one line per failed sequence and the job's error; never a crash of the farm.
+    REQUIRE(r.exit_code == 1);
+    REQUIRE_THAT(r.out, Catch::Contains("late-mover failed: 4 of 4 runs of stage samples did not end ok"));
+    REQUIRE_THAT(r.out, Catch::Contains(std::string(" ") + c.status + " (exit "));
     const Database db(dir.Db(), Database::Mode::kReadOnly);
     REQUIRE(db.IntegrityOk());
     for (const auto& run : db.Runs("late-mover")) {
@@ -292,8 +295,47 @@ TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained a
       if (std::string(c.status) != "failed") REQUIRE(run.attempts == 2);  // retried once
       if (std::string(c.status) == "failed") REQUIRE_THAT(run.stderr_tail, Catch::Contains("trajectory"));
     }
-    REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kLabelled);
+    // Stopped where it failed, never labelled from runs that did not run.
+    REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kSampling);
+    REQUIRE_THAT(db.FindSequence("late-mover")->failure, Catch::Contains(c.status));
+    const CommandResult status = RunMaskfarm("status --db " + dir.Db() + " --json");
+    REQUIRE_THAT(status.out, Catch::Contains("\"stage\":\"failed\""));
+    REQUIRE_THAT(status.out, Catch::Contains("\"failed_in\":\"sampling\""));
   }
+}
+
+TEST_CASE("a SLAM program that cannot be started is an error, retried on resume, never a score", "[farm][command]") {
+  // The config names a script that is not there yet: the shell says "not found" (exit 127).
+  const fs::path root = fs::temp_directory_path() / "maskfarm_farm_test" / "missing-slam";
+  const fs::path script = root / "slam.sh";
+  const FarmDir dir("missing-slam", {"late-mover"},
+                    R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "thresholds": [0.5],
+                        "backend": {"type": "command", "command": ")" + script.string() +
+                        R"( {sequence} {output} {seed}"}})");
+  const CommandResult missing = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(missing.out);
+  REQUIRE(missing.exit_code == 1);
+  REQUIRE_THAT(missing.out, Catch::Contains("4 of 4 runs of stage samples could not be done"));
+  REQUIRE_THAT(missing.out, Catch::Contains("not found"));
+  {
+    const Database db(dir.Db(), Database::Mode::kReadOnly);
+    for (const auto& run : db.Runs("late-mover")) {
+      REQUIRE(run.status == RunStatus::kError);
+      REQUIRE(run.attempts == 1);  // an error is not the SLAM's: no retries burnt on it
+    }
+    REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kSampling);
+  }
+  // The program appears (installed, mounted): the same job, resumed, runs what could not run.
+  std::ofstream(script) << "#!/bin/sh\nexec " << MASKFARM_BINARY
+                        << " slam --sequence \"$1\" --out \"$2\" --seed \"$3\" --mode rgbd\n";
+  fs::permissions(script, fs::perms::owner_all);
+  const CommandResult resumed = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(resumed.out);
+  REQUIRE(resumed.exit_code == 0);
+  const Database db(dir.Db(), Database::Mode::kReadOnly);
+  REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kLabelled);
+  REQUIRE(db.FindSequence("late-mover")->failure.empty());
+  for (const auto& run : db.Runs("late-mover")) REQUIRE(run.status == RunStatus::kOk);
 }
 
 TEST_CASE("masked images have no features inside the applied masks", "[farm][command]") {

@@ -54,6 +54,8 @@ double KnownScore(const PlannedRun& run) {
 // Does runs in-process; `stop_after` recorded runs in all, it throws as a kill would.
 struct InProcessRuns {
   long stop_after = -1;
+  RunStatus status = RunStatus::kOk;  // of every run, as a SLAM (or what starts it) would end
+  bool only_every_third_sample = false;  // `status` only for samples 0, 3, 6, ...
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -69,8 +71,14 @@ struct InProcessRuns {
       r.frames = run.mask->frames;
       r.tracked = r.frames;
       r.tracking_rate = 1.0;
-      r.usm = KnownScore(run);
-      r.score = *r.usm;
+      const bool hit = !only_every_third_sample ||
+                       (run.kind == RunKind::kSample && std::stoi(run.item) % 3 == 0);
+      r.status = hit ? status : RunStatus::kOk;
+      if (r.status == RunStatus::kOk) {
+        r.usm = KnownScore(run);
+        r.score = *r.usm;
+      }
+      r.stderr_tail = r.status == RunStatus::kOk ? "" : "slam: cannot open the list\n";
       record(r);
       keys.insert(RunKindName(run.kind) + "/" + run.item + "/" + std::to_string(run.repetition));
       ++done;
@@ -228,12 +236,68 @@ TEST_CASE("stages: derived records are a function of the recorded runs only", "[
   }
 }
 
+TEST_CASE("stages: runs that could not be done stop the sequence, and a resumed job does them", "[stages]") {
+  const PreparedSequence p = MemorySequence(1);
+  const FarmConfig config = SmallConfig();
+  Database reference(":memory:");
+  InProcessRuns all;
+  REQUIRE_FALSE(AdvanceSequence(reference, {p, config}, PaperStages(), all.Execute()));
+
+  Database db(":memory:");
+  InProcessRuns broken;
+  broken.status = RunStatus::kError;
+  const auto failure = AdvanceSequence(db, {p, config}, PaperStages(), broken.Execute());
+  REQUIRE(failure);
+  REQUIRE_THAT(*failure, Catch::Contains("84 of 84 runs of stage samples could not be done"));
+  REQUIRE_THAT(*failure, Catch::Contains("slam: cannot open the list"));
+  REQUIRE(LoadState(db, "unit").sequence->stage == SequenceStage::kSampling);
+  REQUIRE(LoadState(db, "unit").sequence->failure == *failure);
+  REQUIRE(LoadState(db, "unit").candidates.empty());
+
+  InProcessRuns fixed;
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, PaperStages(), fixed.Execute()));
+  REQUIRE(fixed.done == all.done);  // every error run was done again
+  REQUIRE(LoadState(db, "unit").sequence->failure.empty());
+  REQUIRE(Recorded(db) == Recorded(reference));
+}
+
+TEST_CASE("stages: more failed runs than max_failure_rate stop the sequence, fewer do not", "[stages]") {
+  const PreparedSequence p = MemorySequence(1);
+  FarmConfig config = SmallConfig();
+  Database db(":memory:");
+  InProcessRuns crashing;
+  crashing.status = RunStatus::kCrashed;
+  const auto failure = AdvanceSequence(db, {p, config}, PaperStages(), crashing.Execute());
+  REQUIRE(failure);
+  REQUIRE_THAT(*failure, Catch::Contains("84 of 84 runs of stage samples did not end ok"));
+  // Crashes are final scores: resuming does not run them again, and fails the same way.
+  InProcessRuns again;
+  REQUIRE(AdvanceSequence(db, {p, config}, PaperStages(), again.Execute()) == failure);
+  REQUIRE(again.done == 0);
+
+  config.max_failure_rate = 1.0;  // all may fail: but a baseline that never ran still stops it
+  Database tolerant(":memory:");
+  InProcessRuns crashing_too;
+  crashing_too.status = RunStatus::kCrashed;
+  const auto baseline = AdvanceSequence(tolerant, {p, config}, PaperStages(), crashing_too.Execute());
+  REQUIRE(baseline);
+  REQUIRE_THAT(*baseline, Catch::Contains("never ran ok"));
+
+  config.max_failure_rate = 0.5;  // 28 of 84 runs crash: scored 0, and the sequence is labelled
+  Database some(":memory:");
+  InProcessRuns some_crash;
+  some_crash.status = RunStatus::kCrashed;
+  some_crash.only_every_third_sample = true;
+  REQUIRE_FALSE(AdvanceSequence(some, {p, config}, PaperStages(), some_crash.Execute()));
+  REQUIRE(LoadState(some, "unit").sequence->stage == SequenceStage::kLabelled);
+}
+
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
   Database db(":memory:");
   const PreparedSequence p = MemorySequence(1);
   const FarmConfig config = SmallConfig();
   InProcessRuns runs;
-  AdvanceSequence(db, {p, config}, PaperStages(), runs.Execute());
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, PaperStages(), runs.Execute()));
   const std::string before = Recorded(db);
   InProcessRuns again;
   AdvanceSequence(db, {p, config}, PaperStages(), again.Execute());
