@@ -68,7 +68,10 @@ std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const s
 
 }  // namespace
 
-std::string WorkDir(const std::string& database) { return database + ".work"; }
+std::string WorkDir(const std::string& database) {
+  // Absolute: workers and external SLAMs run in other working directories.
+  return fs::absolute(database).lexically_normal().string() + ".work";
+}
 
 std::string DataHash(const Sequence& s) {
   std::string identity = s.name + "|" + LayoutName(s.layout) + "|";

@@ -10,7 +10,9 @@
 namespace maskfarm {
 
 struct CommandBackendOptions {
-  // Run through /bin/sh -c after substituting {sequence}, {list}, {output}, {seed}, {workdir}.
+  // Run through /bin/sh -c after substituting {sequence}, {list}, {output}, {seed}, {workdir},
+  // each an absolute path (or number) quoted for the shell, so it stays one word whatever it holds;
+  // the same values are in the environment as MASKFARM_SEQUENCE, MASKFARM_LIST, ...
   std::string command;
   std::string trajectory_format = "tum";  // "kitti": one 3x4 pose per line, frame order
   double timeout_seconds = 600.0;
@@ -32,8 +34,11 @@ class CommandBackend : public SlamBackend {
   int runs_ = 0;
 };
 
-// Substitutes {name} placeholders; unknown placeholders are left as they are.
-std::string ExpandCommand(const std::string& command,
-                          const std::vector<std::pair<std::string, std::string>>& values);
+// `value` as one word of /bin/sh: in single quotes, each ' written as '\''.
+std::string ShellQuote(const std::string& value);
+
+// Substitutes each {name} placeholder with ShellQuote(value); unknown ones are left as they are.
+using Placeholder = std::pair<std::string, std::string>;
+std::string ExpandCommand(const std::string& command, const std::vector<Placeholder>& values);
 
 }  // namespace maskfarm

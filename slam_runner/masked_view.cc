@@ -93,20 +93,31 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     view.list = (dir / "times.txt").string();
     return view;
   }
-  // TUM-style lists, plus the association file of ORB-SLAM2's rgbd_tum. Paths are relative to
-  // the view folder, because TUM's tools (and ORB-SLAM2's examples) join folder + "/" + name.
-  auto relative = [&](const std::string& path) { return fs::relative(path, dir).string(); };
+  // TUM-style lists, plus the association file of ORB-SLAM2's rgbd_tum. They name links inside
+  // the view (rgb/000000.png, ...), never the dataset's own paths: TUM's tools and ORB-SLAM2's
+  // examples join folder + "/" + name and split lines at white space, which a path may hold.
+  auto link = [&](const std::string& folder, int f, const std::string& target) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", f);
+    const std::string relative = folder + "/" + name + fs::path(target).extension().string();
+    fs::create_directories(dir / folder);
+    fs::create_symlink(target, dir / relative);
+    return relative;
+  };
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
     std::snprintf(stamp, sizeof stamp, "%.6f", frame.stamp);
-    const std::string image = relative(images[static_cast<size_t>(f)]);
+    const std::string image = link("rgb", f, images[static_cast<size_t>(f)]);
     rgb += std::string(stamp) + " " + image + "\n";
-    if (!frame.depth.empty()) {
-      depth += std::string(stamp) + " " + relative(frame.depth) + "\n";
-      association += std::string(stamp) + " " + image + " " + stamp + " " + relative(frame.depth) + "\n";
+    if (!frame.depth.empty() && mode == SensorMode::kRgbd) {
+      const std::string depth_image = link("depth", f, frame.depth);
+      depth += std::string(stamp) + " " + depth_image + "\n";
+      association += std::string(stamp) + " " + image + " " + stamp + " " + depth_image + "\n";
     }
-    if (!frame.right.empty()) right += std::string(stamp) + " " + relative(frame.right) + "\n";
+    if (!frame.right.empty() && mode == SensorMode::kStereo) {
+      right += std::string(stamp) + " " + link("right", f, frame.right) + "\n";
+    }
   }
   WriteFileAtomically(dir / "rgb.txt", rgb);
   if (mode == SensorMode::kRgbd) {

@@ -3,6 +3,7 @@
 #include "db/database.h"
 #include "run_command.h"
 #include "skip.h"
+#include "slam_runner/command_backend.h"
 #include "slam_runner/masked_view.h"
 #include "dataset/sequence_reader.h"
 #include "test_data.h"
@@ -14,6 +15,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +24,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <sstream>
 #include <thread>
 
 using namespace maskfarm;
@@ -393,4 +396,94 @@ TEST_CASE("a full disk stops the job with a clear message, and the database stay
   REQUIRE(std::count(r.out.begin(), r.out.end(), '\n') == 1);
   REQUIRE(Counts(db) == before);
   REQUIRE(Database(db, Database::Mode::kReadOnly).IntegrityOk());
+}
+
+TEST_CASE("odd paths reach an external SLAM as one word each, and nothing in them is executed", "[farm][command]") {
+  const fs::path base = fs::temp_directory_path() / "maskfarm_farm_test" / "odd-paths";
+  fs::remove_all(base);
+  for (const std::string folder : {"dir with space", "it's here", "x$(touch PWNED)"}) {
+    const fs::path root = base / folder;
+    fs::create_directories(root / "data set");
+    fs::create_directory_symlink(SmallSequence("late-mover"), root / "data set" / "late mover");
+    // The recipe of docs/orbslam2.md: the SLAM runs in {workdir}, reading {list} and {sequence}.
+    const std::string command = "cd {workdir} && test -f {list} && test -d \\\"$MASKFARM_SEQUENCE\\\" && " +
+                                std::string(MASKFARM_BINARY) +
+                                " slam --sequence {sequence} --out {output} --seed {seed} --mode rgbd";
+    std::ofstream(root / "farm json") << R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "thresholds": [0.5],
+        "backend": {"type": "command", "command": ")" + command + R"("}})";
+    // A relative --db, from inside the odd folder.
+    const CommandResult r =
+        RunMaskfarmWith("cd " + ShellQuote(root.string()) + " &&",
+                        "annotate 'data set' --db 'labels db.sqlite' --config 'farm json' --jobs 2 --quiet");
+    INFO(folder << ": " << r.out);
+    REQUIRE(r.exit_code == 0);
+    const Database db((root / "labels db.sqlite").string(), Database::Mode::kReadOnly);
+    const auto runs = db.Runs("late mover");
+    REQUIRE(runs.size() >= 6);
+    for (const auto& run : runs) {
+      INFO(run.item << ": " << run.stderr_tail);
+      REQUIRE(run.status == RunStatus::kOk);
+      REQUIRE(run.tracked > 0);
+    }
+  }
+  for (const auto& entry : fs::recursive_directory_iterator(base)) REQUIRE(entry.path().filename() != "PWNED");
+  REQUIRE_FALSE(fs::exists("PWNED"));
+}
+
+namespace {
+
+// Processes whose parent is this one (orphans come here: the test makes itself a subreaper).
+std::vector<pid_t> Children() {
+  std::vector<pid_t> children;
+  const std::string self = std::to_string(::getpid());
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    std::istringstream fields(line.substr(line.rfind(')') + 2));
+    std::string state, ppid;
+    fields >> state >> ppid;
+    if (ppid == self && state != "Z") children.push_back(std::stoi(name));
+  }
+  while (::waitpid(-1, nullptr, WNOHANG) > 0) {
+  }
+  return children;
+}
+
+}  // namespace
+
+TEST_CASE("no process a run started outlives a coordinator killed with SIGKILL", "[farm][command]") {
+  REQUIRE(::prctl(PR_SET_CHILD_SUBREAPER, 1) == 0);
+  const fs::path started = fs::temp_directory_path() / "maskfarm_farm_test" / "orphans-started";
+  fs::remove(started);
+  // A SLAM that starts a child of its own and hangs: the shell, `sleep`, and a background `sleep`.
+  const FarmDir dir("orphans", {"late-mover"},
+                    R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "run_timeout": 600,
+                        "backend": {"type": "command", "command": "sleep 300 & echo $$ >> )" +
+                        started.string() + R"(; sleep 300"}})");
+  const pid_t coordinator = Spawn(dir.Args(dir.Db()));
+  // Event: both workers' SLAMs have started (they append their shell's pid).
+  for (int i = 0; i < 6000; ++i) {
+    std::ifstream in(started);
+    const long lines = std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+    if (lines >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  REQUIRE(fs::exists(started));
+  ::kill(coordinator, SIGKILL);
+  REQUIRE(::waitpid(coordinator, nullptr, 0) == coordinator);
+  std::vector<pid_t> left = Children();
+  for (int i = 0; i < 200 && !left.empty(); ++i) {  // up to 2 s for the kills to land
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    left = Children();
+  }
+  for (pid_t pid : left) {  // leave nothing behind, even when failing
+    const pid_t group = ::getpgid(pid);
+    if (group > 1 && group != ::getpgrp()) ::kill(-group, SIGKILL);
+    ::kill(pid, SIGKILL);
+  }
+  INFO(left.size() << " descendant(s) outlived the coordinator");
+  REQUIRE(left.empty());
 }
