@@ -37,7 +37,7 @@ void CheckRecorded(const Database& db, const PreparedSequence& p, const Annotate
   }
   if (record->data_hash != p.data_hash) {
     throw std::runtime_error(db.Path() + ": the data of sequence " + p.sequence.name +
-                             " (frames, images or masks) changed since it was annotated" + hint);
+                             " (its images, masks, ground truth, stamps or calibration) changed since it was annotated" + hint);
   }
 }
 
@@ -151,6 +151,7 @@ void Annotate(const AnnotateOptions& options) {
   // Everything that can fail on the input fails here, before the database is opened for writing.
   std::vector<PreparedSequence> prepared;
   for (Sequence& s : ChosenSequences(options)) {
+    if (options.redo.count(s.name)) RemoveDerivedFiles(options.database, s.name);
     prepared.push_back(Prepare(std::move(s), options.config, options.database, options.progress));
   }
   if (std::filesystem::exists(options.database)) {

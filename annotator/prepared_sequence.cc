@@ -2,9 +2,9 @@
 
 #include "annotator/progress.h"
 #include "annotator/run_scoring.h"
+#include "core/content_hash.h"
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
-#include "sampler/random.h"
 #include "slam_runner/feature_cache.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -55,11 +55,11 @@ std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const s
                               const std::string& database, bool show_progress) {
   const fs::path dir = fs::path(WorkDir(database)) / "cache";
   fs::create_directories(dir);
-  const std::string path =
-      (dir / (sequence.name + "-" + SensorModeName(mode) + "-" + hash + ".features")).string();
-  if (fs::exists(path)) return path;
   FeatureCacheOptions options;
   options.mode = mode;
+  const std::string path =
+      (dir / (sequence.name + "-" + options.Key() + "-" + hash + ".features")).string();
+  if (fs::exists(path)) return path;
   Progress progress("features " + sequence.name, sequence.Frames(), show_progress);
   FeatureCache::Build(sequence, options, [&](int done, int) { progress.Update(done); }).Save(path);
   progress.Finish();
@@ -68,43 +68,60 @@ std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const s
 
 }  // namespace
 
+void RemoveDerivedFiles(const std::string& database, const std::string& sequence) {
+  const fs::path work(WorkDir(database));
+  std::error_code ignored;
+  fs::remove_all(work / sequence, ignored);
+  if (!fs::is_directory(work / "cache")) return;
+  for (const auto& entry : fs::directory_iterator(work / "cache")) {
+    const std::string name = entry.path().filename().string();
+    for (const auto& [mode, mode_name] : kSensorModeNames) {
+      if (name.rfind(sequence + "-" + mode_name + "-", 0) == 0) fs::remove(entry.path(), ignored);
+    }
+  }
+}
+
 std::string WorkDir(const std::string& database) {
   // Absolute: workers and external SLAMs run in other working directories.
   return fs::absolute(database).lexically_normal().string() + ".work";
 }
 
 std::string DataHash(const Sequence& s) {
-  std::string identity = s.name + "|" + LayoutName(s.layout) + "|";
-  auto add_file = [&](const std::string& path) {
-    std::error_code error;
-    const auto size = fs::file_size(path, error);
-    identity += fs::path(path).filename().string() + ":" + std::to_string(error ? 0 : size) + ";";
-  };
+  // Every file a run reads, by content (in parallel: this is most of the input's bytes).
+  std::vector<std::string> files;
   for (const auto& f : s.frames) {
-    char stamp[32];
-    std::snprintf(stamp, sizeof stamp, "%.6f,", f.stamp);
-    identity += stamp;
-    add_file(f.image);
-    if (!f.depth.empty()) add_file(f.depth);
-    if (!f.right.empty()) add_file(f.right);
-  }
-  for (size_t c = 0; c < s.classes.size(); ++c) {
-    identity += "#" + s.classes[c];
-    if (s.mask_source != MaskSource::kClassFiles) continue;
-    for (const auto& file : s.mask_files[c]) {
-      if (file.empty())
-        identity += "-;";
-      else
-        add_file(file);
+    for (const std::string* path : {&f.image, &f.depth, &f.right}) {
+      if (!path->empty()) files.push_back(*path);
     }
   }
-  for (const auto& file : s.label_files) {
-    if (!file.empty()) add_file(file);
+  for (const auto& column : s.mask_files) {
+    for (const auto& file : column) files.push_back(file);  // empty: no mask for that frame
   }
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx",
-                static_cast<unsigned long long>(StableHash(identity)));
-  return text;
+  for (const auto& file : s.label_files) files.push_back(file);
+  files.push_back(s.groundtruth);
+  files.push_back(s.groundtruth_times);
+  std::vector<uint64_t> digests(files.size(), 0);
+  tbb::parallel_for(size_t{0}, files.size(), [&](size_t i) {
+    if (files[i].empty()) return;
+    ContentHash file;
+    file.AddFile(files[i]);
+    digests[i] = file.Digest();
+  });
+  ContentHash all;
+  all.Add("maskfarm-data-2|" + s.name + "|" + LayoutName(s.layout) + "|");
+  const Calibration& c = s.calibration;
+  char numbers[256];
+  std::snprintf(numbers, sizeof numbers, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g|", c.width,
+                c.height, c.fx, c.fy, c.cx, c.cy, c.depth_factor, c.baseline);
+  all.Add(numbers);
+  for (double d : c.distortion) all.Add(std::to_string(d));
+  for (const auto& f : s.frames) all.Add(std::to_string(f.stamp));
+  for (const auto& name : s.classes) all.Add(name + "|");
+  for (size_t i = 0; i < files.size(); ++i) {
+    all.Add(fs::path(files[i]).filename().string() + "|");
+    all.Add(digests[i]);
+  }
+  return all.Hex();
 }
 
 PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& database,

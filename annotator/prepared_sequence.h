@@ -19,6 +19,8 @@ struct PreparedSequence {
 
 // The folder beside the database for derived files: feature caches, masked views, worker config.
 std::string WorkDir(const std::string& database);
+// Removes a sequence's derived files (its work folder and feature caches), for --redo.
+void RemoveDerivedFiles(const std::string& database, const std::string& sequence);
 
 // Checks the sequence against the config (masks, ground truth, mode, k0/k1), builds the feature
 // cache into WorkDir(database) when the backend is orbvo (which decodes every image), or decodes
@@ -26,7 +28,8 @@ std::string WorkDir(const std::string& database);
 PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& database,
                          bool progress);
 
-// Frame stamps, image/depth/mask file names and sizes: what tells a changed dataset.
+// The identity of a sequence's input: the bytes of every image, depth map, mask, label image and
+// ground-truth file, the stamps, the calibration and the class names.
 std::string DataHash(const Sequence& sequence);
 
 }  // namespace maskfarm

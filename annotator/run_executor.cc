@@ -60,7 +60,8 @@ WorkerRunExecutor::WorkerRunExecutor(const PreparedSequence& prepared, const Far
     : prepared_(prepared), config_(config), database_(database), jobs_(jobs), progress_(progress) {}
 
 void WorkerRunExecutor::StartWorkers() {
-  const fs::path work = fs::path(WorkDir(database_)) / prepared_.sequence.name;
+  // Keyed by the data: masked images and views of changed data are never reused.
+  const fs::path work = fs::path(WorkDir(database_)) / prepared_.sequence.name / prepared_.data_hash;
   fs::create_directories(work);
   const std::string config_path = (work / "config.json").string();
   WriteWorkerConfig(config_, config_path);

@@ -34,7 +34,8 @@ std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmCon
   options.timeout_seconds = config.run_timeout;
   options.work_dir = worker.workdir + "/runs";
   options.mode = mode;
-  options.view.cache_dir = worker.workdir + "/masked";
+  // Keyed by what shapes a masked image besides the data (the work folder is keyed by that).
+  options.view.cache_dir = worker.workdir + "/masked-m" + std::to_string(config.command.mask_margin);
   options.view.mask_margin = config.command.mask_margin;
   std::filesystem::create_directories(options.work_dir);
   return std::make_unique<CommandBackend>(options);

@@ -14,3 +14,6 @@ add_executable(farm_bench farm_bench.cc)
 target_link_libraries(farm_bench PRIVATE maskfarm_db)
 target_compile_definitions(farm_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
 add_dependencies(farm_bench maskfarm)
+
+add_executable(data_hash_bench data_hash_bench.cc)
+target_link_libraries(data_hash_bench PRIVATE maskfarm_annotator maskfarm_synth maskfarm_dataset maskfarm_slam_runner)

@@ -1,6 +1,7 @@
 #include "slam_runner/feature_cache.h"
 
 #include "core/atomic_file.h"
+#include "core/content_hash.h"
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
 #include "slam_runner/image_grid.h"
@@ -288,6 +289,16 @@ void FeatureCacheOptions::Check() const {
   if (levels < 1 || levels > 8) throw std::invalid_argument("feature cache levels must be 1..8");
   if (!(scale_factor > 1.0)) throw std::invalid_argument("feature cache scale_factor must be > 1");
   if (mask_margin < 0) throw std::invalid_argument("feature cache mask_margin must be >= 0");
+}
+
+std::string FeatureCacheOptions::Key() const {
+  char key[160];
+  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17g-%s", kMagic, cell_size,
+                pool_per_cell, levels, scale_factor, fast_threshold, mask_margin, max_depth,
+                SensorModeName(mode).c_str());
+  ContentHash hash;
+  hash.Add(std::string(key));
+  return SensorModeName(mode) + "-" + hash.Hex().substr(0, 8);
 }
 
 FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOptions& options,

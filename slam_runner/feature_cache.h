@@ -24,6 +24,9 @@ struct FeatureCacheOptions {
   SensorMode mode = SensorMode::kRgbd;
 
   void Check() const;  // throws std::invalid_argument
+  // Everything that shapes a cache built with these options, and the cache's format version: part
+  // of a cache file's name, so a cache is never reused across a change of either.
+  std::string Key() const;
 };
 
 // A frame's pool, sorted by grid cell and, within a cell, by decreasing response. Views into the

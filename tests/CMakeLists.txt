@@ -15,7 +15,8 @@ add_executable(maskfarm_tests
   orbvo_test.cc
   farm_test.cc
   stages_test.cc
-  layout_test.cc)
+  layout_test.cc
+  worker_pool_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_slam_runner maskfarm_annotator Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json)

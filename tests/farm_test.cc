@@ -266,7 +266,9 @@ TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[f
   }
   REQUIRE(tracked > 0);
   // Masked images were rendered once per frame and class combination, into the cache.
-  REQUIRE(fs::exists(dir.Db() + ".work/inversion/masked/00000001"));
+  const Database reread(dir.Db(), Database::Mode::kReadOnly);
+  REQUIRE(fs::exists(dir.Db() + ".work/inversion/" + reread.FindSequence("inversion")->data_hash +
+                     "/masked-m4/00000001"));
 }
 
 TEST_CASE("an external SLAM that crashes, hangs or writes garbage is contained, recorded, and fails the sequence", "[farm][command]") {
@@ -486,4 +488,38 @@ TEST_CASE("no process a run started outlives a coordinator killed with SIGKILL",
   }
   INFO(left.size() << " descendant(s) outlived the coordinator");
   REQUIRE(left.empty());
+}
+
+TEST_CASE("the data's identity is its content: a changed ground truth is noticed, and --redo clears derived files", "[farm]") {
+  const FarmDir dir("identity", {}, kSmallConfig);
+  const fs::path sequence = dir.root / "dataset" / "late-mover";
+  fs::copy(SmallSequence("late-mover"), sequence, fs::copy_options::recursive);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db())).exit_code == 0);
+  const std::string fingerprint = Fingerprint(dir.Db());
+
+  // One digit of the ground truth, same file size, same names: different data.
+  std::string text;
+  {
+    std::ifstream in(sequence / "groundtruth.txt");
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t digit = text.find_first_of("123456789", text.find('\n', text.rfind('#')) + 3);
+  REQUIRE(digit != std::string::npos);
+  text[digit] = text[digit] == '9' ? '8' : static_cast<char>(text[digit] + 1);
+  std::ofstream(sequence / "groundtruth.txt") << text;
+  const CommandResult changed = RunMaskfarm(dir.Args(dir.Db()));
+  REQUIRE(changed.exit_code == 1);
+  REQUIRE_THAT(changed.out, Catch::Contains("the data of sequence late-mover"));
+  REQUIRE(Fingerprint(dir.Db()) == fingerprint);
+
+  // --redo starts again from the data as it is now, without the files derived from the old.
+  const fs::path work = dir.Db() + ".work";
+  fs::create_directories(work / "late-mover" / "stale");
+  std::ofstream(work / "cache" / "late-mover-rgbd-stale.features") << "stale";
+  const CommandResult redone = RunMaskfarm(dir.Args(dir.Db()) + " --redo late-mover");
+  INFO(redone.out);
+  REQUIRE(redone.exit_code == 0);
+  REQUIRE_FALSE(fs::exists(work / "late-mover" / "stale"));
+  REQUIRE_FALSE(fs::exists(work / "cache" / "late-mover-rgbd-stale.features"));
+  REQUIRE(Database(dir.Db(), Database::Mode::kReadOnly).FindSequence("late-mover")->stage == SequenceStage::kLabelled);
 }
