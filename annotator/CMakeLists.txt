@@ -8,6 +8,7 @@ maskfarm_library(maskfarm_annotator
   sequence_state.cc
   stage.cc
   paper_stages.cc
+  heldout_stage.cc
   worker_pool.cc
   frame_protocol.cc
   run_protocol.cc

@@ -112,10 +112,13 @@ std::optional<std::string> StageFailure(const Stage& stage, const std::vector<Pl
 
 void ReportLabelled(const SequenceState& state) {
   const auto scores = state.ItemScores();
-  std::cerr << "annotate: " << state.sequence->name << " labelled; median USM: never mask "
-            << scores.at({RunKind::kBaseline, kNoMaskItem}) << ", always mask "
-            << scores.at({RunKind::kBaseline, kFullMaskItem}) << ", label "
-            << scores.at({RunKind::kBaseline, kLabelItem}) << "\n";
+  std::cerr << "annotate: " << state.sequence->name << " labelled; held-out median USM: never mask "
+            << scores.at({RunKind::kHeldOut, kNoMaskItem}) << ", always mask "
+            << scores.at({RunKind::kHeldOut, kFullMaskItem}) << ", label "
+            << scores.at({RunKind::kHeldOut, kLabelItem});
+  const auto oracle = scores.find({RunKind::kHeldOut, kOracleItem});
+  if (oracle != scores.end()) std::cerr << ", oracle " << oracle->second;
+  std::cerr << "\n";
 }
 
 }  // namespace

@@ -43,6 +43,10 @@ struct FarmConfig {
   // More than this fraction of a stage's runs not ok (crashed, timed out, failed, error) stops the
   // sequence as failed instead of labelling it from what little ran.
   double max_failure_rate = 0.5;
+  // Repetitions of the held-out evaluation (label, never, always, oracle, on seeds no other run
+  // used); absent: `runs`.
+  std::optional<int> eval_runs;
+  int EvalRuns() const { return eval_runs.value_or(runs); }
 
   FarmConfig();
   // Throws std::invalid_argument naming `source` and the key: unknown keys, wrong types,

@@ -198,7 +198,8 @@ StageList PaperStages() {
        BuildCandidatesFromR},
       {"candidates", SequenceStage::kCandidates, SequenceStage::kEvaluating, PlanCandidates,
        SelectLabel},
-      {"label", SequenceStage::kEvaluating, SequenceStage::kLabelled, PlanLabel, NothingDerived},
+      {"label", SequenceStage::kEvaluating, SequenceStage::kHeldOut, PlanLabel, NothingDerived},
+      HeldOutStage(),
   };
 }
 

@@ -14,6 +14,8 @@ namespace maskfarm {
 inline constexpr char kNoMaskItem[] = "no_mask";
 inline constexpr char kFullMaskItem[] = "full_mask";
 inline constexpr char kLabelItem[] = "label";
+// The motion truth of a synthetic sequence, evaluated beside them (held out).
+inline constexpr char kOracleItem[] = "oracle";
 
 // The item of candidate `index` of class `cls`: "c<class>.<index>".
 inline std::string CandidateItem(int cls, int index) {

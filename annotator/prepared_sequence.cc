@@ -99,6 +99,7 @@ std::string DataHash(const Sequence& s) {
   }
   for (const auto& file : s.label_files) files.push_back(file);
   files.push_back(s.groundtruth);
+  files.push_back(s.oracle);
   files.push_back(s.groundtruth_times);
   std::vector<uint64_t> digests(files.size(), 0);
   tbb::parallel_for(size_t{0}, files.size(), [&](size_t i) {
@@ -131,6 +132,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
   CheckSequence(sequence, config, p.mode);
   p.lambda = ScoringOptions::For(sequence, p.mode, config.lambda).lambda;
   p.data_hash = DataHash(sequence);
+  if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);
   if (config.backend == "orbvo") {
     p.cache_path = BuildFeatureCache(sequence, p.mode, p.data_hash, database, progress);
   } else {

@@ -5,6 +5,7 @@
 #include "annotator/farm_config.h"
 #include "dataset/sequence.h"
 
+#include <optional>
 #include <string>
 
 namespace maskfarm {
@@ -15,6 +16,7 @@ struct PreparedSequence {
   double lambda = 0.0;     // USM, 1/m
   std::string data_hash;   // the identity of the input (DataHash)
   std::string cache_path;  // orbvo's feature cache; empty for external SLAMs
+  std::optional<TemporalMask> oracle;  // a synthetic sequence's motion truth (oracle.txt)
 };
 
 // The folder beside the database for derived files: feature caches, masked views, worker config.

@@ -46,13 +46,20 @@ struct Stage {
 using StageList = std::vector<Stage>;
 
 // The paper's annotation (Sec. 3.2): start (samples), sampling (sample and baseline runs, then R
-// and candidates), candidates (candidate runs, then the label), evaluating (the label's runs).
+// and candidates), candidates (candidate runs, then the label), evaluating (the label's runs);
+// then the held-out evaluation (HeldOutStage), which changes no label.
 StageList PaperStages();
+
+// Label, never mask, always mask and the oracle on `eval_runs` seeds of their own
+// (annotator/heldout_stage.cc).
+Stage HeldOutStage();
 
 // The seed of repetition r of every mask of a sequence: a function of the config's seed, the
 // sequence and r only (common random numbers: masks are compared under the same RANSAC draws, and
 // a resumed or differently parallelised job draws the same runs).
 uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition);
+// The seeds of the held-out evaluation: never one of RunSeed's.
+uint64_t HeldOutSeed(uint64_t seed, const std::string& sequence, int repetition);
 
 // `config.runs` repetitions of one item, each with its RunSeed.
 void AddRepetitions(const StageContext& context, RunKind kind, const std::string& item,

@@ -11,12 +11,14 @@ namespace {
 constexpr EnumName<RunKind> kRunKindNames[] = {
     {RunKind::kSample, "sample"},
     {RunKind::kCandidate, "candidate"},
-    {RunKind::kBaseline, "baseline"}};
+    {RunKind::kBaseline, "baseline"},
+    {RunKind::kHeldOut, "heldout"}};
 
 constexpr EnumName<SequenceStage> kStageNames[] = {
     {SequenceStage::kSampling, "sampling"},
     {SequenceStage::kCandidates, "candidates"},
     {SequenceStage::kEvaluating, "evaluating"},
+    {SequenceStage::kHeldOut, "heldout"},
     {SequenceStage::kLabelled, "labelled"}};
 
 }  // namespace

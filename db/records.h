@@ -12,7 +12,7 @@
 namespace maskfarm {
 
 // Where a sequence's annotation stands: the stage whose runs are under way (docs/farm.md).
-enum class SequenceStage { kSampling, kCandidates, kEvaluating, kLabelled };
+enum class SequenceStage { kSampling, kCandidates, kEvaluating, kHeldOut, kLabelled };
 std::string SequenceStageName(SequenceStage stage);  // "sampling", ..., "labelled"
 SequenceStage ParseSequenceStage(const std::string& name);
 
@@ -33,15 +33,16 @@ struct SequenceRecord {
   std::string failure;
 };
 
-// What the runs are of: a sampled mask, a per-class threshold candidate, or a baseline.
-enum class RunKind { kSample, kCandidate, kBaseline };
-std::string RunKindName(RunKind kind);  // "sample", "candidate", "baseline"
+// What the runs are of: a sampled mask, a per-class threshold candidate, a baseline (never mask,
+// always mask, and the label run the same way), or a held-out evaluation (seeds no other run used).
+enum class RunKind { kSample, kCandidate, kBaseline, kHeldOut };
+std::string RunKindName(RunKind kind);  // "sample", "candidate", "baseline", "heldout"
 RunKind ParseRunKind(const std::string& name);
 
 struct RunRecord {
   std::string sequence;
   RunKind kind = RunKind::kSample;
-  std::string item;    // sample index, "c<class>.<candidate>", or "no_mask" / "full_mask"
+  std::string item;    // sample index, "c<class>.<candidate>", "no_mask" / "full_mask" / "label" / "oracle"
   int repetition = 0;  // 0 .. runs-1
   unsigned long long seed = 0;
   RunStatus status = RunStatus::kOk;

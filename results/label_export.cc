@@ -22,7 +22,7 @@ namespace {
 constexpr EnumName<LabelFormat> kFormatNames[] = {
     {LabelFormat::kJson, "json"}, {LabelFormat::kCsv, "csv"}, {LabelFormat::kNpy, "npy"}};
 
-nlohmann::json Scores(const ItemSummary& s) {
+nlohmann::json Figures(const ItemSummary& s) {
   auto value = [](const std::optional<double>& v) {
     return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
   };
@@ -31,6 +31,13 @@ nlohmann::json Scores(const ItemSummary& s) {
           {"tracking_rate", value(s.tracking_rate)},
           {"runs", s.runs},
           {"failures", s.failures}};
+}
+
+// Held-out figures, with the in-sample ones (on the seeds that chose the label) beside them.
+nlohmann::json Scores(const MaskSummaries& m) {
+  nlohmann::json j = Figures(m.held_out);
+  j["in_sample"] = Figures(m.in_sample);
+  return j;
 }
 
 // Frames x classes, 0/1.
@@ -114,9 +121,10 @@ void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
   const SequenceRecord& s = r.sequence;
   const fs::path out(options.out);
   const TemporalMask label = ParseMaskLine(r.label->mask);
-  const nlohmann::json scores = {{"label", Scores(r.labelled)},
-                                 {"no_mask", Scores(r.no_mask)},
-                                 {"full_mask", Scores(r.full_mask)}};
+  nlohmann::json scores = {{"label", Scores(r.labelled)},
+                           {"no_mask", Scores(r.no_mask)},
+                           {"full_mask", Scores(r.full_mask)}};
+  if (r.oracle.held_out.runs > 0) scores["oracle"] = Scores(r.oracle);
   const nlohmann::json meta = {{"sequence", s.name},
                                {"classes", s.classes},
                                {"stamps", s.stamps},

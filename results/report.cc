@@ -26,22 +26,45 @@ std::string Cell(const std::optional<double>& v, int decimals) {
   return text;
 }
 
-std::string Row(const std::string& name, const ItemSummary& s) {
-  return "| " + name + " | " + Cell(s.ate_rmse, 4) + " | " + Cell(s.tracking_rate, 3) + " | " +
-         Cell(s.usm, 3) + " | " + std::to_string(s.failures) + "/" + std::to_string(s.runs) +
-         " |\n";
+// Held-out figures first (median USM, its range over the seeds, ATE, TR, failures); the
+// in-sample USM, on the seeds that chose the label, beside them.
+std::string Row(const std::string& name, const MaskSummaries& m) {
+  const ItemSummary& h = m.held_out;
+  return "| " + name + " | " + Cell(h.usm, 3) + " | " + Cell(h.usm_min, 3) + " – " +
+         Cell(h.usm_max, 3) + " | " + Cell(h.ate_rmse, 4) + " | " + Cell(h.tracking_rate, 3) +
+         " | " + std::to_string(h.failures) + "/" + std::to_string(h.runs) + " | " +
+         Cell(m.in_sample.usm, 3) + " |\n";
 }
 
-// The oracle of a synthetic sequence, or nothing.
-TemporalMask OracleOf(const SequenceRecord& s) {
-  const fs::path path = fs::path(s.root) / "oracle.txt";
-  if (!fs::exists(path)) return {};
-  try {
-    return ReadOracleFile(path.string(), s.classes, s.frames);
-  } catch (const std::runtime_error& e) {
-    std::cerr << "report: " << e.what() << " (oracle not drawn)\n";
-    return {};
+std::string SequenceSection(const SequenceResults& r) {
+  std::string md = "## " + r.sequence.name +
+                   "\n\n| | held-out USM | range over seeds | ATE RMSE | TR | failed runs | "
+                   "in-sample USM |\n|---|---|---|---|---|---|---|\n";
+  md += Row("never mask", r.no_mask) + Row("always mask", r.full_mask) + Row("label", r.labelled);
+  if (r.oracle.held_out.runs > 0) md += Row("oracle", r.oracle);
+  const auto& label = r.labelled.held_out.usm;
+  const auto& never = r.no_mask.held_out.usm;
+  const auto& always = r.full_mask.held_out.usm;
+  char line[200];
+  if (label && never && always) {
+    std::snprintf(line, sizeof line, "\nheld-out label - best held-out baseline: %+.4f USM\n",
+                  *label - std::max(*never, *always));
+    md += line;
   }
+  if (label && r.oracle.held_out.usm) {
+    std::snprintf(line, sizeof line, "held-out label - oracle: %+.4f USM\n",
+                  *label - *r.oracle.held_out.usm);
+    md += line;
+  }
+  if (r.oracle_agreement) {
+    std::snprintf(line, sizeof line,
+                  "label agrees with the oracle on %.1f %% of frame x class decisions\n",
+                  100.0 * *r.oracle_agreement);
+    md += line;
+  }
+  md += "\nSLAM runs per stage:";
+  for (const auto& [stage, runs] : r.stage_runs) md += " " + stage + " " + std::to_string(runs);
+  return md + "\n";
 }
 
 // Per class: the normalised R curve, the chosen threshold, the label and the oracle, over frames.
@@ -51,7 +74,7 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
   const int classes = static_cast<int>(s.classes.size());
   cv::Mat image(40 + panel * classes, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const TemporalMask label = ParseMaskLine(r.label->mask);
-  const auto oracle = OracleOf(s);
+  const TemporalMask oracle = r.oracle_mask.value_or(TemporalMask());
   auto x_of = [&](int f) {
     return margin + static_cast<int>((width - 2 * margin) * (f + 0.5) / s.frames);
   };
@@ -99,7 +122,10 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
 
 std::string WriteReport(const Database& db, const std::string& out) {
   fs::create_directories(out);
-  std::string md = "# maskfarm report\n\nMedians over each item's runs. ATE RMSE in metres.\n\n";
+  std::string md =
+      "# maskfarm report\n\nMedians over each mask's runs on held-out seeds (seeds that chose "
+      "nothing), with their range; the in-sample USM is on the seeds that chose the label. ATE "
+      "RMSE in metres.\n\n";
   std::vector<double> ate[3], tr[3], usm[3];
   const char* names[3] = {"never mask", "always mask", "label"};
   for (const SequenceRecord& s : db.Sequences()) {
@@ -111,26 +137,18 @@ std::string WriteReport(const Database& db, const std::string& out) {
             "\n\n";
       continue;
     }
-    md += "## " + s.name + "\n\n| | ATE RMSE | TR | USM | failed runs |\n|---|---|---|---|---|\n";
-    const ItemSummary* items[3] = {&r.no_mask, &r.full_mask, &r.labelled};
+    md += SequenceSection(r);
+    const ItemSummary* items[3] = {&r.no_mask.held_out, &r.full_mask.held_out, &r.labelled.held_out};
     for (int i = 0; i < 3; ++i) {
-      md += Row(names[i], *items[i]);
       if (items[i]->ate_rmse) ate[i].push_back(*items[i]->ate_rmse);
       if (items[i]->tracking_rate) tr[i].push_back(*items[i]->tracking_rate);
       if (items[i]->usm) usm[i].push_back(*items[i]->usm);
-    }
-    if (r.labelled.usm && r.no_mask.usm && r.full_mask.usm) {
-      const double best = std::max(*r.no_mask.usm, *r.full_mask.usm);
-      char line[160];
-      std::snprintf(line, sizeof line, "\nlabel - best baseline: %+.4f USM\n",
-                    *r.labelled.usm - best);
-      md += line;
     }
     const std::string picture = s.name + ".png";
     WritePicture(r, fs::path(out) / picture);
     md += "\n![" + s.name + "](" + picture + ")\n\n";
   }
-  md += "## Dataset (medians over sequences)\n\n| | ATE RMSE | TR | USM |\n|---|---|---|---|\n";
+  md += "## Dataset (held-out, medians over sequences)\n\n| | ATE RMSE | TR | USM |\n|---|---|---|---|\n";
   for (int i = 0; i < 3; ++i) {
     auto median = [](const std::vector<double>& v) {
       return v.empty() ? std::optional<double>() : std::optional<double>(Median(v));

@@ -5,10 +5,16 @@
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
 
+#include "dataset/sequence.h"
+
 #include <algorithm>
+#include <filesystem>
+#include <iostream>
 #include <map>
 
 namespace maskfarm {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -25,12 +31,44 @@ ItemSummary Summarise(const std::vector<const RunRecord*>& runs) {
   if (!runs.empty()) {
     s.usm = Median(usm);
     s.tracking_rate = Median(tr);
+    s.usm_min = *std::min_element(usm.begin(), usm.end());
+    s.usm_max = *std::max_element(usm.begin(), usm.end());
   }
   if (!ate.empty()) s.ate_rmse = Median(ate);
   return s;
 }
 
+// Which stage a run belongs to, for the runs spent per stage.
+std::string StageOf(const RunRecord& run) {
+  switch (run.kind) {
+    case RunKind::kSample: return "samples";
+    case RunKind::kCandidate: return "candidates";
+    case RunKind::kHeldOut: return "heldout";
+    case RunKind::kBaseline: return run.item == kLabelItem ? "label" : "samples";
+  }
+  return "?";
+}
+
+// The oracle of a synthetic sequence (its oracle.txt beside the frames), or nothing.
+std::optional<TemporalMask> OracleOf(const SequenceRecord& s) {
+  const fs::path path = fs::path(s.root) / "oracle.txt";
+  if (!fs::exists(path)) return std::nullopt;
+  try {
+    return ReadOracleFile(path.string(), s.classes, s.frames);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "maskfarm: " << e.what() << " (oracle not shown)\n";
+    return std::nullopt;
+  }
+}
+
 }  // namespace
+
+double FrameAgreement(const TemporalMask& a, const TemporalMask& b) {
+  if (a.bits.size() != b.bits.size() || a.bits.empty()) return 0.0;
+  size_t same = 0;
+  for (size_t i = 0; i < a.bits.size(); ++i) same += a.bits[i] == b.bits[i];
+  return static_cast<double>(same) / static_cast<double>(a.bits.size());
+}
 
 SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence) {
   SequenceResults r;
@@ -39,20 +77,26 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence) 
   r.r = db.RColumns(sequence.name);
   r.candidates = db.Candidates(sequence.name);
   const auto runs = db.Runs(sequence.name);
-  std::map<std::string, std::vector<const RunRecord*>> baselines;
+  std::map<std::string, std::vector<const RunRecord*>> baselines, held_out;
   for (const RunRecord& run : runs) {
     ++r.runs_done;
     r.run_seconds += run.seconds;
+    ++r.stage_runs[StageOf(run)];
     if (run.status != RunStatus::kOk) ++r.failures;
     if (run.kind == RunKind::kBaseline) baselines[run.item].push_back(&run);
+    if (run.kind == RunKind::kHeldOut) held_out[run.item].push_back(&run);
   }
-  r.no_mask = Summarise(baselines[kNoMaskItem]);
-  r.full_mask = Summarise(baselines[kFullMaskItem]);
-  r.labelled = Summarise(baselines[kLabelItem]);
+  r.no_mask = {Summarise(baselines[kNoMaskItem]), Summarise(held_out[kNoMaskItem])};
+  r.full_mask = {Summarise(baselines[kFullMaskItem]), Summarise(held_out[kFullMaskItem])};
+  r.labelled = {Summarise(baselines[kLabelItem]), Summarise(held_out[kLabelItem])};
+  r.oracle = {ItemSummary{}, Summarise(held_out[kOracleItem])};
+  r.oracle_mask = OracleOf(sequence);
+  if (r.label && r.oracle_mask) r.oracle_agreement = FrameAgreement(ParseMaskLine(r.label->mask), *r.oracle_mask);
   const FarmConfig config = FarmConfig::FromJson(nlohmann::json::parse(sequence.config_json), "database");
   r.total_known = !r.candidates.empty();
   r.runs_total = static_cast<long>(config.runs) *
-                 (config.samples + 3 + static_cast<long>(r.candidates.size()));
+                     (config.samples + 3 + static_cast<long>(r.candidates.size())) +
+                 static_cast<long>(config.EvalRuns()) * (r.oracle_mask ? 4 : 3);
   return r;
 }
 

@@ -1,25 +1,36 @@
 #pragma once
 // Reading an annotation back from the database: what `status`, `export` and `report` show.
 
+#include "core/temporal_mask.h"
 #include "db/database.h"
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace maskfarm {
 
-// Medians over an item's runs.
+// Medians over an item's runs, and the spread of its USM over them.
 struct ItemSummary {
   int runs = 0;
   int failures = 0;  // crashed, timed out or failed runs
   std::optional<double> usm, ate_rmse, tracking_rate;
+  std::optional<double> usm_min, usm_max;
+};
+
+// One mask's figures: on the seeds that chose the label (in-sample) and on held-out seeds.
+struct MaskSummaries {
+  ItemSummary in_sample, held_out;
 };
 
 struct SequenceResults {
   SequenceRecord sequence;
   std::optional<LabelRecord> label;
-  ItemSummary no_mask, full_mask, labelled;
+  MaskSummaries no_mask, full_mask, labelled, oracle;  // oracle: held-out only, where there is one
+  std::optional<TemporalMask> oracle_mask;
+  std::optional<double> oracle_agreement;  // of the label's frame x class decisions
+  std::map<std::string, long> stage_runs;  // SLAM runs spent per stage
   std::vector<RColumnRecord> r;
   std::vector<CandidateRecord> candidates;
   long runs_done = 0, runs_total = 0, failures = 0;  // total: known once candidates exist
@@ -28,6 +39,9 @@ struct SequenceResults {
 };
 
 SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence);
+
+// The fraction of frame x class decisions two masks share (0 when their shapes differ).
+double FrameAgreement(const TemporalMask& a, const TemporalMask& b);
 
 // Where a sequence stands, for `maskfarm status`.
 struct SequenceStatus {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: installs the build dependencies, builds maskfarm, renders a
 # small synthetic dynamic dataset, annotates it with the embedded SLAM on all cores, and prints the
-# report: on every sequence the label must be at least as good as the better of never masking and
-# always masking, and strictly better on late-mover and two-class.
+# report: on held-out seeds, on every sequence the label must be at least as good as the better of
+# never masking and always masking (within sigma_a), and better by more than sigma_a on late-mover
+# and two-class.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -40,14 +41,4 @@ $mf export --db "$demo/labels.sqlite" --out "$demo/labels" --format json
 echo "== report (also in $demo/report/report.md, with a picture per sequence)"
 $mf report --db "$demo/labels.sqlite" --out "$demo/report"
 
-# The label against the better baseline, per sequence.
-status=0
-while read -r sequence margin; do
-  case "$sequence" in
-    late-mover|two-class) need="> 0" ; ok=$(awk -v m="$margin" 'BEGIN{print (m > 0)}') ;;
-    *) need=">= 0"; ok=$(awk -v m="$margin" 'BEGIN{print (m >= 0)}') ;;
-  esac
-  if [ "$ok" = 1 ]; then echo "PASS $sequence: label - best baseline = $margin ($need)";
-  else echo "FAIL $sequence: label - best baseline = $margin (needs $need)"; status=1; fi
-done < <(awk '/^## /{s=$2} /^label - best baseline:/{print s, $5}' "$demo/report/report.md")
-exit $status
+bash scripts/check_demo_report.sh "$demo/report/report.md"

@@ -34,3 +34,5 @@ set_tests_properties(synthetic_test_data PROPERTIES FIXTURES_SETUP synthetic_dat
 # A test that prints the marker of tests/skip.h is reported as skipped, not passed.
 catch_discover_tests(maskfarm_tests EXTRA_ARGS --warn NoTests PROPERTIES FIXTURES_REQUIRED synthetic_data
                      SKIP_REGULAR_EXPRESSION "maskfarm test skipped:")
+add_test(NAME demo_gate_fails_on_a_missing_scene
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_demo_report_test.sh ${PROJECT_SOURCE_DIR}/scripts/check_demo_report.sh)

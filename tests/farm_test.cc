@@ -102,8 +102,9 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   for (const auto& s : sequences) {
     REQUIRE(s.stage == SequenceStage::kLabelled);
     const auto candidates = db.Candidates(s.name);
-    // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each.
-    REQUIRE(db.Runs(s.name).size() == 2 * (8 + 3 + candidates.size()));
+    // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each; then the
+    // held-out label, never, always and oracle, 2 runs each.
+    REQUIRE(db.Runs(s.name).size() == 2 * (8 + 3 + candidates.size()) + 2 * 4);
     REQUIRE(db.RColumns(s.name).size() == s.classes.size());
     REQUIRE(db.FindLabel(s.name).has_value());
   }
@@ -115,7 +116,11 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   REQUIRE(j["labels"].size() == 90);
   REQUIRE(j["labels"][0].size() == 2);
   REQUIRE(j["stamps"].size() == 90);
-  for (const char* what : {"label", "no_mask", "full_mask"}) REQUIRE(j["scores"][what].contains("usm"));
+  for (const char* what : {"label", "no_mask", "full_mask", "oracle"}) {
+    REQUIRE(j["scores"][what]["runs"] == 2);  // held out
+    REQUIRE(j["scores"][what].contains("usm"));
+  }
+  REQUIRE(j["scores"]["label"]["in_sample"]["runs"] == 2);
   REQUIRE(RunMaskfarm("export --db " + dir.Db() + " --out " + (dir.root / "npy").string() +
                       " --format npy --training-index").exit_code == 0);
   REQUIRE(fs::file_size(dir.root / "npy" / "two-class.npy") == 128 + 90 * 2);

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -290,6 +291,35 @@ TEST_CASE("stages: more failed runs than max_failure_rate stop the sequence, few
   some_crash.only_every_third_sample = true;
   REQUIRE_FALSE(AdvanceSequence(some, {p, config}, PaperStages(), some_crash.Execute()));
   REQUIRE(LoadState(some, "unit").sequence->stage == SequenceStage::kLabelled);
+}
+
+TEST_CASE("stages: the held-out evaluation runs label, baselines and oracle on seeds nothing else used", "[stages]") {
+  Database db(":memory:");
+  PreparedSequence p = MemorySequence(2);
+  p.oracle = TemporalMask(kFrames, 2, 0);
+  for (int f = 30; f < 50; ++f) p.oracle->Set(f, 0, 1);
+  FarmConfig config = SmallConfig();
+  config.eval_runs = 3;
+  InProcessRuns runs;
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, PaperStages(), runs.Execute()));
+  const SequenceState state = LoadState(db, "unit");
+  std::set<unsigned long long> selection_seeds, held_out_seeds;
+  std::map<std::string, int> held_out_items;
+  for (const RunRecord& r : state.runs) {
+    if (r.kind == RunKind::kHeldOut) {
+      held_out_seeds.insert(r.seed);
+      ++held_out_items[r.item];
+    } else {
+      selection_seeds.insert(r.seed);
+    }
+  }
+  REQUIRE(selection_seeds.size() == 2);
+  REQUIRE(held_out_seeds.size() == 3);
+  for (auto seed : held_out_seeds) REQUIRE(selection_seeds.count(seed) == 0);
+  REQUIRE(held_out_items == std::map<std::string, int>{{"full_mask", 3}, {"label", 3}, {"no_mask", 3}, {"oracle", 3}});
+  // The oracle is the best mask of this scoring rule, and the label reaches it on held-out seeds.
+  const auto scores = state.ItemScores();
+  REQUIRE(scores.at({RunKind::kHeldOut, kOracleItem}) >= scores.at({RunKind::kHeldOut, kLabelItem}) - 0.03);
 }
 
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
