@@ -9,6 +9,7 @@ maskfarm_library(maskfarm_annotator
   stage.cc
   paper_stages.cc
   heldout_stage.cc
+  joint_stage.cc
   worker_pool.cc
   frame_protocol.cc
   run_protocol.cc

@@ -121,25 +121,45 @@ void ReportLabelled(const SequenceState& state) {
   std::cerr << "\n";
 }
 
+// Does the stage's planned runs that are not recorded. A stage may plan in rounds (what it needs
+// next depends on what its runs so far gave), so it plans again until nothing planned is missing,
+// or until a round has runs that could not be done. Returns the last plan, all of it recorded;
+// `state` is left as recorded.
+std::vector<PlannedRun> DoPlannedRuns(Database& db, const StageContext& context, const Stage& stage,
+                                      const ExecuteRuns& execute, SequenceState& state) {
+  const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
+  std::vector<PlannedRun> planned = stage.plan(context, state);
+  std::vector<PlannedRun> missing = NotRecorded(planned, state);
+  while (!missing.empty()) {
+    execute(missing, stage.name + " " + context.Name(), record);
+    state = LoadState(db, context.Name());
+    bool errors = false;
+    for (const PlannedRun& run : missing) {
+      const RunRecord* recorded = state.FindRun(run.Key());
+      if (!recorded) {
+        throw std::runtime_error(db.Path() + ": " + context.Name() + ": runs of stage " +
+                                 stage.name + " were not recorded");
+      }
+      errors |= !IsFinal(recorded->status);
+    }
+    if (errors) break;  // the stage's failure check stops the sequence
+    planned = stage.plan(context, state);
+    missing = NotRecorded(planned, state);
+  }
+  return planned;
+}
+
 }  // namespace
 
 std::optional<std::string> AdvanceSequence(Database& db, const StageContext& context,
                                            const StageList& stages, const ExecuteRuns& execute) {
-  const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
   for (const auto& stage : stages) {
     SequenceState state = LoadState(db, context.Name());
     if (!stage.IsDue(state)) continue;
-    if (!state.sequence->failure.empty()) db.SetFailure(context.Name(), "");  // try it again
-    const std::vector<PlannedRun> planned = stage.plan(context, state);
-    const std::vector<PlannedRun> missing = NotRecorded(planned, state);
-    execute(missing, stage.name + " " + context.Name(), record);
-    if (!missing.empty()) state = LoadState(db, context.Name());
-    for (const PlannedRun& run : missing) {
-      if (!state.FindRun(run.Key())) {
-        throw std::runtime_error(db.Path() + ": " + context.Name() + ": runs of stage " +
-                                 stage.name + " were not recorded");
-      }
+    if (state.sequence && !state.sequence->failure.empty()) {
+      db.SetFailure(context.Name(), "");  // try it again
     }
+    const std::vector<PlannedRun> planned = DoPlannedRuns(db, context, stage, execute, state);
     if (auto failure = StageFailure(stage, planned, state, context.config.max_failure_rate)) {
       db.SetFailure(context.Name(), *failure);
       return failure;
@@ -162,7 +182,7 @@ void Annotate(const AnnotateOptions& options) {
     for (const auto& p : prepared) CheckRecorded(existing, p, options);
   }
   Database db(options.database);
-  const StageList stages = PaperStages();
+  const StageList stages = AnnotationStages(options.config);
   std::vector<std::string> failed;
   for (const auto& p : prepared) {
     if (options.redo.count(p.sequence.name) && db.FindSequence(p.sequence.name)) {

@@ -46,6 +46,10 @@ struct FarmConfig {
   // Repetitions of the held-out evaluation (label, never, always, oracle, on seeds no other run
   // used); absent: `runs`.
   std::optional<int> eval_runs;
+  // How the label is selected from the threshold candidates: "paper", each class on its own with
+  // the others unmasked (Sec. 3.2); "joint", the classes one after another, strongest evidence
+  // first, each with the winners before it applied (docs/method.md).
+  std::string method = "joint";
   int EvalRuns() const { return eval_runs.value_or(runs); }
 
   FarmConfig();

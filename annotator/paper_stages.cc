@@ -203,4 +203,14 @@ StageList PaperStages() {
   };
 }
 
+StageList AnnotationStages(const FarmConfig& config) {
+  StageList stages = PaperStages();
+  if (config.method == "joint") {
+    for (Stage& stage : stages) {
+      if (stage.recorded_as == SequenceStage::kCandidates) stage = JointCandidateStage();
+    }
+  }
+  return stages;
+}
+
 }  // namespace maskfarm

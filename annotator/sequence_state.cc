@@ -41,6 +41,7 @@ SequenceState LoadState(const Database& db, const std::string& sequence) {
   if (!state.sequence) return state;
   state.samples = db.Samples(sequence);
   state.runs = db.Runs(sequence);
+  state.r_columns = db.RColumns(sequence);
   state.candidates = db.Candidates(sequence);
   state.label = db.FindLabel(sequence);
   return state;

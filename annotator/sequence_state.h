@@ -17,6 +17,7 @@ struct SequenceState {
   std::optional<SequenceRecord> sequence;  // absent: not started
   std::vector<SampleRecord> samples;
   std::vector<RunRecord> runs;
+  std::vector<RColumnRecord> r_columns;
   std::vector<CandidateRecord> candidates;
   std::optional<LabelRecord> label;
 

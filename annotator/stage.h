@@ -50,6 +50,12 @@ using StageList = std::vector<Stage>;
 // then the held-out evaluation (HeldOutStage), which changes no label.
 StageList PaperStages();
 
+// The stages of `config.method`: PaperStages(), with JointCandidateStage() for "joint".
+StageList AnnotationStages(const FarmConfig& config);
+
+// The candidates stage with the classes decided one after another (annotator/joint_stage.cc).
+Stage JointCandidateStage();
+
 // Label, never mask, always mask and the oracle on `eval_runs` seeds of their own
 // (annotator/heldout_stage.cc).
 Stage HeldOutStage();

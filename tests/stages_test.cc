@@ -41,13 +41,15 @@ FarmConfig SmallConfig() {
 
 // Masking class 0 helps on frames [30, 50) and hurts elsewhere; class 1 always hurts a little.
 // The repetition adds a small, mask-independent offset, as common random numbers do.
-double KnownScore(const PlannedRun& run) {
+// With `coupled`, masking class 1 helps only where class 0 is masked too (and hurts elsewhere):
+// the case the paper's per-class selection, with the other classes unmasked, cannot see.
+double KnownScore(const PlannedRun& run, bool coupled = false) {
   const TemporalMask& m = *run.mask;
   double score = 0.4 + 0.001 * run.repetition;
   for (int f = 0; f < m.frames; ++f) {
     const bool helps = f >= 30 && f < 50;
     if (m.At(f, 0)) score += helps ? 0.025 : -0.01;
-    if (m.classes > 1 && m.At(f, 1)) score -= 0.002;
+    if (m.classes > 1 && m.At(f, 1)) score += coupled ? (m.At(f, 0) ? 0.01 : -0.01) : -0.002;
   }
   return score;
 }
@@ -57,6 +59,7 @@ struct InProcessRuns {
   long stop_after = -1;
   RunStatus status = RunStatus::kOk;  // of every run, as a SLAM (or what starts it) would end
   bool only_every_third_sample = false;  // `status` only for samples 0, 3, 6, ...
+  bool coupled = false;                  // the scoring rule's classes interact (KnownScore)
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -76,7 +79,7 @@ struct InProcessRuns {
                        (run.kind == RunKind::kSample && std::stoi(run.item) % 3 == 0);
       r.status = hit ? status : RunStatus::kOk;
       if (r.status == RunStatus::kOk) {
-        r.usm = KnownScore(run);
+        r.usm = KnownScore(run, coupled);
         r.score = *r.usm;
       }
       r.stderr_tail = r.status == RunStatus::kOk ? "" : "slam: cannot open the list\n";
@@ -320,6 +323,42 @@ TEST_CASE("stages: the held-out evaluation runs label, baselines and oracle on s
   // The oracle is the best mask of this scoring rule, and the label reaches it on held-out seeds.
   const auto scores = state.ItemScores();
   REQUIRE(scores.at({RunKind::kHeldOut, kOracleItem}) >= scores.at({RunKind::kHeldOut, kLabelItem}) - 0.03);
+}
+
+TEST_CASE("stages: classes decided jointly find a mask the paper's per-class selection cannot", "[stages]") {
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.eval_runs = 1;
+  auto annotate = [&](const std::string& method, InProcessRuns& runs) {
+    config.method = method;
+    Database db(":memory:");
+    REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
+    const SequenceState state = LoadState(db, "unit");
+    REQUIRE(state.sequence->stage == SequenceStage::kLabelled);
+    return std::make_pair(ParseMaskLine(state.label->mask),
+                          state.ItemScores().at({RunKind::kHeldOut, kLabelItem}));
+  };
+  InProcessRuns paper_runs, joint_runs;
+  paper_runs.coupled = joint_runs.coupled = true;
+  const auto [paper, paper_score] = annotate("paper", paper_runs);
+  const auto [joint, joint_score] = annotate("joint", joint_runs);
+  auto masked = [](const TemporalMask& m, int cls, int from, int to) {
+    int n = 0;
+    for (int f = from; f < to; ++f) n += m.At(f, cls);
+    return n;
+  };
+  INFO("paper " << FormatMaskLine(paper) << "\njoint " << FormatMaskLine(joint));
+  // Class 0 has the stronger evidence: decided first, with class 1 unmasked, as the paper does.
+  for (int f = 0; f < kFrames; ++f) REQUIRE(joint.At(f, 0) == paper.At(f, 0));
+  REQUIRE(masked(paper, 0, 30, 50) >= 8);
+  REQUIRE(masked(paper, 0, 0, kFrames) == masked(paper, 0, 30, 50));
+  // Class 1 only pays where class 0 is masked: the paper, evaluating it with class 0 unmasked,
+  // never masks it; the joint decision does, and scores better on held-out seeds.
+  REQUIRE(masked(paper, 1, 0, kFrames) == 0);
+  REQUIRE(masked(joint, 1, 30, 50) >= 5);
+  REQUIRE(joint_score > paper_score + 0.01);
+  // The same runs are spent: one round per class, each class's candidates once.
+  REQUIRE(joint_runs.done == paper_runs.done);
 }
 
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
