@@ -10,6 +10,7 @@ maskfarm_library(maskfarm_annotator
   paper_stages.cc
   heldout_stage.cc
   joint_stage.cc
+  refine_stage.cc
   worker_pool.cc
   frame_protocol.cc
   run_protocol.cc

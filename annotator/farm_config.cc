@@ -40,7 +40,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
                                               "mode", "run_timeout", "retries", "features",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
-                                              "method"};
+                                              "method", "refine_budget"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -60,6 +60,9 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("features")) c.features = Get<int>(json, "features", source);
   if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
   if (json.contains("method")) c.method = Get<std::string>(json, "method", source);
+  if (json.contains("refine_budget") && !json.at("refine_budget").is_null()) {
+    c.refine_budget = Get<int>(json, "refine_budget", source);
+  }
   if (json.contains("eval_runs") && !json.at("eval_runs").is_null()) {
     c.eval_runs = Get<int>(json, "eval_runs", source);
   }
@@ -113,6 +116,7 @@ nlohmann::json FarmConfig::ToJson() const {
   j["lambda"] = lambda ? nlohmann::json(*lambda) : nlohmann::json(nullptr);
   j["mode"] = mode;
   j["method"] = method;
+  j["refine_budget"] = refine_budget ? nlohmann::json(*refine_budget) : nlohmann::json(nullptr);
   j["eval_runs"] = eval_runs ? nlohmann::json(*eval_runs) : nlohmann::json(nullptr);
   if (backend == "orbvo") {
     j["backend"] = "orbvo";
@@ -149,9 +153,11 @@ void FarmConfig::Check() const {
   if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
   if (retries < 0) throw std::invalid_argument("retries must be >= 0");
   if (features < 50) throw std::invalid_argument("features must be >= 50");
-  if (method != "paper" && method != "joint") {
-    throw std::invalid_argument("method must be \"paper\" or \"joint\", got '" + method + "'");
+  if (method != "paper" && method != "joint" && method != "refined") {
+    throw std::invalid_argument("method must be \"paper\", \"joint\" or \"refined\", got '" +
+                                method + "'");
   }
+  if (refine_budget && *refine_budget < 0) throw std::invalid_argument("refine_budget must be >= 0");
   if (eval_runs && *eval_runs < 1) throw std::invalid_argument("eval_runs must be at least 1");
   if (!(max_failure_rate >= 0 && max_failure_rate <= 1)) {
     throw std::invalid_argument("max_failure_rate must be in [0, 1]");

@@ -48,8 +48,12 @@ struct FarmConfig {
   std::optional<int> eval_runs;
   // How the label is selected from the threshold candidates: "paper", each class on its own with
   // the others unmasked (Sec. 3.2); "joint", the classes one after another, strongest evidence
-  // first, each with the winners before it applied (docs/method.md).
-  std::string method = "joint";
+  // first, each with the winners before it applied (docs/method.md); "refined" (the default).
+  std::string method = "refined";
+  // "refined": "joint", then the refinement stage (docs/method.md), within this many SLAM runs;
+  // absent: as many as the sampling stage's own runs (samples x runs).
+  std::optional<int> refine_budget;
+  int RefineBudget() const { return refine_budget.value_or(samples * runs); }
   int EvalRuns() const { return eval_runs.value_or(runs); }
 
   FarmConfig();

@@ -204,10 +204,17 @@ StageList PaperStages() {
 }
 
 StageList AnnotationStages(const FarmConfig& config) {
-  StageList stages = PaperStages();
-  if (config.method == "joint") {
-    for (Stage& stage : stages) {
-      if (stage.recorded_as == SequenceStage::kCandidates) stage = JointCandidateStage();
+  if (config.method == "paper") return PaperStages();
+  StageList stages;
+  for (Stage& stage : PaperStages()) {
+    if (stage.recorded_as != SequenceStage::kCandidates) {
+      stages.push_back(std::move(stage));
+      continue;
+    }
+    stages.push_back(JointCandidateStage());
+    if (config.method == "refined") {
+      stages.back().moves_to = SequenceStage::kRefining;
+      stages.push_back(RefinementStage());
     }
   }
   return stages;

@@ -50,8 +50,12 @@ using StageList = std::vector<Stage>;
 // then the held-out evaluation (HeldOutStage), which changes no label.
 StageList PaperStages();
 
-// The stages of `config.method`: PaperStages(), with JointCandidateStage() for "joint".
+// The stages of `config.method`: PaperStages(); with JointCandidateStage() for "joint"; and with
+// RefinementStage() after it for "refined".
 StageList AnnotationStages(const FarmConfig& config);
+
+// Refinement of the selected label by SLAM-evaluated boundary moves (annotator/refine_stage.cc).
+Stage RefinementStage();
 
 // The candidates stage with the classes decided one after another (annotator/joint_stage.cc).
 Stage JointCandidateStage();

@@ -132,7 +132,8 @@ CREATE TABLE candidates (
   PRIMARY KEY (sequence, class_index, idx));
 CREATE TABLE labels (
   sequence TEXT PRIMARY KEY REFERENCES sequences(name), mask TEXT NOT NULL,
-  chosen_candidates TEXT NOT NULL, chosen_scores TEXT NOT NULL, lambda REAL NOT NULL);
+  chosen_candidates TEXT NOT NULL, chosen_scores TEXT NOT NULL, lambda REAL NOT NULL,
+  selected_mask TEXT NOT NULL DEFAULT '');
 )SQL";
 
 const char* kTables[] = {"sequences", "samples", "runs", "r_columns", "candidates", "labels"};
@@ -203,6 +204,7 @@ void Database::Execute(const std::string& sql) const {
 void Database::Migrate() {
   Transaction([&] {
     Execute("ALTER TABLE sequences ADD COLUMN failure TEXT NOT NULL DEFAULT ''");
+    Execute("ALTER TABLE labels ADD COLUMN selected_mask TEXT NOT NULL DEFAULT ''");
     Execute("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   });
 }
@@ -397,9 +399,9 @@ std::vector<CandidateRecord> Database::Candidates(const std::string& sequence) c
 }
 
 void Database::PutLabel(const LabelRecord& r) {
-  Statement s(handle_, path_, "INSERT OR REPLACE INTO labels VALUES (?, ?, ?, ?, ?)");
+  Statement s(handle_, path_, "INSERT OR REPLACE INTO labels VALUES (?, ?, ?, ?, ?, ?)");
   s.Bind(1, r.sequence).Bind(2, r.mask).Bind(3, ToJson(r.chosen_candidates));
-  s.Bind(4, ToJson(r.chosen_scores)).Bind(5, r.lambda);
+  s.Bind(4, ToJson(r.chosen_scores)).Bind(5, r.lambda).Bind(6, r.selected_mask);
   s.Run();
 }
 
@@ -408,7 +410,7 @@ std::optional<LabelRecord> Database::FindLabel(const std::string& sequence) cons
   s.Bind(1, sequence);
   if (!s.Step()) return std::nullopt;
   return LabelRecord{s.Text(0), s.Text(1), FromJson<int>(s.Text(2)), FromJson<double>(s.Text(3)),
-                     s.Real(4)};
+                     s.Real(4), s.Columns() > 5 ? s.Text(5) : std::string()};
 }
 
 std::vector<std::pair<std::string, long>> Database::RowCounts() const {

@@ -12,11 +12,13 @@ constexpr EnumName<RunKind> kRunKindNames[] = {
     {RunKind::kSample, "sample"},
     {RunKind::kCandidate, "candidate"},
     {RunKind::kBaseline, "baseline"},
-    {RunKind::kHeldOut, "heldout"}};
+    {RunKind::kHeldOut, "heldout"},
+    {RunKind::kRefinement, "refine"}};
 
 constexpr EnumName<SequenceStage> kStageNames[] = {
     {SequenceStage::kSampling, "sampling"},
     {SequenceStage::kCandidates, "candidates"},
+    {SequenceStage::kRefining, "refining"},
     {SequenceStage::kEvaluating, "evaluating"},
     {SequenceStage::kHeldOut, "heldout"},
     {SequenceStage::kLabelled, "labelled"}};

@@ -12,7 +12,7 @@
 namespace maskfarm {
 
 // Where a sequence's annotation stands: the stage whose runs are under way (docs/farm.md).
-enum class SequenceStage { kSampling, kCandidates, kEvaluating, kHeldOut, kLabelled };
+enum class SequenceStage { kSampling, kCandidates, kRefining, kEvaluating, kHeldOut, kLabelled };
 std::string SequenceStageName(SequenceStage stage);  // "sampling", ..., "labelled"
 SequenceStage ParseSequenceStage(const std::string& name);
 
@@ -35,8 +35,8 @@ struct SequenceRecord {
 
 // What the runs are of: a sampled mask, a per-class threshold candidate, a baseline (never mask,
 // always mask, and the label run the same way), or a held-out evaluation (seeds no other run used).
-enum class RunKind { kSample, kCandidate, kBaseline, kHeldOut };
-std::string RunKindName(RunKind kind);  // "sample", "candidate", "baseline", "heldout"
+enum class RunKind { kSample, kCandidate, kBaseline, kHeldOut, kRefinement };
+std::string RunKindName(RunKind kind);  // "sample", "candidate", "baseline", "heldout", "refine"
 RunKind ParseRunKind(const std::string& name);
 
 struct RunRecord {
@@ -88,6 +88,8 @@ struct LabelRecord {
   std::vector<int> chosen_candidates;   // per class
   std::vector<double> chosen_scores;    // per class, median USM of the winner
   double lambda = 0.0;
+  // The selection's label before refinement (docs/method.md); empty when it was not refined.
+  std::string selected_mask;
 };
 
 }  // namespace maskfarm

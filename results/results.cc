@@ -44,6 +44,7 @@ std::string StageOf(const RunRecord& run) {
     case RunKind::kSample: return "samples";
     case RunKind::kCandidate: return "candidates";
     case RunKind::kHeldOut: return "heldout";
+    case RunKind::kRefinement: return "refine";
     case RunKind::kBaseline: return run.item == kLabelItem ? "label" : "samples";
   }
   return "?";

@@ -185,8 +185,10 @@ TEST_CASE("stages: the job loop labels the frames whose masking raises the score
 
 TEST_CASE("stages: a job killed after any number of runs resumes to the same records, redoing none", "[stages]") {
   const PreparedSequence p = MemorySequence(2);
-  const FarmConfig config = SmallConfig();
-  const StageList stages = PaperStages();
+  FarmConfig config = SmallConfig();
+  // The paper's stages, and the default's (joint selection and refinement, which plan in rounds).
+  config.method = GENERATE(as<std::string>{}, "paper", "refined");
+  const StageList stages = AnnotationStages(config);
   Database reference(":memory:");
   InProcessRuns all;
   AdvanceSequence(reference, {p, config}, stages, all.Execute());
@@ -359,6 +361,39 @@ TEST_CASE("stages: classes decided jointly find a mask the paper's per-class sel
   REQUIRE(joint_score > paper_score + 0.01);
   // The same runs are spent: one round per class, each class's candidates once.
   REQUIRE(joint_runs.done == paper_runs.done);
+}
+
+TEST_CASE("stages: refinement stays inside E(l, k0, k1), within its budget, and reaches the known optimum", "[stages]") {
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.method = "refined";
+  for (const int budget : {0, 30, 240}) {
+    config.refine_budget = budget;
+    Database db(":memory:");
+    InProcessRuns runs;
+    const StageList stages = AnnotationStages(config);
+    REQUIRE_FALSE(AdvanceSequence(db, {p, config}, stages, runs.Execute()));
+    const SequenceState state = LoadState(db, "unit");
+    long refinement_runs = 0;
+    for (const RunRecord& r : state.runs) refinement_runs += r.kind == RunKind::kRefinement;
+    INFO("budget " << budget << ": " << refinement_runs << " refinement runs, label " << state.label->mask);
+    REQUIRE(refinement_runs <= std::max(budget, 0));
+    // Every mask the refinement planned, and the label, are in E(l, k0, k1)^p.
+    for (const Stage& stage : stages) {
+      if (stage.name != "refine") continue;
+      for (const PlannedRun& run : stage.plan({p, config}, state)) {
+        for (int c = 0; c < 2; ++c) REQUIRE(ColumnRespectsRuns(*run.mask, c, config.k0, config.k1));
+      }
+    }
+    const TemporalMask label = ParseMaskLine(state.label->mask);
+    for (int c = 0; c < 2; ++c) REQUIRE(ColumnRespectsRuns(label, c, config.k0, config.k1));
+    REQUIRE(ParseMaskLine(state.label->selected_mask).frames == kFrames);  // the selection's, kept
+    if (budget == 0) REQUIRE(state.label->selected_mask == state.label->mask);
+    if (budget == 240) {
+      // With room to search, the label is the scoring rule's optimum: class 0 on [30, 50).
+      for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0));
+    }
+  }
 }
 
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {

@@ -1,0 +1,178 @@
+// Refinement of the selected label by SLAM-evaluated search (docs/method.md): R is a linear,
+// noisy attribution, and no threshold of it need cut out exactly the frames that matter. Starting
+// from the selected label, each round tries moving every run boundary of every class (the ends of
+// the sequence count as boundaries, so a constant column can grow a run) by `step` frames either
+// way, each move projected back onto E(l, k0, k1); the best move is taken when it beats the
+// current label by more than the noise gate on the selection seeds, and otherwise the step halves.
+// It stops at step 0 or when the next round would exceed refine_budget SLAM runs. The stage plans
+// in rounds: each round is a function of the runs recorded before it, so a resumed job replays the
+// same decisions and reaches the same label.
+#include "aggregator/aggregation_options.h"
+#include "aggregator/candidates.h"
+#include "annotator/stage.h"
+
+#include <set>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace {
+
+std::vector<uint8_t> ColumnOf(const TemporalMask& mask, int cls) {
+  return std::vector<uint8_t>(mask.Column(cls), mask.Column(cls) + mask.frames);
+}
+
+// The frames where a run starts (0 included) and the end, l.
+std::vector<int> Boundaries(const std::vector<uint8_t>& column) {
+  std::vector<int> b = {0};
+  for (size_t f = 1; f < column.size(); ++f) {
+    if (column[f] != column[f - 1]) b.push_back(static_cast<int>(f));
+  }
+  b.push_back(static_cast<int>(column.size()));
+  return b;
+}
+
+// Adds `column` as class `cls` of `label` to `moves`, projected onto E(l, k0, k1), unless seen.
+void AddMove(const TemporalMask& label, int cls, std::vector<uint8_t> column, int k0, int k1,
+             std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
+  ProjectOntoRuns(column, k0, k1);
+  TemporalMask candidate = label;
+  for (int f = 0; f < label.frames; ++f) candidate.Set(f, cls, column[static_cast<size_t>(f)]);
+  if (seen.insert(candidate.bits).second) moves.push_back(std::move(candidate));
+}
+
+// Splits: inside every run long enough, a shortest run of the other value (k0 or k1 frames) at
+// every `step`-th frame, so that a constant column can open a run anywhere.
+void AddSplits(const TemporalMask& label, int cls, int step, int k0, int k1,
+               std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
+  const std::vector<uint8_t> column = ColumnOf(label, cls);
+  const std::vector<int> b = Boundaries(column);
+  for (size_t i = 0; i + 1 < b.size(); ++i) {
+    const uint8_t other = static_cast<uint8_t>(1 - column[static_cast<size_t>(b[i])]);
+    const int length = other ? k1 : k0;
+    for (int at = b[i]; at + length <= b[i + 1]; at += step) {
+      std::vector<uint8_t> split = column;
+      for (int f = at; f < at + length; ++f) split[static_cast<size_t>(f)] = other;
+      AddMove(label, cls, std::move(split), k0, k1, seen, moves);
+    }
+  }
+}
+
+// Every distinct label one boundary move of `step` frames away, and (with `splits`) one split
+// away, inside E(l, k0, k1).
+std::vector<TemporalMask> Moves(const TemporalMask& label, int step, int k0, int k1, bool splits) {
+  std::vector<TemporalMask> moves;
+  std::set<std::vector<uint8_t>> seen = {label.bits};
+  for (int c = 0; c < label.classes; ++c) {
+    if (splits) AddSplits(label, c, step, k0, k1, seen, moves);
+    const std::vector<uint8_t> column = ColumnOf(label, c);
+    for (int b : Boundaries(column)) {
+      for (int direction : {-1, +1}) {
+        // Frames [from, to) take the value of the run on the other side of the boundary (at the
+        // ends of the sequence, the opposite of the run there).
+        const int from = direction < 0 ? std::max(0, b - step) : b;
+        const int to = direction < 0 ? b : std::min(label.frames, b + step);
+        if (from >= to) continue;
+        const int beyond = direction < 0 ? b : b - 1;
+        const bool inside = beyond >= 0 && beyond < label.frames;
+        const uint8_t value = inside ? column[static_cast<size_t>(beyond)]
+                                     : static_cast<uint8_t>(1 - column[static_cast<size_t>(from)]);
+        std::vector<uint8_t> moved = column;
+        for (int f = from; f < to; ++f) moved[static_cast<size_t>(f)] = value;
+        AddMove(label, c, std::move(moved), k0, k1, seen, moves);
+      }
+    }
+  }
+  return moves;
+}
+
+struct Refinement {
+  std::vector<PlannedRun> runs;  // every refinement run planned so far
+  TemporalMask label;            // the best label found
+  bool complete = false;
+};
+
+std::string Item(int round, size_t move) {
+  return "r" + std::to_string(round) + "." + std::to_string(move);
+}
+
+// Replays the search as far as the recorded runs allow; plans the next round.
+Refinement Replay(const StageContext& context, const SequenceState& state) {
+  const FarmConfig& config = context.config;
+  Refinement r;
+  r.label = ParseMaskLine(state.label->mask);
+  const auto scores = state.ItemScores();
+  const auto recorded = state.RunKeys();
+  auto done = [&](const std::string& item) {
+    for (int rep = 0; rep < config.runs; ++rep) {
+      if (!recorded.count({RunKind::kRefinement, item, rep})) return false;
+    }
+    return true;
+  };
+  if (config.runs > config.RefineBudget()) {  // no room even to score the selected label
+    r.complete = true;
+    return r;
+  }
+  // Round 0: the selected label itself, on the same seeds as every move.
+  AddRepetitions(context, RunKind::kRefinement, Item(0, 0),
+                 std::make_shared<const TemporalMask>(r.label), r.runs);
+  if (!done(Item(0, 0))) return r;
+  double score = scores.at({RunKind::kRefinement, Item(0, 0)});
+  const NoiseModel noise{config.sigma_a, config.sigma_r};
+  const int k0 = config.k0, k1 = config.k1;
+  // Splits at the coarsest step only: they open runs; boundary moves at finer steps place them.
+  const int first_step = std::max(1, std::min(k0, k1));
+  int step = first_step, round = 1;
+  while (step >= 1) {
+    const std::vector<TemporalMask> moves = Moves(r.label, step, k0, k1, step == first_step);
+    const long needed = static_cast<long>(r.runs.size() + moves.size() * config.runs);
+    if (moves.empty()) {
+      step /= 2;
+      continue;
+    }
+    if (needed > config.RefineBudget()) break;
+    for (size_t m = 0; m < moves.size(); ++m) {
+      AddRepetitions(context, RunKind::kRefinement, Item(round, m),
+                     std::make_shared<const TemporalMask>(moves[m]), r.runs);
+    }
+    size_t best = moves.size();
+    double best_score = score;
+    for (size_t m = 0; m < moves.size(); ++m) {
+      if (!done(Item(round, m))) return r;  // this round's runs are the next to do
+      const double s = scores.at({RunKind::kRefinement, Item(round, m)});
+      if (s > best_score) best = m, best_score = s;
+    }
+    if (best < moves.size() && noise.Significant(score, best_score)) {
+      r.label = moves[best];
+      score = best_score;
+    } else {
+      step /= 2;
+    }
+    ++round;
+  }
+  r.complete = true;
+  return r;
+}
+
+std::vector<PlannedRun> PlanRefinement(const StageContext& context, const SequenceState& state) {
+  return Replay(context, state).runs;
+}
+
+DerivedRecords RecordRefinedLabel(const StageContext& context, const SequenceState& state) {
+  const Refinement r = Replay(context, state);
+  if (!r.complete) throw std::logic_error(context.Name() + ": refinement derived before its runs");
+  DerivedRecords derived;
+  LabelRecord& label = derived.label.emplace(*state.label);
+  label.selected_mask = label.mask;
+  label.mask = FormatMaskLine(r.label);
+  return derived;
+}
+
+}  // namespace
+
+Stage RefinementStage() {
+  return {"refine", SequenceStage::kRefining, SequenceStage::kEvaluating, PlanRefinement,
+          RecordRefinedLabel};
+}
+
+}  // namespace maskfarm
