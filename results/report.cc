@@ -74,11 +74,16 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
   const int classes = static_cast<int>(s.classes.size());
   cv::Mat image(40 + panel * classes, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const TemporalMask label = ParseMaskLine(r.label->mask);
+  // The selection's label before refinement (the paper's, with "method": "paper").
+  const TemporalMask selected =
+      r.label->selected_mask.empty() ? label : ParseMaskLine(r.label->selected_mask);
   const TemporalMask oracle = r.oracle_mask.value_or(TemporalMask());
   auto x_of = [&](int f) {
     return margin + static_cast<int>((width - 2 * margin) * (f + 0.5) / s.frames);
   };
-  cv::putText(image, s.name + ": normalised R, threshold, label (blue), oracle (red)", {margin, 26},
+  cv::putText(image,
+              s.name + ": normalised R, threshold, selected (grey), label (blue), oracle (red)",
+              {margin, 26},
               cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (int c = 0; c < classes; ++c) {
     const int top = 40 + c * panel, plot = panel - 60;
@@ -102,10 +107,14 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
     for (int f = 0; f < s.frames; ++f) {
       const int x0 = x_of(f) - (width - 2 * margin) / (2 * s.frames),
                 x1 = x_of(f) + (width - 2 * margin) / (2 * s.frames) + 1;
-      if (label.At(f, c))
-        cv::rectangle(image, {x0, band}, {x1, band + 10}, cv::Scalar(200, 90, 20), cv::FILLED);
+      if (selected.At(f, c)) {
+        cv::rectangle(image, {x0, band}, {x1, band + 9}, cv::Scalar(150, 150, 150), cv::FILLED);
+      }
+      if (label.At(f, c)) {
+        cv::rectangle(image, {x0, band + 12}, {x1, band + 21}, cv::Scalar(200, 90, 20), cv::FILLED);
+      }
       if (oracle.frames == s.frames && oracle.classes == classes && oracle.At(f, c)) {
-        cv::rectangle(image, {x0, band + 14}, {x1, band + 24}, cv::Scalar(40, 40, 220), cv::FILLED);
+        cv::rectangle(image, {x0, band + 24}, {x1, band + 33}, cv::Scalar(40, 40, 220), cv::FILLED);
       }
     }
     cv::putText(image,
