@@ -102,9 +102,18 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   for (const auto& s : sequences) {
     REQUIRE(s.stage == SequenceStage::kLabelled);
     const auto candidates = db.Candidates(s.name);
-    // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each; then the
-    // held-out label, never, always and oracle, 2 runs each.
-    REQUIRE(db.Runs(s.name).size() == 2 * (8 + 3 + candidates.size()) + 2 * 4);
+    // 8 samples, 3 baselines (never, always, the label) and the candidates, 2 runs each; the
+    // refinement's moves, 2 runs each, within its budget (samples x runs); then the held-out
+    // label, never, always and oracle, 2 runs each.
+    std::map<RunKind, size_t> kinds;
+    for (const auto& run : db.Runs(s.name)) ++kinds[run.kind];
+    REQUIRE(kinds[RunKind::kSample] == 2 * 8);
+    REQUIRE(kinds[RunKind::kBaseline] == 2 * 3);
+    REQUIRE(kinds[RunKind::kCandidate] == 2 * candidates.size());
+    REQUIRE(kinds[RunKind::kHeldOut] == 2 * 4);
+    REQUIRE(kinds[RunKind::kRefinement] % 2 == 0);
+    REQUIRE(kinds[RunKind::kRefinement] >= 2);  // at least the selected label
+    REQUIRE(kinds[RunKind::kRefinement] <= 8 * 2);
     REQUIRE(db.RColumns(s.name).size() == s.classes.size());
     REQUIRE(db.FindLabel(s.name).has_value());
   }
