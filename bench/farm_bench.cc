@@ -54,7 +54,9 @@ int main(int argc, char** argv) {
 
   double wall[3] = {0, 0, 0}, runs[3] = {0, 0, 0};
   for (int jobs : {1, 2}) {
-    wall[jobs] = Annotate(maskfarm, dir, jobs, "--redo late-mover");
+    // A fresh database, the derived files kept (--redo would rebuild the feature cache too).
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(dir / ("bench.sqlite" + std::string(suffix)));
+    wall[jobs] = Annotate(maskfarm, dir, jobs, "");
     runs[jobs] = RunSeconds(dir / "bench.sqlite");
   }
   const maskfarm::Database db((dir / "bench.sqlite").string(), maskfarm::Database::Mode::kReadOnly);
