@@ -80,13 +80,9 @@ JointDecision Decide(const StageContext& context, const SequenceState& state) {
   return d;
 }
 
-std::vector<PlannedRun> PlanJoint(const StageContext& context, const SequenceState& state) {
-  return Decide(context, state).runs;
-}
-
 DerivedRecords SelectJointLabel(const StageContext& context, const SequenceState& state) {
   const JointDecision d = Decide(context, state);
-  if (!d.complete) throw std::logic_error(context.Name() + ": joint selection derived before its runs");
+  RequireComplete(d.complete, context, "candidates");
   DerivedRecords derived;
   LabelRecord& label = derived.label.emplace();
   label.sequence = context.Name();
@@ -102,8 +98,8 @@ DerivedRecords SelectJointLabel(const StageContext& context, const SequenceState
 }  // namespace
 
 Stage JointCandidateStage() {
-  return {"candidates", SequenceStage::kCandidates, SequenceStage::kEvaluating, PlanJoint,
-          SelectJointLabel};
+  return StageOfRounds("candidates", SequenceStage::kCandidates, SequenceStage::kEvaluating, Decide,
+                       SelectJointLabel);
 }
 
 }  // namespace maskfarm

@@ -154,25 +154,21 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
   return r;
 }
 
-std::vector<PlannedRun> PlanRefinement(const StageContext& context, const SequenceState& state) {
-  return Replay(context, state).runs;
-}
-
-DerivedRecords RecordRefinedLabel(const StageContext& context, const SequenceState& state) {
-  const Refinement r = Replay(context, state);
-  if (!r.complete) throw std::logic_error(context.Name() + ": refinement derived before its runs");
-  DerivedRecords derived;
-  LabelRecord& label = derived.label.emplace(*state.label);
-  label.selected_mask = label.mask;
-  label.mask = FormatMaskLine(r.label);
-  return derived;
-}
-
 }  // namespace
 
 Stage RefinementStage() {
-  return {"refine", SequenceStage::kRefining, SequenceStage::kEvaluating, PlanRefinement,
-          RecordRefinedLabel};
+  // Derives the label record as selected, with the refined mask, the selection's kept beside it.
+  auto record_refined = [](const StageContext& context, const SequenceState& state) {
+    const Refinement r = Replay(context, state);
+    RequireComplete(r.complete, context, "refine");
+    DerivedRecords derived;
+    derived.label = *state.label;
+    derived.label->selected_mask = state.label->mask;
+    derived.label->mask = FormatMaskLine(r.label);
+    return derived;
+  };
+  return StageOfRounds("refine", SequenceStage::kRefining, SequenceStage::kEvaluating, Replay,
+                       record_refined);
 }
 
 }  // namespace maskfarm

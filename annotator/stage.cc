@@ -2,10 +2,18 @@
 
 #include "sampler/random.h"
 
+#include <stdexcept>
+
 namespace maskfarm {
 
 bool Stage::IsDue(const SequenceState& state) const {
   return state.sequence ? recorded_as && *recorded_as == state.sequence->stage : !recorded_as;
+}
+
+void RequireComplete(bool complete, const StageContext& context, const std::string& stage) {
+  if (!complete) {
+    throw std::logic_error(context.Name() + ": stage " + stage + " derived before its runs");
+  }
 }
 
 uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition) {

@@ -71,6 +71,23 @@ uint64_t RunSeed(uint64_t seed, const std::string& sequence, int repetition);
 // The seeds of the held-out evaluation: never one of RunSeed's.
 uint64_t HeldOutSeed(uint64_t seed, const std::string& sequence, int repetition);
 
+// A stage that plans in rounds by replaying its decisions from the recorded runs: `replay`
+// returns the decisions so far, with `.runs` every run they planned.
+template <typename Replay>
+Stage StageOfRounds(std::string name, SequenceStage recorded_as, SequenceStage moves_to,
+                    Replay replay,
+                    std::function<DerivedRecords(const StageContext&, const SequenceState&)> derive) {
+  return {std::move(name), recorded_as, moves_to,
+          [replay](const StageContext& context, const SequenceState& state) {
+            return replay(context, state).runs;
+          },
+          std::move(derive)};
+}
+
+// Throws std::logic_error when a stage that plans in rounds is asked to derive before its last
+// round is recorded (the job loop never does that).
+void RequireComplete(bool complete, const StageContext& context, const std::string& stage);
+
 // `config.runs` repetitions of one item, each with its RunSeed.
 void AddRepetitions(const StageContext& context, RunKind kind, const std::string& item,
                     std::shared_ptr<const TemporalMask> mask, std::vector<PlannedRun>& runs);
