@@ -142,7 +142,9 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
                            {"frames", scene.Frames()}, {"classes", scene.classes}}
                     .dump(2) + "\n");
 
-  fs::remove_all(target, error);
+  // Only a replacement removes what is there: a writer that was not asked to replace must never
+  // delete a sequence another process finished (and may be reading) meanwhile.
+  if (options.overwrite) fs::remove_all(target, error);
   fs::rename(staging, target, error);
   if (error && fs::exists(target / "synth.json")) {  // another process finished the same sequence
     fs::remove_all(staging, error);

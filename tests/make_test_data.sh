@@ -8,6 +8,13 @@ make_one() {  # scenario mode
   local dir="$out/$1-$2"
   [ -f "$dir/synth.json" ] || "$maskfarm" synth --out "$dir" --scenario "$1" --mode "$2" --seed 1 --force 2>/dev/null
 }
+# The short sequences of the farm tests (test_data.h, SmallSequence): rendered here so that no
+# two tests running in parallel render the same one.
+make_small() {  # scenario
+  local dir="$out/small/$1"
+  [ -f "$dir/synth.json" ] || "$maskfarm" synth --out "$dir" --scenario "$1" --seed 2 --frames 90 \
+                                --size 320x240 --force 2>/dev/null
+}
 jobs=()
 for spec in "static rgbd" "static stereo" "static mono" "inversion rgbd" "static-dominant rgbd" \
             "late-mover rgbd" "two-class rgbd"; do
@@ -16,4 +23,6 @@ for spec in "static rgbd" "static stereo" "static mono" "inversion rgbd" "static
   # Two at a time: each already renders in parallel.
   if [ ${#jobs[@]} -ge 2 ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
 done
+wait
+for scenario in late-mover two-class inversion; do make_small "$scenario" & done
 wait
