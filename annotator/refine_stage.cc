@@ -1,16 +1,18 @@
 // Refinement of the selected label by SLAM-evaluated search (docs/method.md): R is a linear,
 // noisy attribution, and no threshold of it need cut out exactly the frames that matter. Starting
-// from the selected label, each round tries moving every run boundary of every class (the ends of
-// the sequence count as boundaries, so a constant column can grow a run) by `step` frames either
-// way, each move projected back onto E(l, k0, k1); the best move is taken when it beats the
-// current label by more than the noise gate on the selection seeds, and otherwise the step halves.
-// It stops at step 0 or when the next round would exceed refine_budget SLAM runs. The stage plans
+// from the selected label, each round tries every label one move away (a run boundary of a class
+// moved by `step` frames either way, the ends of the sequence counting as boundaries; a run
+// removed; at long steps, a run opened), each projected back onto E(l, k0, k1); the best move is
+// taken when it beats the current label by more than the noise gate on the selection seeds, and
+// otherwise the step halves, from a quarter of the sequence down. It stops at step 0 or when the
+// next round would exceed refine_budget SLAM runs. The stage plans
 // in rounds: each round is a function of the runs recorded before it, so a resumed job replays the
 // same decisions and reaches the same label.
 #include "aggregator/aggregation_options.h"
 #include "aggregator/candidates.h"
 #include "annotator/stage.h"
 
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -41,16 +43,23 @@ void AddMove(const TemporalMask& label, int cls, std::vector<uint8_t> column, in
   if (seen.insert(candidate.bits).second) moves.push_back(std::move(candidate));
 }
 
-// Splits: inside every run long enough, a shortest run of the other value (k0 or k1 frames) at
-// every `step`-th frame, so that a constant column can open a run anywhere.
+// The runs of a column as [begin, end) pairs.
+std::vector<std::pair<int, int>> Runs(const std::vector<uint8_t>& column) {
+  const std::vector<int> b = Boundaries(column);
+  std::vector<std::pair<int, int>> runs;
+  for (size_t i = 0; i + 1 < b.size(); ++i) runs.emplace_back(b[i], b[i + 1]);
+  return runs;
+}
+
+// Splits: inside every run, a run of the other value of max(k, step) frames at every `step`-th
+// frame, so that a constant column can open a run anywhere, at the scale of the step.
 void AddSplits(const TemporalMask& label, int cls, int step, int k0, int k1,
                std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
   const std::vector<uint8_t> column = ColumnOf(label, cls);
-  const std::vector<int> b = Boundaries(column);
-  for (size_t i = 0; i + 1 < b.size(); ++i) {
-    const uint8_t other = static_cast<uint8_t>(1 - column[static_cast<size_t>(b[i])]);
-    const int length = other ? k1 : k0;
-    for (int at = b[i]; at + length <= b[i + 1]; at += step) {
+  for (const auto& [begin, end] : Runs(column)) {
+    const uint8_t other = static_cast<uint8_t>(1 - column[static_cast<size_t>(begin)]);
+    const int length = std::max(other ? k1 : k0, step);
+    for (int at = begin; at + length <= end; at += step) {
       std::vector<uint8_t> split = column;
       for (int f = at; f < at + length; ++f) split[static_cast<size_t>(f)] = other;
       AddMove(label, cls, std::move(split), k0, k1, seen, moves);
@@ -58,13 +67,29 @@ void AddSplits(const TemporalMask& label, int cls, int step, int k0, int k1,
   }
 }
 
-// Every distinct label one boundary move of `step` frames away, and (with `splits`) one split
-// away, inside E(l, k0, k1).
+// Removals: every run flipped whole (merged into its neighbours), a jump that boundary moves
+// would need many significant steps for: a wrong run at the start of a label is often only
+// slightly harmful per step, and never removed one step at a time.
+void AddRemovals(const TemporalMask& label, int cls, int k0, int k1,
+                 std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
+  const std::vector<uint8_t> column = ColumnOf(label, cls);
+  const auto runs = Runs(column);
+  if (runs.size() < 2) return;  // flipping a constant column is the other constant: a split covers it
+  for (const auto& [begin, end] : runs) {
+    std::vector<uint8_t> removed = column;
+    for (int f = begin; f < end; ++f) removed[static_cast<size_t>(f)] ^= 1;
+    AddMove(label, cls, std::move(removed), k0, k1, seen, moves);
+  }
+}
+
+// Every distinct label one move away inside E(l, k0, k1): a run boundary moved by `step` frames,
+// a run removed, or (with `splits`) a run opened.
 std::vector<TemporalMask> Moves(const TemporalMask& label, int step, int k0, int k1, bool splits) {
   std::vector<TemporalMask> moves;
   std::set<std::vector<uint8_t>> seen = {label.bits};
   for (int c = 0; c < label.classes; ++c) {
     if (splits) AddSplits(label, c, step, k0, k1, seen, moves);
+    AddRemovals(label, c, k0, k1, seen, moves);
     const std::vector<uint8_t> column = ColumnOf(label, c);
     for (int b : Boundaries(column)) {
       for (int direction : {-1, +1}) {
@@ -118,29 +143,38 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
                  std::make_shared<const TemporalMask>(r.label), r.runs);
   if (!done(Item(0, 0))) return r;
   double score = scores.at({RunKind::kRefinement, Item(0, 0)});
+  // Scores of every mask evaluated so far: a move back to an earlier label is not run again
+  // (same seeds, same score).
+  std::map<std::vector<uint8_t>, double> evaluated = {{r.label.bits, score}};
   const NoiseModel noise{config.sigma_a, config.sigma_r};
   const int k0 = config.k0, k1 = config.k1;
-  // Splits at the coarsest step only: they open runs; boundary moves at finer steps place them.
-  const int first_step = std::max(1, std::min(k0, k1));
-  int step = first_step, round = 1;
+  // Coarse to fine: the first steps are long enough for one move to gain more than the noise
+  // gate; splits (which open runs) only at steps of at least a shortest run.
+  const int shortest = std::max(1, std::min(k0, k1));
+  int step = std::max(shortest, r.label.frames / 4), round = 1;
   while (step >= 1) {
-    const std::vector<TemporalMask> moves = Moves(r.label, step, k0, k1, step == first_step);
-    const long needed = static_cast<long>(r.runs.size() + moves.size() * config.runs);
-    if (moves.empty()) {
+    const std::vector<TemporalMask> moves = Moves(r.label, step, k0, k1, step >= shortest);
+    long fresh = 0;
+    for (const TemporalMask& m : moves) fresh += !evaluated.count(m.bits);
+    if (fresh == 0) {
       step /= 2;
       continue;
     }
-    if (needed > config.RefineBudget()) break;
+    if (static_cast<long>(r.runs.size()) + fresh * config.runs > config.RefineBudget()) break;
     for (size_t m = 0; m < moves.size(); ++m) {
+      if (evaluated.count(moves[m].bits)) continue;
       AddRepetitions(context, RunKind::kRefinement, Item(round, m),
                      std::make_shared<const TemporalMask>(moves[m]), r.runs);
     }
     size_t best = moves.size();
     double best_score = score;
     for (size_t m = 0; m < moves.size(); ++m) {
-      if (!done(Item(round, m))) return r;  // this round's runs are the next to do
-      const double s = scores.at({RunKind::kRefinement, Item(round, m)});
-      if (s > best_score) best = m, best_score = s;
+      auto known = evaluated.find(moves[m].bits);
+      if (known == evaluated.end()) {
+        if (!done(Item(round, m))) return r;  // this round's runs are the next to do
+        known = evaluated.emplace(moves[m].bits, scores.at({RunKind::kRefinement, Item(round, m)})).first;
+      }
+      if (known->second > best_score) best = m, best_score = known->second;
     }
     if (best < moves.size() && noise.Significant(score, best_score)) {
       r.label = moves[best];

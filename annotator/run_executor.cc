@@ -3,6 +3,7 @@
 #include "annotator/progress.h"
 #include "annotator/run_protocol.h"
 
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -35,13 +37,26 @@ void WriteWorkerConfig(const FarmConfig& config, const std::string& path) {
 }
 
 // Test hook: MASKFARM_TEST_KILL_AFTER_RUNS=N makes the coordinator SIGKILL itself right after it
-// commits its Nth run, so tests kill at chosen points of the job instead of at chosen times.
-void KillAfterRunsHook() {
-  static long left = [] {
-    const char* value = std::getenv("MASKFARM_TEST_KILL_AFTER_RUNS");
-    return value ? std::atol(value) : 0L;
-  }();
-  if (left > 0 && --left == 0) ::raise(SIGKILL);
+// commits its Nth run, and =KIND:N after its Nth run of that kind (e.g. refine:3), so tests kill
+// at chosen points of the job instead of at chosen times.
+struct KillPoint {
+  std::optional<RunKind> kind;  // none: runs of every kind count
+  long left = 0;
+};
+
+KillPoint ReadKillPoint() {
+  const char* value = std::getenv("MASKFARM_TEST_KILL_AFTER_RUNS");
+  if (!value) return {};
+  const std::string text = value;
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return {std::nullopt, std::atol(text.c_str())};
+  return {ParseRunKind(text.substr(0, colon)), std::atol(text.c_str() + colon + 1)};
+}
+
+void KillAfterRunsHook(RunKind kind) {
+  static KillPoint point = ReadKillPoint();
+  if (point.kind && kind != *point.kind) return;
+  if (point.left > 0 && --point.left == 0) ::raise(SIGKILL);
 }
 
 void CopyKey(const PlannedRun& run, const std::string& sequence, int attempts, RunRecord& record) {
@@ -122,7 +137,7 @@ void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const st
     if (result.frames == 0) result.frames = prepared_.sequence.Frames();
     CopyKey(run, prepared_.sequence.name, attempt, result);
     record(result);
-    KillAfterRunsHook();
+    KillAfterRunsHook(run.kind);
     progress.Update(++finished);
     submit_more();
   }

@@ -1,21 +1,45 @@
 #!/usr/bin/env bash
-# The demo's gate, on its report: per scene, the label against the better baseline on held-out
-# seeds (seeds that chose nothing). Every scene must have its line: a scene missing from the
-# report is a failure, never a pass. Exit 0 when every line passes.
+# The demo's gate, on its report, with every figure on held-out seeds (seeds that chose nothing):
+#  - everywhere: label >= the better baseline (never / always mask) - sigma_a;
+#  - late-mover and two-class: label >= the better baseline + 0.02;
+#  - where the oracle is the best mask (no mask of the report beats it by more than sigma_a):
+#    label within 0.03 of the oracle and >= 90 % frame agreement with it.
+# Every scene must have its lines: a scene or a figure missing from the report is a failure, never
+# a pass. Exit 0 when every line passes.
 set -euo pipefail
 report=$1
 sigma_a=0.005
 status=0
+# The figure after `prefix` in the section of `sequence`, or nothing.
+figure() {  # sequence prefix field
+  awk -v s="$1" -v p="$2" -v f="$3" '/^## /{cur=$2} cur == s && index($0, p) == 1 {print $f}' "$report"
+}
+number() { [[ "$1" =~ ^[-+]?[0-9]+(\.[0-9]+)?$ ]]; }
+holds() { awk "BEGIN{exit !($1)}"; }
 for sequence in inversion static-dominant late-mover two-class; do
-  margin=$(awk -v s="$sequence" '/^## /{cur=$2}
-                                 cur == s && /^held-out label - best held-out baseline:/{print $7}' "$report")
+  margin=$(figure "$sequence" "held-out label - best held-out baseline:" 7)
+  to_oracle=$(figure "$sequence" "held-out label - oracle:" 5)
+  agreement=$(figure "$sequence" "label agrees with the oracle on" 7)
+  if ! number "${margin:-x}" || ! number "${to_oracle:-x}" || ! number "${agreement:-x}"; then
+    echo "FAIL $sequence: no held-out comparison with the baselines and the oracle in the report"
+    status=1
+    continue
+  fi
   case "$sequence" in
-    late-mover|two-class) need="> +$sigma_a"; test='m > a' ;;
-    *) need=">= -$sigma_a"; test='m >= -a' ;;
+    late-mover|two-class) floor=0.02 ;;
+    *) floor=-$sigma_a ;;
   esac
-  ok=$(awk -v m="${margin:-x}" -v a="$sigma_a" "BEGIN{print (m ~ /^[-+]?[0-9.]+\$/ && $test)}")
-  if [ -z "$margin" ]; then echo "FAIL $sequence: no held-out comparison in the report"; status=1
-  elif [ "$ok" = 1 ]; then echo "PASS $sequence: held-out label - best held-out baseline = $margin ($need)"
-  else echo "FAIL $sequence: held-out label - best held-out baseline = $margin (needs $need)"; status=1; fi
+  line="$sequence: label - best baseline = $margin (needs >= $floor)"
+  ok=1
+  holds "$margin >= $floor" || ok=0
+  # oracle - best baseline = margin - to_oracle.
+  if holds "$to_oracle <= $sigma_a && $margin - $to_oracle >= -$sigma_a"; then
+    line+=", oracle is the best mask: label - oracle = $to_oracle (needs >= -0.03),"
+    line+=" agreement $agreement % (needs >= 90)"
+    holds "$to_oracle >= -0.03 && $agreement >= 90" || ok=0
+  else
+    line+=", a mask beats the oracle (label - oracle = $to_oracle, agreement $agreement %)"
+  fi
+  if [ $ok = 1 ]; then echo "PASS $line"; else echo "FAIL $line"; status=1; fi
 done
 exit $status

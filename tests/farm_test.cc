@@ -185,6 +185,29 @@ TEST_CASE("killed with SIGKILL at chosen points and resumed, the job ends as an 
   REQUIRE(Fingerprint(dir.Db()) == Fingerprint(dir.Db("reference.sqlite")));
 }
 
+TEST_CASE("killed with SIGKILL during refinement and during held-out evaluation, resumed to the same label", "[farm]") {
+  const FarmDir dir("kill-late-stages", {"late-mover"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("reference.sqlite"))).exit_code == 0);
+  auto runs_of = [&](RunKind kind) {
+    long n = 0;
+    for (const auto& r : Database(dir.Db(), Database::Mode::kReadOnly).Runs("late-mover")) n += r.kind == kind;
+    return n;
+  };
+  // The first job dies after its 4th refinement run (every earlier stage done), the second after
+  // its 2nd held-out run (the rest of the refinement done).
+  for (const auto& [kind, n] : {std::pair{RunKind::kRefinement, 4L}, std::pair{RunKind::kHeldOut, 2L}}) {
+    const std::string point = RunKindName(kind) + ":" + std::to_string(n);
+    const CommandResult killed = RunMaskfarmWith("MASKFARM_TEST_KILL_AFTER_RUNS=" + point, dir.Args(dir.Db()));
+    INFO("kill at " << point << ": " << killed.out);
+    REQUIRE(killed.signal == SIGKILL);
+    REQUIRE(Database(dir.Db(), Database::Mode::kReadOnly).IntegrityOk());
+    REQUIRE(runs_of(kind) == n);
+    REQUIRE(Database(dir.Db(), Database::Mode::kReadOnly).Sequences().at(0).stage != SequenceStage::kLabelled);
+  }
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db())).exit_code == 0);
+  REQUIRE(Fingerprint(dir.Db()) == Fingerprint(dir.Db("reference.sqlite")));
+}
+
 TEST_CASE("bad configs and data: one-line errors, and the database stays as it was", "[farm]") {
   const FarmDir dir("bad", {"late-mover"}, R"({"samples": 8, "runs": 2, "k0": 10, "k1": 10, "colour": 1})");
   CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
