@@ -16,6 +16,9 @@ maskfarm_library(maskfarm_annotator
   run_protocol.cc
   run_executor.cc
   worker.cc
+  job_input.cc
+  shard_job.cc
+  slurm_job.cc
   annotation_job.cc)
 target_link_libraries(maskfarm_annotator
   PUBLIC maskfarm_core maskfarm_db maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json

@@ -1,9 +1,8 @@
 #include "annotator/annotation_job.h"
 
-#include "dataset/sequence_reader.h"
-#include "db/database.h"
+#include "annotator/job_input.h"
 
-#include <nlohmann/json.hpp>
+#include "db/database.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -14,54 +13,6 @@
 namespace maskfarm {
 
 namespace {
-
-// What differs between two config JSON objects, for a message a person can act on.
-std::string ConfigDifference(const std::string& recorded, const std::string& current) {
-  const auto a = nlohmann::json::parse(recorded), b = nlohmann::json::parse(current);
-  std::string keys;
-  for (const auto& [key, value] : b.items()) {
-    if (!a.contains(key) || a.at(key) != value) keys += (keys.empty() ? "" : ", ") + key;
-  }
-  return keys.empty() ? "the config" : keys;
-}
-
-void CheckRecorded(const Database& db, const PreparedSequence& p, const AnnotateOptions& options) {
-  const auto record = db.FindSequence(p.sequence.name);
-  if (!record || options.redo.count(p.sequence.name)) return;
-  const std::string hint =
-      "; give --redo " + p.sequence.name + " to annotate it again from scratch";
-  if (record->config_hash != options.config.Hash()) {
-    throw std::runtime_error(
-        db.Path() + ": sequence " + p.sequence.name + " was annotated with another " +
-        ConfigDifference(record->config_json, options.config.ToJson().dump()) + hint);
-  }
-  if (record->data_hash != p.data_hash) {
-    throw std::runtime_error(db.Path() + ": the data of sequence " + p.sequence.name +
-                             " (its images, masks, ground truth, stamps or calibration) changed since it was annotated" + hint);
-  }
-}
-
-std::vector<Sequence> ChosenSequences(const AnnotateOptions& options) {
-  std::vector<Sequence> found = FindSequences(options.dataset);
-  if (options.sequences.empty()) return found;
-  std::vector<Sequence> chosen;
-  for (const std::string& name : options.sequences) {
-    auto it =
-        std::find_if(found.begin(), found.end(), [&](const Sequence& s) { return s.name == name; });
-    if (it == found.end())
-      throw std::runtime_error(options.dataset + ": no sequence named '" + name + "'");
-    chosen.push_back(*it);
-  }
-  return chosen;
-}
-
-std::vector<PlannedRun> NotRecorded(std::vector<PlannedRun> planned, const SequenceState& state) {
-  const auto done = state.RunKeys();
-  planned.erase(std::remove_if(planned.begin(), planned.end(),
-                               [&](const PlannedRun& run) { return done.count(run.Key()) > 0; }),
-                planned.end());
-  return planned;
-}
 
 // One line: the end of a failed run's stderr, newlines folded.
 std::string OneLine(const std::string& tail) {
@@ -123,14 +74,16 @@ void ReportLabelled(const SequenceState& state) {
 
 // Does the stage's planned runs that are not recorded. A stage may plan in rounds (what it needs
 // next depends on what its runs so far gave), so it plans again until nothing planned is missing,
-// or until a round has runs that could not be done. Returns the last plan, all of it recorded;
-// `state` is left as recorded.
-std::vector<PlannedRun> DoPlannedRuns(Database& db, const StageContext& context, const Stage& stage,
-                                      const ExecuteRuns& execute, SequenceState& state) {
+// or until a round has runs that could not be done. Returns the last plan, all of it recorded,
+// or nothing when runs are missing and there is no `execute`; `state` is left as recorded.
+std::optional<std::vector<PlannedRun>> DoPlannedRuns(Database& db, const StageContext& context,
+                                                     const Stage& stage, const ExecuteRuns& execute,
+                                                     SequenceState& state) {
   const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
   std::vector<PlannedRun> planned = stage.plan(context, state);
   std::vector<PlannedRun> missing = NotRecorded(planned, state);
   while (!missing.empty()) {
+    if (!execute) return std::nullopt;
     execute(missing, stage.name + " " + context.Name(), record);
     state = LoadState(db, context.Name());
     bool errors = false;
@@ -159,8 +112,9 @@ std::optional<std::string> AdvanceSequence(Database& db, const StageContext& con
     if (state.sequence && !state.sequence->failure.empty()) {
       db.SetFailure(context.Name(), "");  // try it again
     }
-    const std::vector<PlannedRun> planned = DoPlannedRuns(db, context, stage, execute, state);
-    if (auto failure = StageFailure(stage, planned, state, context.config.max_failure_rate)) {
+    const auto planned = DoPlannedRuns(db, context, stage, execute, state);
+    if (!planned) return std::nullopt;  // runs to do, and none to be done here
+    if (auto failure = StageFailure(stage, *planned, state, context.config.max_failure_rate)) {
       db.SetFailure(context.Name(), *failure);
       return failure;
     }
@@ -171,15 +125,17 @@ std::optional<std::string> AdvanceSequence(Database& db, const StageContext& con
 
 void Annotate(const AnnotateOptions& options) {
   options.config.Check();
+  const std::string cache_dir =
+      options.cache_dir.empty() ? DefaultCacheDir(options.database) : options.cache_dir;
   // Everything that can fail on the input fails here, before the database is opened for writing.
   std::vector<PreparedSequence> prepared;
-  for (Sequence& s : ChosenSequences(options)) {
+  for (Sequence& s : ChosenSequences(options.dataset, options.sequences)) {
     if (options.redo.count(s.name)) RemoveDerivedFiles(options.database, s.name);
-    prepared.push_back(Prepare(std::move(s), options.config, options.database, options.progress));
+    prepared.push_back(Prepare(std::move(s), options.config, cache_dir, options.progress));
   }
   if (std::filesystem::exists(options.database)) {
     const Database existing(options.database, Database::Mode::kReadOnly);
-    for (const auto& p : prepared) CheckRecorded(existing, p, options);
+    for (const auto& p : prepared) CheckRecorded(existing, p, options.config, options.redo);
   }
   Database db(options.database);
   const StageList stages = AnnotationStages(options.config);
@@ -190,15 +146,21 @@ void Annotate(const AnnotateOptions& options) {
     }
     const StageContext context{p, options.config};
     WorkerRunExecutor workers(p, options.config, options.database, options.jobs, options.progress);
-    const auto failure = AdvanceSequence(
-        db, context, stages,
-        [&](const std::vector<PlannedRun>& runs, const std::string& what,
-            const RecordRun& record) { workers(runs, what, record); });
+    ExecuteRuns execute;
+    if (!options.no_runs) {
+      execute = [&](const std::vector<PlannedRun>& runs, const std::string& what,
+                    const RecordRun& record) { workers(runs, what, record); };
+    }
+    const auto failure = AdvanceSequence(db, context, stages, execute);
+    const SequenceState state = LoadState(db, p.sequence.name);
     if (failure) {
       failed.push_back(p.sequence.name + " failed: " + *failure);
       std::cerr << "annotate: " << failed.back() << "\n";
+    } else if (options.progress && state.sequence->stage == SequenceStage::kLabelled) {
+      ReportLabelled(state);
     } else if (options.progress) {
-      ReportLabelled(LoadState(db, p.sequence.name));
+      std::cerr << "annotate: " << p.sequence.name << " waits for the runs of stage "
+                << SequenceStageName(state.sequence->stage) << "\n";
     }
   }
   if (!failed.empty()) {

@@ -18,10 +18,16 @@ struct AnnotateOptions {
   std::string dataset;
   std::string database;
   FarmConfig config;
-  int jobs = 0;                        // worker processes; 0 = number of cores
+  int jobs = 0;                        // worker processes; 0 = UsableCpus()
   std::vector<std::string> sequences;  // only these (all when empty)
   std::set<std::string> redo;          // start these again even when recorded with another config
   bool progress = true;                // on stderr
+  // Feature caches (content-keyed, written whole): empty = DefaultCacheDir(database). Shards on
+  // many nodes share one on the cluster's file system, so it is built once.
+  std::string cache_dir;
+  // Advance the stages as far as the recorded runs allow and do no SLAM run (the step between
+  // rounds of shards; docs/cluster.md).
+  bool no_runs = false;
 };
 
 // Throws std::runtime_error / std::invalid_argument with a one-line message naming the file and
@@ -30,6 +36,7 @@ void Annotate(const AnnotateOptions& options);
 
 // The job loop for one sequence: for each stage that is due, do its planned runs that are not
 // recorded (each committed as it finishes), then record what it derives in one transaction.
+// Without `execute`, no run is done: the loop stops at the first stage with runs to do.
 // A stage whose runs could not all be done, or failed beyond `max_failure_rate`, or whose
 // baselines never ran, stops the sequence: its failure is recorded and returned (one line). Returns
 // nothing once the last stage is done; throws when the job itself breaks (what is committed

@@ -52,8 +52,8 @@ void CheckImages(const Sequence& s) {
 
 // The feature cache is derived data, keyed by the content it was built from.
 std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const std::string& hash,
-                              const std::string& database, bool show_progress) {
-  const fs::path dir = fs::path(WorkDir(database)) / "cache";
+                              const std::string& cache_dir, bool show_progress) {
+  const fs::path dir = fs::absolute(cache_dir).lexically_normal();
   fs::create_directories(dir);
   FeatureCacheOptions options;
   options.mode = mode;
@@ -84,6 +84,10 @@ void RemoveDerivedFiles(const std::string& database, const std::string& sequence
 std::string WorkDir(const std::string& database) {
   // Absolute: workers and external SLAMs run in other working directories.
   return fs::absolute(database).lexically_normal().string() + ".work";
+}
+
+std::string DefaultCacheDir(const std::string& database) {
+  return (fs::path(WorkDir(database)) / "cache").string();
 }
 
 std::string DataHash(const Sequence& s) {
@@ -125,7 +129,7 @@ std::string DataHash(const Sequence& s) {
   return all.Hex();
 }
 
-PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& database,
+PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& cache_dir,
                          bool progress) {
   PreparedSequence p;
   p.mode = config.mode.empty() ? sequence.default_mode : ParseSensorMode(config.mode);
@@ -134,7 +138,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
   p.data_hash = DataHash(sequence);
   if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);
   if (config.backend == "orbvo") {
-    p.cache_path = BuildFeatureCache(sequence, p.mode, p.data_hash, database, progress);
+    p.cache_path = BuildFeatureCache(sequence, p.mode, p.data_hash, cache_dir, progress);
   } else {
     CheckImages(sequence);
   }

@@ -21,13 +21,16 @@ struct PreparedSequence {
 
 // The folder beside the database for derived files: feature caches, masked views, worker config.
 std::string WorkDir(const std::string& database);
+// Where feature caches go unless told: WorkDir(database)/cache.
+std::string DefaultCacheDir(const std::string& database);
 // Removes a sequence's derived files (its work folder and feature caches), for --redo.
 void RemoveDerivedFiles(const std::string& database, const std::string& sequence);
 
 // Checks the sequence against the config (masks, ground truth, mode, k0/k1), builds the feature
-// cache into WorkDir(database) when the backend is orbvo (which decodes every image), or decodes
-// every image and mask otherwise. Throws std::runtime_error naming the file and the problem.
-PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& database,
+// cache into `cache_dir` (unless it is there) when the backend is orbvo (which decodes every
+// image), or decodes every image and mask otherwise. Throws std::runtime_error naming the file
+// and the problem.
+PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& cache_dir,
                          bool progress);
 
 // The identity of a sequence's input: the bytes of every image, depth map, mask, label image and

@@ -2,6 +2,7 @@
 
 #include "annotator/progress.h"
 #include "annotator/run_protocol.h"
+#include "core/usable_cpus.h"
 
 
 #include <signal.h>
@@ -82,7 +83,7 @@ void WorkerRunExecutor::StartWorkers() {
   WriteWorkerConfig(config_, config_path);
   char lambda[32];
   std::snprintf(lambda, sizeof lambda, "%.17g", prepared_.lambda);
-  const int jobs = jobs_ > 0 ? jobs_ : static_cast<int>(std::thread::hardware_concurrency());
+  const int jobs = jobs_ > 0 ? jobs_ : UsableCpus();
   workers_ = static_cast<size_t>(std::max(1, jobs));
   pool_ = std::make_unique<WorkerPool>(
       std::vector<std::string>{SelfExecutable(), "worker", "--sequence", prepared_.sequence.root,

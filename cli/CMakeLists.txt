@@ -8,6 +8,7 @@ maskfarm_library(maskfarm_cli
   slam_command.cc
   worker_command.cc
   annotate_command.cc
+  slurm_command.cc
   status_command.cc
   export_command.cc
   report_command.cc)

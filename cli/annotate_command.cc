@@ -1,4 +1,5 @@
 #include "annotator/annotation_job.h"
+#include "annotator/shard_job.h"
 #include "cli/command_line.h"
 
 #include <iostream>
@@ -28,13 +29,20 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("dataset", po::value<std::string>()->required(), "dataset folder (or one sequence)")
       ("db", po::value<std::string>()->required(), "SQLite database to write (created, or resumed)")
       ("config", po::value<std::string>(), "farm config JSON (see `maskfarm config --print-default`)")
-      ("jobs", po::value<int>()->default_value(0), "worker processes (0: one per core)")
+      ("jobs", po::value<int>()->default_value(0), "worker processes (0: one per CPU this process may use: affinity, cgroup quota)")
       ("sequences", po::value<std::string>(), "only these sequences, comma-separated")
       ("redo", po::value<std::string>(), "annotate these sequences again from scratch, comma-separated")
+      ("cache", po::value<std::string>(), "folder of the feature caches (default: beside the database)")
+      ("no-runs", "advance the stages as far as the recorded runs allow; run no SLAM")
+      ("shard", po::value<std::string>(), "I/N: do only shard I of the pending runs, into --db (needs --from)")
+      ("from", po::value<std::string>(), "with --shard: the main database to read the plan from")
       ("quiet", "no progress on stderr");
   po::positional_options_description positional;
   positional.add("dataset", 1);
-  return RunCommand("annotate", "DATASET --db LABELS.sqlite [--config FARM.json] [--jobs N]", options,
+  return RunCommand("annotate",
+                    "DATASET --db LABELS.sqlite [--config FARM.json] [--jobs N]\n"
+                    "       maskfarm annotate DATASET --from MAIN.sqlite --shard I/N --db SHARD.sqlite [...]",
+                    options,
                     args, [](const po::variables_map& v) {
                       AnnotateOptions a;
                       a.dataset = v["dataset"].as<std::string>();
@@ -47,7 +55,42 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                         for (const auto& s : SplitCommas(v["redo"].as<std::string>())) a.redo.insert(s);
                       }
                       a.progress = !v.count("quiet");
-                      Annotate(a);
+                      if (v.count("cache")) a.cache_dir = v["cache"].as<std::string>();
+                      a.no_runs = v.count("no-runs") > 0;
+                      if (v.count("shard") != v.count("from")) {
+                        throw std::invalid_argument("--shard and --from go together");
+                      }
+                      if (!v.count("shard")) {
+                        Annotate(a);
+                        return kExitOk;
+                      }
+                      if (a.no_runs || !a.redo.empty()) {
+                        throw std::invalid_argument("a shard does runs only: no --no-runs or --redo");
+                      }
+                      ShardOptions shard{a, v["from"].as<std::string>(), ShardSpec::Parse(v["shard"].as<std::string>())};
+                      const long runs = AnnotateShard(shard);
+                      if (a.progress) std::cerr << "annotate: shard " << v["shard"].as<std::string>() << ": " << runs << " runs in " << a.database << "\n";
+                      return kExitOk;
+                    }, &positional);
+}
+
+int MergeCommand(const std::vector<std::string>& args) {
+  po::options_description options("merge options");
+  options.add_options()
+      ("main", po::value<std::string>()->required(), "the main database (written, in one transaction)")
+      ("shards", po::value<std::vector<std::string>>()->multitoken(), "shard databases")
+      ("quiet", "print nothing on success");
+  po::positional_options_description positional;
+  positional.add("main", 1).add("shards", -1);
+  return RunCommand("merge", "MAIN.sqlite SHARD.sqlite...", options, args,
+                    [](const po::variables_map& v) {
+                      const auto shards = v.count("shards") ? v["shards"].as<std::vector<std::string>>()
+                                                            : std::vector<std::string>{};
+                      const MergeSummary s = MergeShards(v["main"].as<std::string>(), shards);
+                      if (!v.count("quiet")) {
+                        std::cerr << "merge: " << shards.size() << " shard(s): " << s.added
+                                  << " runs added, " << s.identical << " already held\n";
+                      }
                       return kExitOk;
                     }, &positional);
 }

@@ -32,6 +32,8 @@ const std::vector<Command>& Commands() {
       {"slam", "run the embedded SLAM (orbvo) on a sequence, with or without masks", SlamCommand},
       {"eval", "ATE, tracking rate and USM of a trajectory against ground truth", EvalCommand},
       {"annotate", "label a dataset: sample, run, aggregate, select (resumable, into SQLite)", AnnotateCommand},
+      {"merge", "merge shard databases into the main one (checked, one transaction)", MergeCommand},
+      {"slurm", "annotate on a Slurm cluster: job arrays of shards, merged between stages", SlurmCommand},
       {"status", "per sequence: stage, runs done / total, failures, ETA", StatusCommand},
       {"export", "write the labels for training: JSON, CSV or NumPy", ExportCommand},
       {"report", "tables and pictures of labels against the never/always-mask baselines", ReportCommand},

@@ -43,6 +43,8 @@ int EvalCommand(const std::vector<std::string>& args);
 int SynthCommand(const std::vector<std::string>& args);
 int SlamCommand(const std::vector<std::string>& args);
 int AnnotateCommand(const std::vector<std::string>& args);
+int MergeCommand(const std::vector<std::string>& args);
+int SlurmCommand(const std::vector<std::string>& args);
 int ConfigCommand(const std::vector<std::string>& args);
 int StatusCommand(const std::vector<std::string>& args);
 int ExportCommand(const std::vector<std::string>& args);

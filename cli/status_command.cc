@@ -1,4 +1,5 @@
 #include "cli/command_line.h"
+#include "core/usable_cpus.h"
 #include "results/results.h"
 
 #include <nlohmann/json.hpp>
@@ -48,12 +49,11 @@ int StatusCommand(const std::vector<std::string>& args) {
   po::options_description options("status options");
   options.add_options()
       ("db", po::value<std::string>()->required(), "annotation database")
-      ("jobs", po::value<int>()->default_value(0), "workers assumed for the ETA (0: cores)")
+      ("jobs", po::value<int>()->default_value(0), "workers assumed for the ETA (0: the CPUs this process may use)")
       ("json", "print one JSON object");
   return RunCommand("status", "--db FILE [--json]", options, args, [](const po::variables_map& v) {
     const Database db(v["db"].as<std::string>(), Database::Mode::kReadOnly);
-    const int jobs = v["jobs"].as<int>() > 0 ? v["jobs"].as<int>()
-                                             : static_cast<int>(std::thread::hardware_concurrency());
+    const int jobs = v["jobs"].as<int>() > 0 ? v["jobs"].as<int>() : UsableCpus();
     const std::vector<SequenceStatus> statuses = LoadStatus(db, jobs);
     if (!v.count("json")) {
       PrintTable(statuses);

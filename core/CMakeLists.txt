@@ -4,5 +4,6 @@ maskfarm_library(maskfarm_core
   temporal_mask.cc
   statistics.cc
   atomic_file.cc
-  content_hash.cc)
+  content_hash.cc
+  usable_cpus.cc)
 target_link_libraries(maskfarm_core PRIVATE nlohmann_json::nlohmann_json)

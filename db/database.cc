@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
+#include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -136,17 +138,35 @@ CREATE TABLE labels (
   selected_mask TEXT NOT NULL DEFAULT '');
 )SQL";
 
+// "file:" URI of `path` with immutable=1; every byte outside the unreserved set percent-encoded,
+// so that '?', '#' and '%' in a path stay part of it.
+std::string ImmutableUri(const std::string& path) {
+  std::string uri = "file:";
+  for (unsigned char c : std::filesystem::absolute(path).string()) {
+    if (std::isalnum(c) || c == '/' || c == '.' || c == '_' || c == '-' || c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      char escaped[4];
+      std::snprintf(escaped, sizeof escaped, "%%%02X", c);
+      uri += escaped;
+    }
+  }
+  return uri + "?immutable=1";
+}
+
 const char* kTables[] = {"sequences", "samples", "runs", "r_columns", "candidates", "labels"};
 
 }  // namespace
 
 Database::Database(const std::string& path, Mode mode) : path_(path) {
-  if (mode == Mode::kReadOnly && !std::filesystem::exists(path)) {
+  if (mode != Mode::kReadWrite && !std::filesystem::exists(path)) {
     throw std::runtime_error(path + ": no such database");
   }
-  const int flags = mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY
-                                            : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
-  if (sqlite3_open_v2(path.c_str(), &handle_, flags, nullptr) != SQLITE_OK) {
+  const int flags = mode == Mode::kReadWrite ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                    : mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY
+                                              : SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+  const std::string name = mode == Mode::kSnapshot ? ImmutableUri(path) : path;
+  if (sqlite3_open_v2(name.c_str(), &handle_, flags, nullptr) != SQLITE_OK) {
     const std::string message = handle_ ? ErrorText(handle_) : "out of memory";
     sqlite3_close(handle_);
     handle_ = nullptr;
@@ -167,7 +187,7 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
       CreateSchema();
     } else if (version == 1 && mode == Mode::kReadWrite) {
       Migrate();
-    } else if (version != kSchemaVersion && !(version == 1 && mode == Mode::kReadOnly)) {
+    } else if (version != kSchemaVersion && !(version == 1 && mode != Mode::kReadWrite)) {
       throw std::runtime_error(path_ + ": database schema version " + std::to_string(version) +
                                ", this maskfarm reads version " + std::to_string(kSchemaVersion));
     }

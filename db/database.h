@@ -20,7 +20,9 @@ class Database {
   // Version 1 files are upgraded when opened for writing.
   static constexpr int kSchemaVersion = 2;
 
-  enum class Mode { kReadWrite, kReadOnly };
+  // kSnapshot: read-only, of a file nothing writes meanwhile (SQLite's immutable=1): no locks
+  // and no -shm file, so that many nodes can read one database on a shared file system.
+  enum class Mode { kReadWrite, kReadOnly, kSnapshot };
 
   // Opens or creates `path` (WAL, synchronous=NORMAL). Read-only refuses a missing file. Throws
   // std::runtime_error naming the file: unreadable, not a database, or another schema version.

@@ -1,0 +1,66 @@
+#include "annotator/job_input.h"
+
+#include "dataset/sequence_reader.h"
+#include "db/database.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace maskfarm {
+
+namespace {
+
+// What differs between two config JSON objects, for a message a person can act on.
+std::string ConfigDifference(const std::string& recorded, const std::string& current) {
+  const auto a = nlohmann::json::parse(recorded), b = nlohmann::json::parse(current);
+  std::string keys;
+  for (const auto& [key, value] : b.items()) {
+    if (!a.contains(key) || a.at(key) != value) keys += (keys.empty() ? "" : ", ") + key;
+  }
+  return keys.empty() ? "the config" : keys;
+}
+
+}  // namespace
+
+void CheckRecorded(const Database& db, const PreparedSequence& p, const FarmConfig& config,
+                   const std::set<std::string>& redo) {
+  const auto record = db.FindSequence(p.sequence.name);
+  if (!record || redo.count(p.sequence.name)) return;
+  const std::string hint =
+      "; give --redo " + p.sequence.name + " to annotate it again from scratch";
+  if (record->config_hash != config.Hash()) {
+    throw std::runtime_error(
+        db.Path() + ": sequence " + p.sequence.name + " was annotated with another " +
+        ConfigDifference(record->config_json, config.ToJson().dump()) + hint);
+  }
+  if (record->data_hash != p.data_hash) {
+    throw std::runtime_error(db.Path() + ": the data of sequence " + p.sequence.name +
+                             " (its images, masks, ground truth, stamps or calibration) changed since it was annotated" + hint);
+  }
+}
+
+std::vector<Sequence> ChosenSequences(const std::string& dataset, const std::vector<std::string>& names) {
+  std::vector<Sequence> found = FindSequences(dataset);
+  if (names.empty()) return found;
+  std::vector<Sequence> chosen;
+  for (const std::string& name : names) {
+    auto it =
+        std::find_if(found.begin(), found.end(), [&](const Sequence& s) { return s.name == name; });
+    if (it == found.end())
+      throw std::runtime_error(dataset + ": no sequence named '" + name + "'");
+    chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+std::vector<PlannedRun> NotRecorded(std::vector<PlannedRun> planned, const SequenceState& state) {
+  const auto done = state.RunKeys();
+  planned.erase(std::remove_if(planned.begin(), planned.end(),
+                               [&](const PlannedRun& run) { return done.count(run.Key()) > 0; }),
+                planned.end());
+  return planned;
+}
+
+}  // namespace maskfarm
