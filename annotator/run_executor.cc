@@ -23,13 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string SelfExecutable() {
-  char self[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
-  if (n <= 0) throw std::runtime_error("cannot find the maskfarm executable (/proc/self/exe)");
-  self[n] = '\0';
-  return self;
-}
+// The running binary itself, not the file at its path: a maskfarm rebuilt or reinstalled during a
+// long job must not break the job's workers (and workers must speak the coordinator's protocol).
+std::string SelfExecutable() { return "/proc/self/exe"; }
 
 void WriteWorkerConfig(const FarmConfig& config, const std::string& path) {
   std::ofstream out(path);

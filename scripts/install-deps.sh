@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs exactly what maskfarm's build needs, from Debian 12 packages. Idempotent: packages that
-# are already present are not downloaded again, and apt's index is refreshed only when needed.
+# Installs exactly what maskfarm's build needs, from Debian 12 packages; with --tests, also what
+# the tests run for real (a single-node Slurm cluster: slurm-wlm and munge). Idempotent: packages
+# that are already present are not downloaded again, and apt's index is refreshed only when needed.
 set -euo pipefail
 
 packages=(
@@ -13,6 +14,7 @@ packages=(
   libsqlite3-dev
   catch2
 )
+if [ "${1:-}" = "--tests" ]; then packages+=(slurm-wlm munge); fi
 
 missing=()
 for p in "${packages[@]}"; do

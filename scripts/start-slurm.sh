@@ -24,7 +24,7 @@ pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
 cat > /etc/slurm/slurm.conf <<CONF
 # Written by maskfarm's scripts/start-slurm.sh: a one-node test cluster.
 ClusterName=maskfarm-test
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -48,7 +48,7 @@ SlurmdTimeout=30
 InactiveLimit=0
 MinJobAge=300
 KillWait=5
-NodeName=$host CPUs=$cpus State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 rm -f /etc/slurm/cgroup.conf  # no cgroup plugins: proctrack/linuxproc, task/none

@@ -14,6 +14,8 @@ add_executable(maskfarm_tests
   dataset_test.cc
   orbvo_test.cc
   farm_test.cc
+  shard_test.cc
+  slurm_test.cc
   stages_test.cc
   layout_test.cc
   worker_pool_test.cc)

@@ -1,0 +1,108 @@
+// `maskfarm slurm --submit` on a real single-node Slurm cluster (slurmctld, slurmd and munge,
+// started by scripts/test.sh, which sets MASKFARM_SLURM=1 when the cluster answers).
+#include "db/database.h"
+#include "farm_fixture.h"
+#include "run_command.h"
+#include "skip.h"
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+using namespace maskfarm;
+using namespace maskfarm_test;
+namespace fs = std::filesystem;
+
+namespace {
+
+bool SlurmIsUp() {
+  const char* up = std::getenv("MASKFARM_SLURM");
+  return up && std::string(up) == "1";
+}
+
+// The maskfarm jobs Slurm still holds (pending or running).
+int QueuedJobs() {
+  FILE* pipe = popen("squeue -h -n maskfarm-shard,maskfarm-step -o %i 2>/dev/null", "r");
+  REQUIRE(pipe != nullptr);
+  int lines = 0;
+  for (int c; (c = fgetc(pipe)) != EOF;) lines += c == '\n';
+  REQUIRE(pclose(pipe) == 0);
+  return lines;
+}
+
+std::string Logs(const fs::path& dir) {
+  std::string all;
+  if (!fs::is_directory(dir)) return all;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    all += "== " + entry.path().filename().string() + "\n" + text.str();
+  }
+  return all;
+}
+
+}  // namespace
+
+TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a plain annotate", "[slurm]") {
+  if (!SlurmIsUp()) {
+    MASKFARM_SKIP("no Slurm cluster (scripts/test.sh starts one as root; MASKFARM_SLURM is not 1)");
+    return;
+  }
+  const FarmDir dir("slurm", {"late-mover", "two-class"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("plain.sqlite"))).exit_code == 0);
+  REQUIRE(QueuedJobs() == 0);
+  const std::string main = dir.Db("main.sqlite");
+  const CommandResult submitted =
+      RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
+                  (dir.root / "farm.json").string() + " --tasks 2 --cpus-per-task 1 --scratch " +
+                  (dir.root / "scratch").string() + " --submit");
+  INFO(submitted.out);
+  REQUIRE(submitted.exit_code == 0);
+  REQUIRE_THAT(submitted.out, Catch::Contains("cycle 0: step"));
+  // The chain ends when the last step finds every sequence labelled and submits nothing. The
+  // deadline only keeps a broken chain from hanging the suite; nothing is judged by time.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(20);
+  while (QueuedJobs() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  const std::string logs = Logs(main + ".slurm/logs");
+  INFO(logs);
+  REQUIRE(QueuedJobs() == 0);
+  REQUIRE_THAT(logs, Catch::Contains("is labelled in " + main));
+  REQUIRE(Fingerprint(main) == Fingerprint(dir.Db("plain.sqlite")));
+  REQUIRE(Database(main, Database::Mode::kReadOnly).IntegrityOk());
+  // status reads the main database the chain wrote.
+  const CommandResult status = RunMaskfarm("status --db " + main + " --json");
+  REQUIRE(status.exit_code == 0);
+  REQUIRE_THAT(status.out, Catch::Contains("\"stage\":\"labelled\""));
+}
+
+TEST_CASE("slurm: the scripts are written, and say how to submit them, without --submit", "[slurm]") {
+  const FarmDir dir("slurm-scripts", {"late-mover"}, kSmallConfig);
+  const std::string main = dir.Db("main db.sqlite");  // a space: every path is one word
+  const CommandResult r = RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db '" + main +
+                                      "' --tasks 3 --partition short --time 01:00:00 " +
+                                      "--sbatch-arg=--account=lab");
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE_THAT(r.out, Catch::Contains("sbatch --parsable --array=0-2"));
+  std::ifstream shard(main + ".slurm/shard.sh");
+  std::stringstream text;
+  text << shard.rdbuf();
+  REQUIRE_THAT(text.str(), Catch::Contains("#SBATCH --partition=short") &&
+                               Catch::Contains("#SBATCH --time=01:00:00") &&
+                               Catch::Contains("#SBATCH --account=lab") &&
+                               Catch::Contains("--shard \"$SLURM_ARRAY_TASK_ID/3\"") &&
+                               Catch::Contains("'" + main + "'"));
+  // bash reads both scripts.
+  REQUIRE(std::system(("bash -n '" + main + ".slurm/shard.sh' && bash -n '" + main + ".slurm/step.sh'").c_str()) == 0);
+  const CommandResult bad = RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db x.sqlite --tasks 0");
+  REQUIRE(bad.exit_code != 0);
+  REQUIRE_THAT(bad.out, Catch::Contains("--tasks must be >= 1"));
+}
