@@ -132,12 +132,14 @@ void Annotate(const AnnotateOptions& options) {
   for (Sequence& s : ChosenSequences(options.dataset, options.sequences)) {
     if (options.redo.count(s.name)) RemoveDerivedFiles(options.database, s.name);
     prepared.push_back(Prepare(std::move(s), options.config, cache_dir, options.progress));
+    prepared.back().dataset_root = DatasetRoot(options.dataset);
   }
   if (std::filesystem::exists(options.database)) {
     const Database existing(options.database, Database::Mode::kReadOnly);
     for (const auto& p : prepared) CheckRecorded(existing, p, options.config, options.redo);
   }
   Database db(options.database);
+  db.PutMeta("dataset_root", DatasetRoot(options.dataset));  // where the relative paths start, last seen
   const StageList stages = AnnotationStages(options.config);
   std::vector<std::string> failed;
   for (const auto& p : prepared) {

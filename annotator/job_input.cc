@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 namespace maskfarm {
@@ -39,6 +40,12 @@ void CheckRecorded(const Database& db, const PreparedSequence& p, const FarmConf
     throw std::runtime_error(db.Path() + ": the data of sequence " + p.sequence.name +
                              " (its images, masks, ground truth, stamps or calibration) changed since it was annotated" + hint);
   }
+}
+
+std::string DatasetRoot(const std::string& dataset) {
+  std::filesystem::path root = std::filesystem::absolute(dataset).lexically_normal();
+  if (!root.has_filename() && root.has_parent_path()) root = root.parent_path();  // "ds/" -> "ds"
+  return root.string();
 }
 
 std::vector<Sequence> ChosenSequences(const std::string& dataset, const std::vector<std::string>& names) {

@@ -19,6 +19,10 @@ class Database;
 // The sequences of `dataset`, or only those named (throws naming a missing one).
 std::vector<Sequence> ChosenSequences(const std::string& dataset, const std::vector<std::string>& names);
 
+// The dataset folder as the records' paths start from: absolute; a single sequence given as the
+// dataset is its own root.
+std::string DatasetRoot(const std::string& dataset);
+
 // Throws when `db` records the sequence with another config or other data (unless it is to be
 // redone), with a message naming the difference and the way out.
 void CheckRecorded(const Database& db, const PreparedSequence& p, const FarmConfig& config,

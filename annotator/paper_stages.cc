@@ -6,9 +6,12 @@
 #include "annotator/stage.h"
 #include "sampler/mask_sampler.h"
 
+#include <filesystem>
 #include <map>
 
 namespace maskfarm {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -33,12 +36,16 @@ SequenceRecord NewSequenceRecord(const StageContext& context) {
   const Sequence& sequence = context.prepared.sequence;
   SequenceRecord record;
   record.name = sequence.name;
-  record.root = sequence.root;
+  // Relative paths: the database stays valid where the data is mounted elsewhere.
+  const fs::path root = fs::absolute(sequence.root).lexically_normal();
+  record.root = root.lexically_relative(context.prepared.dataset_root).string();
   record.layout = LayoutName(sequence.layout);
   record.frames = sequence.Frames();
   record.classes = sequence.classes;
   record.stamps = sequence.Stamps();
-  for (const auto& f : sequence.frames) record.images.push_back(f.image);
+  for (const auto& f : sequence.frames) {
+    record.images.push_back(fs::absolute(f.image).lexically_normal().lexically_relative(root).string());
+  }
   record.config_json = context.config.ToJson().dump();
   record.config_hash = context.config.Hash();
   record.data_hash = context.prepared.data_hash;

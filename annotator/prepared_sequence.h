@@ -17,6 +17,7 @@ struct PreparedSequence {
   std::string data_hash;   // the identity of the input (DataHash)
   std::string cache_path;  // orbvo's feature cache; empty for external SLAMs
   std::optional<TemporalMask> oracle;  // a synthetic sequence's motion truth (oracle.txt)
+  std::string dataset_root;  // the dataset folder it was found in (absolute): records are relative
 };
 
 // The folder beside the database for derived files: feature caches, masked views, worker config.

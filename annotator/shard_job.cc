@@ -3,6 +3,7 @@
 #include "annotator/job_input.h"
 #include "db/database.h"
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -10,6 +11,15 @@
 namespace maskfarm {
 
 namespace {
+
+// A snapshot (no locks, no -shm: what a shared file system needs) is right only while nothing
+// writes the main database; a WAL with content says someone does or did without closing (a
+// snapshot would not see it), so then the main database is read with locks.
+Database::Mode MainMode(const std::string& main) {
+  std::error_code error;
+  const auto wal = std::filesystem::file_size(main + "-wal", error);
+  return !error && wal > 0 ? Database::Mode::kReadOnly : Database::Mode::kSnapshot;
+}
 
 // The runs of a sequence's due stage that `main` does not hold yet, in plan order.
 std::vector<PlannedRun> PendingRuns(const StageContext& context, const StageList& stages,
@@ -95,11 +105,12 @@ ShardSpec ShardSpec::Parse(const std::string& text) {
 long AnnotateShard(const ShardOptions& options) {
   const AnnotateOptions& a = options.annotate;
   a.config.Check();
-  const Database main(options.main, Database::Mode::kSnapshot);
+  const Database main(options.main, MainMode(options.main));
   const std::string cache_dir = a.cache_dir.empty() ? DefaultCacheDir(options.main) : a.cache_dir;
   std::vector<PreparedSequence> prepared;
   for (Sequence& s : ChosenSequences(a.dataset, a.sequences)) {
     prepared.push_back(Prepare(std::move(s), a.config, cache_dir, a.progress));
+    prepared.back().dataset_root = DatasetRoot(a.dataset);
     CheckRecorded(main, prepared.back(), a.config, {});
   }
   // Round-robin over every sequence's pending runs: a long sequence and many short ones both

@@ -425,6 +425,19 @@ void Database::PutLabel(const LabelRecord& r) {
   s.Run();
 }
 
+void Database::PutMeta(const std::string& key, const std::string& value) {
+  Statement s(handle_, path_, "INSERT OR REPLACE INTO meta VALUES (?, ?)");
+  s.Bind(1, key).Bind(2, value);
+  s.Run();
+}
+
+std::optional<std::string> Database::FindMeta(const std::string& key) const {
+  Statement s(handle_, path_, "SELECT value FROM meta WHERE key = ?");
+  s.Bind(1, key);
+  if (!s.Step()) return std::nullopt;
+  return s.Text(0);
+}
+
 std::optional<LabelRecord> Database::FindLabel(const std::string& sequence) const {
   Statement s(handle_, path_, "SELECT * FROM labels WHERE sequence = ?");
   s.Bind(1, sequence);

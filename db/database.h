@@ -39,6 +39,10 @@ class Database {
   void Transaction(const std::function<void()>& body);
   bool IntegrityOk() const;
 
+  // Settings of the whole file (the meta table), e.g. "dataset_root".
+  void PutMeta(const std::string& key, const std::string& value);
+  std::optional<std::string> FindMeta(const std::string& key) const;
+
   // Sequences.
   void PutSequence(const SequenceRecord& record);
   std::optional<SequenceRecord> FindSequence(const std::string& name) const;

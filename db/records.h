@@ -18,12 +18,15 @@ SequenceStage ParseSequenceStage(const std::string& name);
 
 struct SequenceRecord {
   std::string name;         // key
-  std::string root;         // where it was read from (informative)
+  // Where it was read from: relative to the dataset folder (the meta key dataset_root), so that
+  // a database made where the data was mounted elsewhere still finds it; absolute in files
+  // written before (still read as such).
+  std::string root;
   std::string layout;
   int frames = 0;
   std::vector<std::string> classes;
   std::vector<double> stamps;
-  std::vector<std::string> images;  // frame image paths
+  std::vector<std::string> images;  // frame image paths, relative to root (absolute before)
   std::string config_json;  // the effective farm config the sequence is annotated with
   std::string config_hash;
   std::string data_hash;    // frame lists and mask files

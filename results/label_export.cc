@@ -70,14 +70,15 @@ std::string Npy(const TemporalMask& label) {
   return out;
 }
 
-std::string Csv(const SequenceRecord& s, const TemporalMask& label) {
+std::string Csv(const SequenceResults& r, const TemporalMask& label) {
+  const SequenceRecord& s = r.sequence;
   std::string csv = "frame,stamp,image";
   for (const auto& c : s.classes) csv += "," + c;
   csv += "\n";
   for (int f = 0; f < s.frames; ++f) {
     char stamp[32];
     std::snprintf(stamp, sizeof stamp, "%.6f", s.stamps[static_cast<size_t>(f)]);
-    csv += std::to_string(f) + "," + stamp + "," + s.images[static_cast<size_t>(f)];
+    csv += std::to_string(f) + "," + stamp + "," + r.images[static_cast<size_t>(f)];
     for (int c = 0; c < label.classes; ++c) csv += "," + std::to_string(label.At(f, c));
     csv += "\n";
   }
@@ -128,7 +129,8 @@ void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
   const nlohmann::json meta = {{"sequence", s.name},
                                {"classes", s.classes},
                                {"stamps", s.stamps},
-                               {"images", s.images},
+                               {"root", r.root},
+                               {"images", r.images},
                                {"scores", scores}};
   auto write = [&](const std::string& suffix, const std::string& bytes) {
     WriteFileAtomically((out / (s.name + suffix)).string(), bytes);
@@ -138,7 +140,7 @@ void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
     j["labels"] = LabelRows(label);
     write(".json", j.dump(1) + "\n");
   } else if (options.format == LabelFormat::kCsv) {
-    write(".csv", Csv(s, label));
+    write(".csv", Csv(r, label));
     write(".scores.csv", ScoresCsv(scores));
   } else {
     write(".npy", Npy(label));
@@ -161,7 +163,7 @@ int ExportLabels(const Database& db, const ExportOptions& options) {
   fs::create_directories(options.out);
   int written = 0;
   for (const SequenceRecord& s : db.Sequences()) {
-    const SequenceResults r = LoadResults(db, s);
+    const SequenceResults r = LoadResults(db, s, options.dataset_root);
     if (!r.label || s.stage != SequenceStage::kLabelled) {
       std::cerr << "export: " << s.name << " is not labelled yet (stage "
                 << SequenceStageName(s.stage) << "), skipped\n";

@@ -15,6 +15,7 @@ struct ExportOptions {
   std::string out;  // folder, created when missing
   LabelFormat format = LabelFormat::kJson;
   bool training_index = false;  // also <sequence>.index.json
+  std::string dataset_root;     // where the data is now (default: where annotate found it)
   uint64_t seed = 0;            // of the training index
 };
 

@@ -51,8 +51,8 @@ std::string StageOf(const RunRecord& run) {
 }
 
 // The oracle of a synthetic sequence (its oracle.txt beside the frames), or nothing.
-std::optional<TemporalMask> OracleOf(const SequenceRecord& s) {
-  const fs::path path = fs::path(s.root) / "oracle.txt";
+std::optional<TemporalMask> OracleOf(const SequenceRecord& s, const fs::path& root) {
+  const fs::path path = root / "oracle.txt";
   if (!fs::exists(path)) return std::nullopt;
   try {
     return ReadOracleFile(path.string(), s.classes, s.frames);
@@ -71,9 +71,16 @@ double FrameAgreement(const TemporalMask& a, const TemporalMask& b) {
   return static_cast<double>(same) / static_cast<double>(a.bits.size());
 }
 
-SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence) {
+SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
+                            const std::string& dataset_root) {
   SequenceResults r;
   r.sequence = sequence;
+  // Paths written before relative records were absolute; operator/ keeps those as they are.
+  const fs::path base = !dataset_root.empty() ? fs::path(dataset_root)
+                                              : fs::path(db.FindMeta("dataset_root").value_or(""));
+  const fs::path root = (base / sequence.root).lexically_normal();
+  r.root = root.string();
+  for (const std::string& image : sequence.images) r.images.push_back((root / image).lexically_normal().string());
   r.label = db.FindLabel(sequence.name);
   r.r = db.RColumns(sequence.name);
   r.candidates = db.Candidates(sequence.name);
@@ -91,7 +98,7 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence) 
   r.full_mask = {Summarise(baselines[kFullMaskItem]), Summarise(held_out[kFullMaskItem])};
   r.labelled = {Summarise(baselines[kLabelItem]), Summarise(held_out[kLabelItem])};
   r.oracle = {ItemSummary{}, Summarise(held_out[kOracleItem])};
-  r.oracle_mask = OracleOf(sequence);
+  r.oracle_mask = OracleOf(sequence, root);
   if (r.label && r.oracle_mask) r.oracle_agreement = FrameAgreement(ParseMaskLine(r.label->mask), *r.oracle_mask);
   const FarmConfig config = FarmConfig::FromJson(nlohmann::json::parse(sequence.config_json), "database");
   r.total_known = !r.candidates.empty();

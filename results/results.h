@@ -26,6 +26,8 @@ struct MaskSummaries {
 
 struct SequenceResults {
   SequenceRecord sequence;
+  std::string root;                 // the sequence's folder, absolute (resolved from the record)
+  std::vector<std::string> images;  // its frame images, absolute
   std::optional<LabelRecord> label;
   MaskSummaries no_mask, full_mask, labelled, oracle;  // oracle: held-out only, where there is one
   std::optional<TemporalMask> oracle_mask;
@@ -38,7 +40,10 @@ struct SequenceResults {
   double run_seconds = 0.0;  // summed over done runs
 };
 
-SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence);
+// `dataset_root` re-points the records' relative paths (default: the database's dataset_root, where
+// the last annotate found the data).
+SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
+                            const std::string& dataset_root = "");
 
 // The fraction of frame x class decisions two masks share (0 when their shapes differ).
 double FrameAgreement(const TemporalMask& a, const TemporalMask& b);

@@ -6,6 +6,7 @@
 #include "run_command.h"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <sched.h>
 #include <signal.h>
@@ -173,4 +174,37 @@ TEST_CASE("--jobs 0 means the CPUs this process may use: affinity and cgroup quo
   const int pinned = UsableCpus();
   REQUIRE(sched_setaffinity(0, sizeof saved, &saved) == 0);
   REQUIRE(pinned == 1);
+}
+
+TEST_CASE("shards: made where the data is mounted elsewhere they merge, and export re-points the root", "[shard]") {
+  const FarmDir dir("shard-mounts", {"late-mover"}, kSmallConfig);
+  const ShardedJob job{dir, dir.Db("main.sqlite")};
+  job.Advance();
+  // Another node sees the dataset under another path.
+  const fs::path elsewhere = dir.root / "mnt" / "data";
+  fs::create_directories(elsewhere.parent_path());
+  fs::create_directory_symlink(dir.root / "dataset", elsewhere);
+  const std::string shard = job.Shard(0, 0);
+  std::string args = job.ShardArgs(0, 1, shard);
+  args.replace(args.find((dir.root / "dataset").string()), (dir.root / "dataset").string().size(), elsewhere.string());
+  REQUIRE(RunMaskfarm(args).exit_code == 0);
+  REQUIRE(RunMaskfarm("merge " + job.main + " " + shard + " --quiet").exit_code == 0);
+  const SequenceRecord record = *Database(job.main, Database::Mode::kReadOnly).FindSequence("late-mover");
+  REQUIRE(record.root == "late-mover");  // relative to the dataset folder
+  REQUIRE(fs::path(record.images.at(0)).is_relative());
+  for (int cycle = 1; !job.Labelled(); ++cycle) {
+    REQUIRE(cycle < 40);
+    job.Cycle(cycle, 1);
+  }
+  // The dataset moves; export finds the images where it is told they are now.
+  const fs::path moved = dir.root / "moved";
+  fs::rename(dir.root / "dataset", moved);
+  const CommandResult exported = RunMaskfarm("export --db " + job.main + " --out " + (dir.root / "labels").string() +
+                                             " --format json --dataset-root " + moved.string());
+  INFO(exported.out);
+  REQUIRE(exported.exit_code == 0);
+  std::ifstream in(dir.root / "labels" / "late-mover.json");
+  const auto json = nlohmann::json::parse(in);
+  REQUIRE(json.at("root").get<std::string>() == (moved / "late-mover").string());
+  for (const auto& image : json.at("images")) REQUIRE(fs::exists(image.get<std::string>()));
 }
