@@ -12,7 +12,9 @@
 #include "aggregator/candidates.h"
 #include "annotator/stage.h"
 
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -111,6 +113,37 @@ std::vector<TemporalMask> Moves(const TemporalMask& label, int step, int k0, int
   return moves;
 }
 
+long MaskedFrames(const TemporalMask& mask) {
+  return static_cast<long>(std::count(mask.bits.begin(), mask.bits.end(), uint8_t{1}));
+}
+
+// The move a round takes, if any: the best one, when it beats the current label past the noise
+// gate; else the one masking the fewest frames among those that mask fewer than the current label
+// and score within the noise of the best label taken so far (`anchor`). Masking only where it
+// matters is what the motion truth marks, and a label equivalent for the SLAM that masks less
+// takes fewer features away on frames where masking is not needed; measuring against the anchor,
+// not the current label, keeps the losses of such steps from adding up.
+std::optional<size_t> ChooseMove(const std::vector<TemporalMask>& moves, const std::vector<double>& scores,
+                                 const TemporalMask& label, double score, double anchor,
+                                 const NoiseModel& noise) {
+  const auto best = std::max_element(scores.begin(), scores.end());
+  if (best != scores.end() && *best > score && noise.Significant(score, *best)) {
+    return static_cast<size_t>(best - scores.begin());
+  }
+  std::optional<size_t> thinner;
+  const long masked = MaskedFrames(label);
+  for (size_t m = 0; m < moves.size(); ++m) {
+    const long frames = MaskedFrames(moves[m]);
+    const bool within = scores[m] >= anchor || !noise.Significant(anchor, scores[m]);
+    if (frames >= masked || !within) continue;
+    if (!thinner || frames < MaskedFrames(moves[*thinner]) ||
+        (frames == MaskedFrames(moves[*thinner]) && scores[m] > scores[*thinner])) {
+      thinner = m;
+    }
+  }
+  return thinner;
+}
+
 struct Refinement {
   std::vector<PlannedRun> runs;  // every refinement run planned so far
   TemporalMask label;            // the best label found
@@ -146,6 +179,7 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
   // Scores of every mask evaluated so far: a move back to an earlier label is not run again
   // (same seeds, same score).
   std::map<std::vector<uint8_t>, double> evaluated = {{r.label.bits, score}};
+  double anchor = score;  // the best score of any label taken so far
   const NoiseModel noise{config.sigma_a, config.sigma_r};
   const int k0 = config.k0, k1 = config.k1;
   // Coarse to fine: the first steps are long enough for one move to gain more than the noise
@@ -166,19 +200,19 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
       AddRepetitions(context, RunKind::kRefinement, Item(round, m),
                      std::make_shared<const TemporalMask>(moves[m]), r.runs);
     }
-    size_t best = moves.size();
-    double best_score = score;
+    std::vector<double> move_scores;
     for (size_t m = 0; m < moves.size(); ++m) {
       auto known = evaluated.find(moves[m].bits);
       if (known == evaluated.end()) {
         if (!done(Item(round, m))) return r;  // this round's runs are the next to do
         known = evaluated.emplace(moves[m].bits, scores.at({RunKind::kRefinement, Item(round, m)})).first;
       }
-      if (known->second > best_score) best = m, best_score = known->second;
+      move_scores.push_back(known->second);
     }
-    if (best < moves.size() && noise.Significant(score, best_score)) {
-      r.label = moves[best];
-      score = best_score;
+    if (const auto chosen = ChooseMove(moves, move_scores, r.label, score, anchor, noise)) {
+      r.label = moves[*chosen];
+      score = move_scores[*chosen];
+      anchor = std::max(anchor, score);
     } else {
       step /= 2;
     }

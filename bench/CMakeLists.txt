@@ -17,3 +17,8 @@ add_dependencies(farm_bench maskfarm)
 
 add_executable(data_hash_bench data_hash_bench.cc)
 target_link_libraries(data_hash_bench PRIVATE maskfarm_annotator maskfarm_synth maskfarm_dataset maskfarm_slam_runner)
+
+add_executable(shard_bench shard_bench.cc)
+target_link_libraries(shard_bench PRIVATE maskfarm_db)
+target_compile_definitions(shard_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
+add_dependencies(shard_bench maskfarm)
