@@ -154,64 +154,82 @@ std::string Item(int round, size_t move) {
   return "r" + std::to_string(round) + "." + std::to_string(move);
 }
 
+// What the recorded refinement runs say, and every mask scored so far: a move back to an earlier
+// label is not run again (same seeds, same score).
+struct RecordedMoves {
+  const StageContext& context;
+  std::map<std::pair<RunKind, std::string>, double> scores;
+  std::set<Database::RunKey> recorded;
+  std::map<std::vector<uint8_t>, double> evaluated;
+
+  bool Done(const std::string& item) const {
+    for (int rep = 0; rep < context.config.runs; ++rep) {
+      if (!recorded.count({RunKind::kRefinement, item, rep})) return false;
+    }
+    return true;
+  }
+  long Fresh(const std::vector<TemporalMask>& moves) const {
+    long fresh = 0;
+    for (const TemporalMask& m : moves) fresh += !evaluated.count(m.bits);
+    return fresh;
+  }
+  // Plans the round's masks not scored before, into `runs`.
+  void Plan(int round, const std::vector<TemporalMask>& moves, std::vector<PlannedRun>& runs) const {
+    for (size_t m = 0; m < moves.size(); ++m) {
+      if (evaluated.count(moves[m].bits)) continue;
+      AddRepetitions(context, RunKind::kRefinement, Item(round, m),
+                     std::make_shared<const TemporalMask>(moves[m]), runs);
+    }
+  }
+  // The round's scores, or nothing while some of its runs are not recorded.
+  std::optional<std::vector<double>> Scores(int round, const std::vector<TemporalMask>& moves) {
+    std::vector<double> result;
+    for (size_t m = 0; m < moves.size(); ++m) {
+      auto known = evaluated.find(moves[m].bits);
+      if (known == evaluated.end()) {
+        if (!Done(Item(round, m))) return std::nullopt;
+        known = evaluated.emplace(moves[m].bits, scores.at({RunKind::kRefinement, Item(round, m)})).first;
+      }
+      result.push_back(known->second);
+    }
+    return result;
+  }
+};
+
 // Replays the search as far as the recorded runs allow; plans the next round.
 Refinement Replay(const StageContext& context, const SequenceState& state) {
   const FarmConfig& config = context.config;
   Refinement r;
   r.label = ParseMaskLine(state.label->mask);
-  const auto scores = state.ItemScores();
-  const auto recorded = state.RunKeys();
-  auto done = [&](const std::string& item) {
-    for (int rep = 0; rep < config.runs; ++rep) {
-      if (!recorded.count({RunKind::kRefinement, item, rep})) return false;
-    }
-    return true;
-  };
   if (config.runs > config.RefineBudget()) {  // no room even to score the selected label
     r.complete = true;
     return r;
   }
+  RecordedMoves record{context, state.ItemScores(), state.RunKeys(), {}};
   // Round 0: the selected label itself, on the same seeds as every move.
-  AddRepetitions(context, RunKind::kRefinement, Item(0, 0),
-                 std::make_shared<const TemporalMask>(r.label), r.runs);
-  if (!done(Item(0, 0))) return r;
-  double score = scores.at({RunKind::kRefinement, Item(0, 0)});
-  // Scores of every mask evaluated so far: a move back to an earlier label is not run again
-  // (same seeds, same score).
-  std::map<std::vector<uint8_t>, double> evaluated = {{r.label.bits, score}};
-  double anchor = score;  // the best score of any label taken so far
+  record.Plan(0, {r.label}, r.runs);
+  const auto first = record.Scores(0, {r.label});
+  if (!first) return r;
+  double score = first->front(), anchor = score;  // anchor: the best score of a label taken
   const NoiseModel noise{config.sigma_a, config.sigma_r};
-  const int k0 = config.k0, k1 = config.k1;
   // Coarse to fine: the first steps are long enough for one move to gain more than the noise
   // gate; splits (which open runs) only at steps of at least a shortest run.
-  const int shortest = std::max(1, std::min(k0, k1));
+  const int shortest = std::max(1, std::min(config.k0, config.k1));
   int step = std::max(shortest, r.label.frames / 4), round = 1;
   while (step >= 1) {
-    const std::vector<TemporalMask> moves = Moves(r.label, step, k0, k1, step >= shortest);
-    long fresh = 0;
-    for (const TemporalMask& m : moves) fresh += !evaluated.count(m.bits);
+    const std::vector<TemporalMask> moves = Moves(r.label, step, config.k0, config.k1, step >= shortest);
+    const long fresh = record.Fresh(moves);
     if (fresh == 0) {
       step /= 2;
       continue;
     }
     if (static_cast<long>(r.runs.size()) + fresh * config.runs > config.RefineBudget()) break;
-    for (size_t m = 0; m < moves.size(); ++m) {
-      if (evaluated.count(moves[m].bits)) continue;
-      AddRepetitions(context, RunKind::kRefinement, Item(round, m),
-                     std::make_shared<const TemporalMask>(moves[m]), r.runs);
-    }
-    std::vector<double> move_scores;
-    for (size_t m = 0; m < moves.size(); ++m) {
-      auto known = evaluated.find(moves[m].bits);
-      if (known == evaluated.end()) {
-        if (!done(Item(round, m))) return r;  // this round's runs are the next to do
-        known = evaluated.emplace(moves[m].bits, scores.at({RunKind::kRefinement, Item(round, m)})).first;
-      }
-      move_scores.push_back(known->second);
-    }
-    if (const auto chosen = ChooseMove(moves, move_scores, r.label, score, anchor, noise)) {
+    record.Plan(round, moves, r.runs);
+    const auto move_scores = record.Scores(round, moves);
+    if (!move_scores) return r;  // this round's runs are the next to do
+    if (const auto chosen = ChooseMove(moves, *move_scores, r.label, score, anchor, noise)) {
       r.label = moves[*chosen];
-      score = move_scores[*chosen];
+      score = (*move_scores)[*chosen];
       anchor = std::max(anchor, score);
     } else {
       step /= 2;
