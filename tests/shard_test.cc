@@ -150,7 +150,7 @@ TEST_CASE("shards: bad shard specs and a missing main database are one-line erro
   REQUIRE(!fs::exists(job.Shard(0, 0)));
 }
 
-TEST_CASE("--jobs 0 means the CPUs this process may use: affinity and cgroup quota", "[shard]") {
+TEST_CASE("jobs 0 means the CPUs this process may use: affinity and cgroup quota", "[shard]") {
   REQUIRE(UsableCpus(8, "", "", "") == 8);
   REQUIRE(UsableCpus(8, "max 100000\n", "", "") == 8);
   REQUIRE(UsableCpus(8, "200000 100000\n", "", "") == 2);
