@@ -67,10 +67,19 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   REQUIRE_THAT(submitted.out, Catch::Contains("cycle 0: step"));
   // The chain ends when the last step finds every sequence labelled and submits nothing. The
   // deadline only keeps a broken chain from hanging the suite; nothing is judged by time.
+  // `status` reads MAIN while the chain runs (each step replaces it whole).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(20);
+  int status_reads = 0;
   while (QueuedJobs() > 0 && std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(main)) {
+      const CommandResult during = RunMaskfarm("status --db " + main);
+      INFO(during.out);
+      REQUIRE(during.exit_code == 0);
+      ++status_reads;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
+  REQUIRE(status_reads > 0);
   const std::string logs = Logs(main + ".slurm/logs");
   INFO(logs);
   REQUIRE(QueuedJobs() == 0);
