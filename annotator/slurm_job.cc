@@ -90,8 +90,8 @@ std::string StepScript(const SlurmOptions& o) {
   const std::string main = ShellQuote(o.database);
   return "#!/usr/bin/env bash\n"
          "# maskfarm: the step after a cycle's shards: merge them into a copy of the main database\n"
-         "# on scratch, advance the stages, put the copy back whole (a rename), start the next\n"
-         "# cycle. Written by `maskfarm slurm`; argument: the cycle.\n" +
+         "# on scratch and advance the stages (one process), put the copy back whole (a rename),\n"
+         "# start the next cycle. Written by `maskfarm slurm`; argument: the cycle.\n" +
          SbatchHeader(o, "maskfarm-step") +
          "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n" +
          "set -euo pipefail\nshopt -s nullglob\ncycle=$1\n"
@@ -100,18 +100,20 @@ std::string StepScript(const SlurmOptions& o) {
          "work=\"$scratch/main.sqlite\"\n"
          "if [ -f " + main + " ]; then cp " + main + " \"$work\"; fi\n"
          "shards=(" + ShellQuote((dir / "shards").string()) + "/\"$cycle\"-*.sqlite)\n" +
-         "if [ ${#shards[@]} -gt 0 ]; then " + ShellQuote(o.maskfarm) + " merge \"$work\" \"${shards[@]}\"; fi\n" +
+         "merge=()\nfor s in \"${shards[@]}\"; do merge+=(--merge \"$s\"); done\n" +
          // $work must stay a variable: replace the quoted placeholder word.
          [&] {
            std::string line = Words(advance);
            const std::string quoted = ShellQuote("$work");
            line.replace(line.find(quoted), quoted.size(), "\"$work\"");
            return line;
-         }() + " || status=$?\n" +
-         "cp \"$work\" " + main + ".partial-$SLURM_JOB_ID\n"
-         "mv -f " + main + ".partial-$SLURM_JOB_ID " + main + "\n"
-         "rm -f \"${shards[@]}\"\n"
-         "[ \"${status:-0}\" = 0 ] || exit \"$status\"\n" +
+         }() + " \"${merge[@]}\" || status=$?\n" +
+         "if [ -f \"$work\" ]; then\n"
+         "  cp \"$work\" " + main + ".partial-$SLURM_JOB_ID\n"
+         "  mv -f " + main + ".partial-$SLURM_JOB_ID " + main + "\n"
+         "fi\n"
+         "[ \"${status:-0}\" = 0 ] || exit \"$status\"  # the shards stay, for a look\n"
+         "rm -f \"${shards[@]}\"\n" +
          Words(SlurmWords(o)) + " --cycle $((cycle + 1))\n";
 }
 

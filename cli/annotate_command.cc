@@ -34,6 +34,8 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("redo", po::value<std::string>(), "annotate these sequences again from scratch, comma-separated")
       ("cache", po::value<std::string>(), "folder of the feature caches (default: beside the database)")
       ("no-runs", "advance the stages as far as the recorded runs allow; run no SLAM")
+      ("merge", po::value<std::vector<std::string>>()->composing(),
+       "with --no-runs: first merge this shard database into --db (repeatable; as `maskfarm merge`)")
       ("shard", po::value<std::string>(), "I/N: do only shard I of the pending runs, into --db (needs --from)")
       ("from", po::value<std::string>(), "with --shard: the main database to read the plan from")
       ("quiet", "no progress on stderr");
@@ -60,7 +62,14 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                       if (v.count("shard") != v.count("from")) {
                         throw std::invalid_argument("--shard and --from go together");
                       }
+                      if (v.count("merge") && !a.no_runs) throw std::invalid_argument("--merge goes with --no-runs");
                       if (!v.count("shard")) {
+                        // One process for the step between cycles: merging, then advancing.
+                        if (v.count("merge")) {
+                          const auto shards = v["merge"].as<std::vector<std::string>>();
+                          const MergeSummary merged = MergeShards(a.database, shards);
+                          if (a.progress) std::cerr << "merge: " << shards.size() << " shard(s): " << merged.added << " runs added, " << merged.identical << " already held\n";
+                        }
                         Annotate(a);
                         return kExitOk;
                       }
