@@ -63,19 +63,25 @@ std::vector<std::string> SlurmWords(const SlurmOptions& o) {
   return w;
 }
 
+// What both scripts start with: what they are (`about`, comment lines), their #SBATCH lines, strict
+// bash, the cycle argument, and a scratch folder of their own that goes when they end.
+std::string ScriptHead(const SlurmOptions& o, const std::string& name, const std::string& about,
+                       const std::string& scratch_name, const std::string& more_sbatch = "") {
+  return "#!/usr/bin/env bash\n" + about + "# Written by `maskfarm slurm`; argument: the cycle.\n" +
+         SbatchHeader(o, name) + "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n" +
+         more_sbatch + "set -euo pipefail\nshopt -s nullglob\ncycle=$1\n"
+         "scratch=\"" + o.scratch + "/" + scratch_name + "\"\n"
+         "mkdir -p \"$scratch\"\ntrap 'rm -rf \"$scratch\"' EXIT\n";
+}
+
 std::string ShardScript(const SlurmOptions& o) {
   const fs::path dir = SlurmDir(o.database);
   std::vector<std::string> annotate = AnnotateWords(o);
   annotate.insert(annotate.end(), {"--from", o.database});
-  return "#!/usr/bin/env bash\n"
-         "# maskfarm: one shard of a cycle (array task I of N does shard I/N), on node-local\n"
-         "# scratch; the finished shard database is moved into shards/ whole. Written by\n"
-         "# `maskfarm slurm`; argument: the cycle.\n" +
-         SbatchHeader(o, "maskfarm-shard") +
-         "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n#SBATCH --requeue\n" +
-         "set -euo pipefail\ncycle=$1\n"
-         "scratch=\"" + o.scratch + "/maskfarm-$SLURM_JOB_ID-$SLURM_ARRAY_TASK_ID\"\n"
-         "mkdir -p \"$scratch\"\ntrap 'rm -rf \"$scratch\"' EXIT\n" +
+  return ScriptHead(o, "maskfarm-shard",
+                    "# maskfarm: one shard of a cycle (array task I of N does shard I/N), on node-local\n"
+                    "# scratch; the finished shard database is moved into shards/ whole.\n",
+                    "maskfarm-$SLURM_JOB_ID-$SLURM_ARRAY_TASK_ID", "#SBATCH --requeue\n") +
          Words(annotate) + " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(o.tasks) +
          "\" --db \"$scratch/shard.sqlite\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\" --quiet\n"
          "out=" + ShellQuote((dir / "shards").string()) + "/$cycle-$SLURM_ARRAY_TASK_ID.sqlite\n"
@@ -88,15 +94,11 @@ std::string StepScript(const SlurmOptions& o) {
   std::vector<std::string> advance = AnnotateWords(o);
   advance.insert(advance.end(), {"--db", "$work", "--no-runs", "--quiet"});
   const std::string main = ShellQuote(o.database);
-  return "#!/usr/bin/env bash\n"
-         "# maskfarm: the step after a cycle's shards: merge them into a copy of the main database\n"
-         "# on scratch and advance the stages (one process), put the copy back whole (a rename),\n"
-         "# start the next cycle. Written by `maskfarm slurm`; argument: the cycle.\n" +
-         SbatchHeader(o, "maskfarm-step") +
-         "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n" +
-         "set -euo pipefail\nshopt -s nullglob\ncycle=$1\n"
-         "scratch=\"" + o.scratch + "/maskfarm-step-$SLURM_JOB_ID\"\n"
-         "mkdir -p \"$scratch\"\ntrap 'rm -rf \"$scratch\"' EXIT\n"
+  return ScriptHead(o, "maskfarm-step",
+                    "# maskfarm: the step after a cycle's shards: merge them into a copy of the main\n"
+                    "# database on scratch and advance the stages (one process), put the copy back\n"
+                    "# whole (a rename), start the next cycle.\n",
+                    "maskfarm-step-$SLURM_JOB_ID") +
          "work=\"$scratch/main.sqlite\"\n"
          "if [ -f " + main + " ]; then cp " + main + " \"$work\"; fi\n"
          "shards=(" + ShellQuote((dir / "shards").string()) + "/\"$cycle\"-*.sqlite)\n" +
