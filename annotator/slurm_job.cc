@@ -181,7 +181,9 @@ ChainState ReadChainState(const SlurmOptions& o) {
   std::string stages;
   std::set<std::string> labelled;
   for (const SequenceRecord& s : db.Sequences()) {
-    if (!s.failure.empty()) {
+    // The chain stops at a failed sequence; a new chain (cycle 0) tries it again, as a new
+    // annotate does.
+    if (!s.failure.empty() && o.cycle > 0) {
       throw std::runtime_error(o.database + ": sequence " + s.name + " failed: " + s.failure);
     }
     runs += static_cast<long>(db.RunKeys(s.name).size());

@@ -39,8 +39,8 @@ std::vector<std::string> WriteSlurmScripts(const SlurmOptions& options);
 
 // What `maskfarm slurm` does: writes the scripts and, with `submit`, submits the next cycle (the
 // step alone when the main database does not exist yet; nothing once every sequence is labelled).
-// Prints what it did on stdout. Throws std::runtime_error when a sequence failed, when the cycles
-// stall or run out, or when sbatch refuses.
+// Prints what it did on stdout. Throws std::runtime_error when a sequence failed (in a chain under
+// way; a new chain tries it again), when the cycles stall or run out, or when sbatch refuses.
 void RunSlurmCycle(const SlurmOptions& options);
 
 }  // namespace maskfarm
