@@ -115,3 +115,34 @@ TEST_CASE("slurm: the scripts are written, and say how to submit them, without -
   REQUIRE(bad.exit_code != 0);
   REQUIRE_THAT(bad.out, Catch::Contains("--tasks must be >= 1"));
 }
+
+TEST_CASE("slurm: a SLAM that crashes on the cluster stops the chain with the sequence's reason", "[slurm]") {
+  if (!SlurmIsUp()) {
+    MASKFARM_SKIP("no Slurm cluster (scripts/test.sh starts one as root; MASKFARM_SLURM is not 1)");
+    return;
+  }
+  const FarmDir dir("slurm-crash", {"late-mover"},
+                    R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "retries": 0,
+                        "backend": {"type": "command", "command": "kill -SEGV $$"}})");
+  REQUIRE(QueuedJobs() == 0);
+  const std::string main = dir.Db("main.sqlite");
+  const CommandResult submitted =
+      RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
+                  (dir.root / "farm.json").string() + " --tasks 2 --scratch " +
+                  (dir.root / "scratch").string() + " --submit");
+  INFO(submitted.out);
+  REQUIRE(submitted.exit_code == 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (QueuedJobs() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  const std::string logs = Logs(main + ".slurm/logs");
+  INFO(logs);
+  REQUIRE(QueuedJobs() == 0);
+  // The step that advanced the sequence recorded why it failed, and the chain stopped there.
+  REQUIRE_THAT(logs, Catch::Contains("late-mover failed: 4 of 4 runs of stage samples did not end ok"));
+  const Database db(main, Database::Mode::kReadOnly);
+  REQUIRE(db.IntegrityOk());
+  REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kSampling);
+  for (const auto& run : db.Runs("late-mover")) REQUIRE(run.status == RunStatus::kCrashed);
+}
