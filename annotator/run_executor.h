@@ -24,7 +24,7 @@ using ExecuteRuns = std::function<void(const std::vector<PlannedRun>& runs, cons
 
 class WorkerRunExecutor {
  public:
-  // `database` places the workers' scratch folder and config; `jobs` 0 = one per core.
+  // `database` places the workers' scratch folder and config; `jobs` 0 = UsableCpus().
   WorkerRunExecutor(const PreparedSequence& prepared, const FarmConfig& config,
                     const std::string& database, int jobs, bool progress);
 
