@@ -21,6 +21,35 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   return parts;
 }
 
+void PrintMerge(const std::vector<std::string>& shards, const MergeSummary& s) {
+  std::cerr << "merge: " << shards.size() << " shard(s): " << s.added << " runs added, "
+            << s.identical << " already held\n";
+}
+
+// The three kinds of annotate job: whole (the default), the step between cycles (--no-runs, with
+// --merge), a shard (--shard with --from).
+int RunAnnotate(const AnnotateOptions& a, const po::variables_map& v) {
+  if (v.count("shard") != v.count("from")) throw std::invalid_argument("--shard and --from go together");
+  if (v.count("merge") && !a.no_runs) throw std::invalid_argument("--merge goes with --no-runs");
+  if (!v.count("shard")) {
+    if (v.count("merge")) {  // one process for the step between cycles: merge, then advance
+      const auto shards = v["merge"].as<std::vector<std::string>>();
+      const MergeSummary merged = MergeShards(a.database, shards);
+      if (a.progress) PrintMerge(shards, merged);
+    }
+    Annotate(a);
+    return kExitOk;
+  }
+  if (a.no_runs || !a.redo.empty()) throw std::invalid_argument("a shard does runs only: no --no-runs or --redo");
+  const ShardOptions shard{a, v["from"].as<std::string>(), ShardSpec::Parse(v["shard"].as<std::string>())};
+  const long runs = AnnotateShard(shard);
+  if (a.progress) {
+    std::cerr << "annotate: shard " << v["shard"].as<std::string>() << ": " << runs << " runs in "
+              << a.database << "\n";
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int AnnotateCommand(const std::vector<std::string>& args) {
@@ -59,27 +88,7 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                       a.progress = !v.count("quiet");
                       if (v.count("cache")) a.cache_dir = v["cache"].as<std::string>();
                       a.no_runs = v.count("no-runs") > 0;
-                      if (v.count("shard") != v.count("from")) {
-                        throw std::invalid_argument("--shard and --from go together");
-                      }
-                      if (v.count("merge") && !a.no_runs) throw std::invalid_argument("--merge goes with --no-runs");
-                      if (!v.count("shard")) {
-                        // One process for the step between cycles: merging, then advancing.
-                        if (v.count("merge")) {
-                          const auto shards = v["merge"].as<std::vector<std::string>>();
-                          const MergeSummary merged = MergeShards(a.database, shards);
-                          if (a.progress) std::cerr << "merge: " << shards.size() << " shard(s): " << merged.added << " runs added, " << merged.identical << " already held\n";
-                        }
-                        Annotate(a);
-                        return kExitOk;
-                      }
-                      if (a.no_runs || !a.redo.empty()) {
-                        throw std::invalid_argument("a shard does runs only: no --no-runs or --redo");
-                      }
-                      ShardOptions shard{a, v["from"].as<std::string>(), ShardSpec::Parse(v["shard"].as<std::string>())};
-                      const long runs = AnnotateShard(shard);
-                      if (a.progress) std::cerr << "annotate: shard " << v["shard"].as<std::string>() << ": " << runs << " runs in " << a.database << "\n";
-                      return kExitOk;
+                      return RunAnnotate(a, v);
                     }, &positional);
 }
 
@@ -95,11 +104,8 @@ int MergeCommand(const std::vector<std::string>& args) {
                     [](const po::variables_map& v) {
                       const auto shards = v.count("shards") ? v["shards"].as<std::vector<std::string>>()
                                                             : std::vector<std::string>{};
-                      const MergeSummary s = MergeShards(v["main"].as<std::string>(), shards);
-                      if (!v.count("quiet")) {
-                        std::cerr << "merge: " << shards.size() << " shard(s): " << s.added
-                                  << " runs added, " << s.identical << " already held\n";
-                      }
+                      const MergeSummary merged = MergeShards(v["main"].as<std::string>(), shards);
+                      if (!v.count("quiet")) PrintMerge(shards, merged);
                       return kExitOk;
                     }, &positional);
 }
