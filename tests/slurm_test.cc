@@ -25,14 +25,23 @@ bool SlurmIsUp() {
   return up && std::string(up) == "1";
 }
 
-// The maskfarm jobs Slurm still holds (pending or running).
-int QueuedJobs() {
-  FILE* pipe = popen("squeue -h -n maskfarm-shard,maskfarm-step -o %i 2>/dev/null", "r");
+// The jobs of the chain of `main` that Slurm still holds (pending or running): those whose
+// script lies in its .slurm folder (tests running at the same time have chains of their own).
+int QueuedJobs(const std::string& main) {
+  FILE* pipe = popen("squeue -h -o %4000o 2>/dev/null", "r");  // wide: paths in full
   REQUIRE(pipe != nullptr);
-  int lines = 0;
-  for (int c; (c = fgetc(pipe)) != EOF;) lines += c == '\n';
+  int jobs = 0;
+  std::string line;
+  for (int c; (c = fgetc(pipe)) != EOF;) {
+    if (c != '\n') {
+      line += static_cast<char>(c);
+      continue;
+    }
+    jobs += line.rfind(main + ".slurm/", 0) == 0;
+    line.clear();
+  }
   REQUIRE(pclose(pipe) == 0);
-  return lines;
+  return jobs;
 }
 
 std::string Logs(const fs::path& dir) {
@@ -56,8 +65,8 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   }
   const FarmDir dir("slurm", {"late-mover", "two-class"}, kSmallConfig);
   REQUIRE(RunMaskfarm(dir.Args(dir.Db("plain.sqlite"))).exit_code == 0);
-  REQUIRE(QueuedJobs() == 0);
   const std::string main = dir.Db("main.sqlite");
+  REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
   const CommandResult submitted =
       RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
                   (dir.root / "farm.json").string() + " --tasks 2 --cpus-per-task 1 --scratch " +
@@ -70,7 +79,7 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   // `status` reads MAIN while the chain runs (each step replaces it whole).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(20);
   int status_reads = 0;
-  while (QueuedJobs() > 0 && std::chrono::steady_clock::now() < deadline) {
+  while (QueuedJobs(main) > 0 && std::chrono::steady_clock::now() < deadline) {
     if (fs::exists(main)) {
       const CommandResult during = RunMaskfarm("status --db " + main);
       INFO(during.out);
@@ -82,7 +91,7 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   REQUIRE(status_reads > 0);
   const std::string logs = Logs(main + ".slurm/logs");
   INFO(logs);
-  REQUIRE(QueuedJobs() == 0);
+  REQUIRE(QueuedJobs(main) == 0);
   REQUIRE_THAT(logs, Catch::Contains("is labelled in " + main));
   REQUIRE(Fingerprint(main) == Fingerprint(dir.Db("plain.sqlite")));
   REQUIRE(Database(main, Database::Mode::kReadOnly).IntegrityOk());
@@ -124,8 +133,8 @@ TEST_CASE("slurm: a SLAM that crashes on the cluster stops the chain with the se
   const FarmDir dir("slurm-crash", {"late-mover"},
                     R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "retries": 0,
                         "backend": {"type": "command", "command": "kill -SEGV $$"}})");
-  REQUIRE(QueuedJobs() == 0);
   const std::string main = dir.Db("main.sqlite");
+  REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
   const CommandResult submitted =
       RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
                   (dir.root / "farm.json").string() + " --tasks 2 --scratch " +
@@ -133,12 +142,12 @@ TEST_CASE("slurm: a SLAM that crashes on the cluster stops the chain with the se
   INFO(submitted.out);
   REQUIRE(submitted.exit_code == 0);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (QueuedJobs() > 0 && std::chrono::steady_clock::now() < deadline) {
+  while (QueuedJobs(main) > 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   const std::string logs = Logs(main + ".slurm/logs");
   INFO(logs);
-  REQUIRE(QueuedJobs() == 0);
+  REQUIRE(QueuedJobs(main) == 0);
   // The step that advanced the sequence recorded why it failed, and the chain stopped there.
   REQUIRE_THAT(logs, Catch::Contains("late-mover failed: 4 of 4 runs of stage samples did not end ok"));
   const Database db(main, Database::Mode::kReadOnly);
