@@ -56,7 +56,7 @@ JointDecision Decide(const StageContext& context, const SequenceState& state) {
     for (const CandidateRecord& c : state.candidates) {
       if (c.class_index != cls) continue;
       TemporalMask mask = d.label;
-      for (int f = 0; f < mask.frames; ++f) mask.Set(f, cls, c.column[static_cast<size_t>(f)] == '1');
+      SetColumnFromText(mask, cls, c.column);
       const std::string item = CandidateItem(c.class_index, c.index);
       AddRepetitions(context, RunKind::kCandidate, item,
                      std::make_shared<const TemporalMask>(std::move(mask)), d.runs);
@@ -72,9 +72,7 @@ JointDecision Decide(const StageContext& context, const SequenceState& state) {
     const size_t pick = SelectCandidate(values, masked, noise);
     d.winners[static_cast<size_t>(cls)] = members[pick];
     d.winner_scores[static_cast<size_t>(cls)] = values[pick];
-    for (int f = 0; f < d.label.frames; ++f) {
-      d.label.Set(f, cls, members[pick]->column[static_cast<size_t>(f)] == '1');
-    }
+    SetColumnFromText(d.label, cls, members[pick]->column);
   }
   d.complete = true;
   return d;

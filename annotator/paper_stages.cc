@@ -144,9 +144,7 @@ std::vector<PlannedRun> PlanCandidates(const StageContext& context, const Sequen
   std::vector<PlannedRun> runs;
   for (const CandidateRecord& c : state.candidates) {
     TemporalMask mask(context.Frames(), context.Classes(), 0);
-    for (int f = 0; f < mask.frames; ++f) {
-      mask.Set(f, c.class_index, c.column[static_cast<size_t>(f)] == '1');
-    }
+    SetColumnFromText(mask, c.class_index, c.column);
     AddRepetitions(context, RunKind::kCandidate, CandidateItem(c.class_index, c.index),
                    SharedMask(std::move(mask)), runs);
   }

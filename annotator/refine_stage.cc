@@ -41,7 +41,7 @@ void AddMove(const TemporalMask& label, int cls, std::vector<uint8_t> column, in
              std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
   ProjectOntoRuns(column, k0, k1);
   TemporalMask candidate = label;
-  for (int f = 0; f < label.frames; ++f) candidate.Set(f, cls, column[static_cast<size_t>(f)]);
+  std::copy(column.begin(), column.end(), candidate.Column(cls));
   if (seen.insert(candidate.bits).second) moves.push_back(std::move(candidate));
 }
 
@@ -53,18 +53,21 @@ std::vector<std::pair<int, int>> Runs(const std::vector<uint8_t>& column) {
   return runs;
 }
 
+// `column` with frames [from, to) set to `value`.
+std::vector<uint8_t> Painted(std::vector<uint8_t> column, int from, int to, uint8_t value) {
+  std::fill(column.begin() + from, column.begin() + to, value);
+  return column;
+}
+
 // Splits: inside every run, a run of the other value of max(k, step) frames at every `step`-th
 // frame, so that a constant column can open a run anywhere, at the scale of the step.
-void AddSplits(const TemporalMask& label, int cls, int step, int k0, int k1,
-               std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
-  const std::vector<uint8_t> column = ColumnOf(label, cls);
+void AddSplits(const TemporalMask& label, int cls, const std::vector<uint8_t>& column, int step,
+               int k0, int k1, std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
   for (const auto& [begin, end] : Runs(column)) {
     const uint8_t other = static_cast<uint8_t>(1 - column[static_cast<size_t>(begin)]);
     const int length = std::max(other ? k1 : k0, step);
     for (int at = begin; at + length <= end; at += step) {
-      std::vector<uint8_t> split = column;
-      for (int f = at; f < at + length; ++f) split[static_cast<size_t>(f)] = other;
-      AddMove(label, cls, std::move(split), k0, k1, seen, moves);
+      AddMove(label, cls, Painted(column, at, at + length, other), k0, k1, seen, moves);
     }
   }
 }
@@ -72,15 +75,33 @@ void AddSplits(const TemporalMask& label, int cls, int step, int k0, int k1,
 // Removals: every run flipped whole (merged into its neighbours), a jump that boundary moves
 // would need many significant steps for: a wrong run at the start of a label is often only
 // slightly harmful per step, and never removed one step at a time.
-void AddRemovals(const TemporalMask& label, int cls, int k0, int k1,
-                 std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
-  const std::vector<uint8_t> column = ColumnOf(label, cls);
+void AddRemovals(const TemporalMask& label, int cls, const std::vector<uint8_t>& column, int k0,
+                 int k1, std::set<std::vector<uint8_t>>& seen, std::vector<TemporalMask>& moves) {
   const auto runs = Runs(column);
   if (runs.size() < 2) return;  // flipping a constant column is the other constant: a split covers it
   for (const auto& [begin, end] : runs) {
-    std::vector<uint8_t> removed = column;
-    for (int f = begin; f < end; ++f) removed[static_cast<size_t>(f)] ^= 1;
-    AddMove(label, cls, std::move(removed), k0, k1, seen, moves);
+    const uint8_t other = static_cast<uint8_t>(1 - column[static_cast<size_t>(begin)]);
+    AddMove(label, cls, Painted(column, begin, end, other), k0, k1, seen, moves);
+  }
+}
+
+// Boundary moves: each run boundary (the ends of the sequence count) moved by `step` frames either
+// way; the frames passed over take the value of the run on the other side (at the ends of the
+// sequence, the opposite of the run there).
+void AddBoundaryMoves(const TemporalMask& label, int cls, const std::vector<uint8_t>& column,
+                      int step, int k0, int k1, std::set<std::vector<uint8_t>>& seen,
+                      std::vector<TemporalMask>& moves) {
+  for (int b : Boundaries(column)) {
+    for (int direction : {-1, +1}) {
+      const int from = direction < 0 ? std::max(0, b - step) : b;
+      const int to = direction < 0 ? b : std::min(label.frames, b + step);
+      if (from >= to) continue;
+      const int beyond = direction < 0 ? b : b - 1;
+      const bool inside = beyond >= 0 && beyond < label.frames;
+      const uint8_t value = inside ? column[static_cast<size_t>(beyond)]
+                                   : static_cast<uint8_t>(1 - column[static_cast<size_t>(from)]);
+      AddMove(label, cls, Painted(column, from, to, value), k0, k1, seen, moves);
+    }
   }
 }
 
@@ -90,25 +111,10 @@ std::vector<TemporalMask> Moves(const TemporalMask& label, int step, int k0, int
   std::vector<TemporalMask> moves;
   std::set<std::vector<uint8_t>> seen = {label.bits};
   for (int c = 0; c < label.classes; ++c) {
-    if (splits) AddSplits(label, c, step, k0, k1, seen, moves);
-    AddRemovals(label, c, k0, k1, seen, moves);
     const std::vector<uint8_t> column = ColumnOf(label, c);
-    for (int b : Boundaries(column)) {
-      for (int direction : {-1, +1}) {
-        // Frames [from, to) take the value of the run on the other side of the boundary (at the
-        // ends of the sequence, the opposite of the run there).
-        const int from = direction < 0 ? std::max(0, b - step) : b;
-        const int to = direction < 0 ? b : std::min(label.frames, b + step);
-        if (from >= to) continue;
-        const int beyond = direction < 0 ? b : b - 1;
-        const bool inside = beyond >= 0 && beyond < label.frames;
-        const uint8_t value = inside ? column[static_cast<size_t>(beyond)]
-                                     : static_cast<uint8_t>(1 - column[static_cast<size_t>(from)]);
-        std::vector<uint8_t> moved = column;
-        for (int f = from; f < to; ++f) moved[static_cast<size_t>(f)] = value;
-        AddMove(label, c, std::move(moved), k0, k1, seen, moves);
-      }
-    }
+    if (splits) AddSplits(label, c, column, step, k0, k1, seen, moves);
+    AddRemovals(label, c, column, k0, k1, seen, moves);
+    AddBoundaryMoves(label, c, column, step, k0, k1, seen, moves);
   }
   return moves;
 }

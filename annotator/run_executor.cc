@@ -4,7 +4,6 @@
 #include "annotator/run_protocol.h"
 #include "core/usable_cpus.h"
 
-
 #include <signal.h>
 #include <unistd.h>
 
@@ -15,7 +14,6 @@
 #include <fstream>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 namespace maskfarm {
 

@@ -175,8 +175,9 @@ ChainState ReadChainState(const SlurmOptions& o) {
   ChainState state;
   if (!fs::exists(o.database)) return state;
   state.exists = true;
-  { Database checkpoint(o.database); }  // closing the last connection folds the WAL in
-  const Database db(o.database, Database::Mode::kReadOnly);
+  // Opened for writing, though only read: closing the last connection folds any WAL into the
+  // file, which the step copies and the shards read as a snapshot.
+  const Database db(o.database);
   long runs = 0;
   std::string stages;
   std::set<std::string> labelled;

@@ -25,6 +25,10 @@ std::string FormatMaskLine(const TemporalMask& mask) {
   return line;
 }
 
+void SetColumnFromText(TemporalMask& mask, int cls, const std::string& column) {
+  for (int f = 0; f < mask.frames; ++f) mask.Set(f, cls, column[static_cast<size_t>(f)] == '1');
+}
+
 TemporalMask ParseMaskLine(const std::string& line) {
   nlohmann::json parsed;
   try {

@@ -44,6 +44,10 @@ std::string FormatMaskLine(const TemporalMask& mask);
 // Throws std::invalid_argument with the reason (not JSON, ragged strings, other characters).
 TemporalMask ParseMaskLine(const std::string& line);
 
+// Sets class `cls` of `mask` from a column in text, one '0'/'1' per frame (how candidates are
+// stored).
+void SetColumnFromText(TemporalMask& mask, int cls, const std::string& column);
+
 // True when every maximal run of 0s in column `cls` is >= k0 long and every run of 1s >= k1.
 bool ColumnRespectsRuns(const TemporalMask& mask, int cls, int k0, int k1);
 

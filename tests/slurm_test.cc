@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -56,6 +57,27 @@ std::string Logs(const fs::path& dir) {
   return all;
 }
 
+// Submits the chain of `dir`'s dataset into `main` (2 tasks of 1 CPU) and waits until Slurm holds
+// none of its jobs, calling `while_queued` meanwhile. The deadline only keeps a broken chain from
+// hanging the suite; nothing is judged by time. Returns the chain's logs.
+std::string RunChain(const FarmDir& dir, const std::string& main, const std::function<void()>& while_queued) {
+  REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
+  const CommandResult submitted =
+      RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
+                  (dir.root / "farm.json").string() + " --tasks 2 --cpus-per-task 1 --scratch " +
+                  (dir.root / "scratch").string() + " --submit");
+  INFO(submitted.out);
+  REQUIRE(submitted.exit_code == 0);
+  REQUIRE_THAT(submitted.out, Catch::Contains("cycle 0: step"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(20);
+  while (QueuedJobs(main) > 0 && std::chrono::steady_clock::now() < deadline) {
+    while_queued();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  REQUIRE(QueuedJobs(main) == 0);
+  return Logs(main + ".slurm/logs");
+}
+
 }  // namespace
 
 TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a plain annotate", "[slurm]") {
@@ -66,32 +88,18 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   const FarmDir dir("slurm", {"late-mover", "two-class"}, kSmallConfig);
   REQUIRE(RunMaskfarm(dir.Args(dir.Db("plain.sqlite"))).exit_code == 0);
   const std::string main = dir.Db("main.sqlite");
-  REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
-  const CommandResult submitted =
-      RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
-                  (dir.root / "farm.json").string() + " --tasks 2 --cpus-per-task 1 --scratch " +
-                  (dir.root / "scratch").string() + " --submit");
-  INFO(submitted.out);
-  REQUIRE(submitted.exit_code == 0);
-  REQUIRE_THAT(submitted.out, Catch::Contains("cycle 0: step"));
-  // The chain ends when the last step finds every sequence labelled and submits nothing. The
-  // deadline only keeps a broken chain from hanging the suite; nothing is judged by time.
+  // The chain ends when the last step finds every sequence labelled and submits nothing;
   // `status` reads MAIN while the chain runs (each step replaces it whole).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(20);
   int status_reads = 0;
-  while (QueuedJobs(main) > 0 && std::chrono::steady_clock::now() < deadline) {
-    if (fs::exists(main)) {
-      const CommandResult during = RunMaskfarm("status --db " + main);
-      INFO(during.out);
-      REQUIRE(during.exit_code == 0);
-      ++status_reads;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-  REQUIRE(status_reads > 0);
-  const std::string logs = Logs(main + ".slurm/logs");
+  const std::string logs = RunChain(dir, main, [&] {
+    if (!fs::exists(main)) return;
+    const CommandResult during = RunMaskfarm("status --db " + main);
+    INFO(during.out);
+    REQUIRE(during.exit_code == 0);
+    ++status_reads;
+  });
   INFO(logs);
-  REQUIRE(QueuedJobs(main) == 0);
+  REQUIRE(status_reads > 0);
   REQUIRE_THAT(logs, Catch::Contains("is labelled in " + main));
   REQUIRE(Fingerprint(main) == Fingerprint(dir.Db("plain.sqlite")));
   REQUIRE(Database(main, Database::Mode::kReadOnly).IntegrityOk());
@@ -134,20 +142,8 @@ TEST_CASE("slurm: a SLAM that crashes on the cluster stops the chain with the se
                     R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "retries": 0,
                         "backend": {"type": "command", "command": "kill -SEGV $$"}})");
   const std::string main = dir.Db("main.sqlite");
-  REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
-  const CommandResult submitted =
-      RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
-                  (dir.root / "farm.json").string() + " --tasks 2 --scratch " +
-                  (dir.root / "scratch").string() + " --submit");
-  INFO(submitted.out);
-  REQUIRE(submitted.exit_code == 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (QueuedJobs(main) > 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-  const std::string logs = Logs(main + ".slurm/logs");
+  const std::string logs = RunChain(dir, main, [] {});
   INFO(logs);
-  REQUIRE(QueuedJobs(main) == 0);
   // The step that advanced the sequence recorded why it failed, and the chain stopped there.
   REQUIRE_THAT(logs, Catch::Contains("late-mover failed: 4 of 4 runs of stage samples did not end ok"));
   const Database db(main, Database::Mode::kReadOnly);
