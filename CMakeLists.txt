@@ -19,6 +19,9 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+# What the libraries link. Not imgcodecs: only the plugin of core/image_file.h links it (that
+# header says why).
+set(MASKFARM_OPENCV_LIBS opencv_core opencv_imgproc opencv_features2d opencv_calib3d)
 
 # Every module is a library with a small public header; includes are written
 # "module/header.h" relative to the repository root.

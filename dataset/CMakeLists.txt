@@ -7,6 +7,6 @@ maskfarm_library(maskfarm_dataset
   semantic_masks.cc
   frame_image.cc)
 target_link_libraries(maskfarm_dataset
-  PUBLIC maskfarm_core maskfarm_evaluation ${OpenCV_LIBS}
+  PUBLIC maskfarm_core maskfarm_evaluation ${MASKFARM_OPENCV_LIBS}
   PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(maskfarm_dataset PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,6 +1,7 @@
 #include "dataset/frame_image.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include "core/image_file.h"
+
 
 #include <stdexcept>
 
@@ -8,7 +9,7 @@ namespace maskfarm {
 
 cv::Mat ReadFrameImage(const std::string& path, int flags, const Calibration& calibration,
                        const std::string& what) {
-  const cv::Mat image = cv::imread(path, flags);
+  const cv::Mat image = ReadImageFile(path, flags);
   if (image.empty()) throw std::runtime_error(path + ": missing or unreadable " + what);
   if (image.cols != calibration.width || image.rows != calibration.height) {
     throw std::runtime_error(path + ": " + what + " is " + std::to_string(image.cols) + "x" +

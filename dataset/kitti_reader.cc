@@ -1,5 +1,7 @@
 // KITTI odometry: sequences/NN/{image_0,image_1,times.txt,calib.txt}, poses/NN.txt.
 #include "dataset/sequence_reader.h"
+
+#include "core/image_file.h"
 #include "evaluation/trajectory_io.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -69,7 +71,7 @@ Sequence ReadKittiSequence(const std::string& directory) {
   Calibration& c = sequence.calibration;
   c.fx = p0[0], c.cx = p0[2], c.fy = p0[5], c.cy = p0[6];
   if (stereo) c.baseline = -ReadProjection(dir / "calib.txt", "P1")[3] / p0[0];
-  const cv::Mat first = cv::imread(sequence.frames.front().image, cv::IMREAD_UNCHANGED);
+  const cv::Mat first = ReadImageFile(sequence.frames.front().image, cv::IMREAD_UNCHANGED);
   if (first.empty()) throw std::runtime_error(sequence.frames.front().image + ": unreadable image");
   c.width = first.cols;
   c.height = first.rows;

@@ -5,5 +5,5 @@ maskfarm_library(maskfarm_evaluation
   trajectory_evaluation.cc
   usm.cc
   trajectory_plot.cc)
-target_link_libraries(maskfarm_evaluation PUBLIC maskfarm_core Eigen3::Eigen PRIVATE ${OpenCV_LIBS})
+target_link_libraries(maskfarm_evaluation PUBLIC maskfarm_core Eigen3::Eigen PRIVATE ${MASKFARM_OPENCV_LIBS})
 target_include_directories(maskfarm_evaluation PRIVATE ${OpenCV_INCLUDE_DIRS})

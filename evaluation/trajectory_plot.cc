@@ -1,7 +1,8 @@
 #include "evaluation/trajectory_plot.h"
 
+#include "core/image_file.h"
+
 #include <Eigen/Eigenvalues>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -99,7 +100,7 @@ void WriteTopViewPng(const std::string& path, const std::vector<PlotSeries>& ser
               cv::LINE_AA);
   bool written = false;
   try {
-    written = cv::imwrite(path, image);
+    written = WriteImageFile(path, image);
   } catch (const cv::Exception&) {
     written = false;
   }

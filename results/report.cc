@@ -1,12 +1,12 @@
 #include "results/report.h"
 
 #include "core/atomic_file.h"
+#include "core/image_file.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence.h"
 #include "results/results.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -123,7 +123,7 @@ void WritePicture(const SequenceResults& r, const fs::path& path) {
                 {margin + 4, top + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  if (!cv::imwrite(path.string(), image))
+  if (!WriteImageFile(path.string(), image))
     throw std::runtime_error(path.string() + ": cannot write PNG");
 }
 

@@ -8,6 +8,6 @@ maskfarm_library(maskfarm_slam_runner
   masked_view.cc
   command_backend.cc)
 target_link_libraries(maskfarm_slam_runner
-  PUBLIC maskfarm_core maskfarm_dataset maskfarm_evaluation Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC maskfarm_core maskfarm_dataset maskfarm_evaluation Eigen3::Eigen ${MASKFARM_OPENCV_LIBS}
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(maskfarm_slam_runner PUBLIC ${OpenCV_INCLUDE_DIRS})

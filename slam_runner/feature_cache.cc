@@ -2,10 +2,11 @@
 
 #include "core/atomic_file.h"
 #include "core/content_hash.h"
+#include "core/image_file.h"
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
-#include "slam_runner/image_grid.h"
 #include "slam_runner/hamming.h"
+#include "slam_runner/image_grid.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -236,7 +237,7 @@ Pool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& o, in
 
   pool.depth.assign(n, 0.0f);
   if (o.mode == SensorMode::kRgbd) {
-    const cv::Mat depth = cv::imread(frame.depth, cv::IMREAD_UNCHANGED);
+    const cv::Mat depth = ReadImageFile(frame.depth, cv::IMREAD_UNCHANGED);
     if (depth.empty()) throw std::runtime_error(frame.depth + ": missing or unreadable depth image");
     if (depth.size() != gray.size() || depth.type() != CV_16U) {
       throw std::runtime_error(frame.depth + ": depth must be a 16-bit " +

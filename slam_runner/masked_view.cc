@@ -1,6 +1,7 @@
 #include "slam_runner/masked_view.h"
 
 #include "core/atomic_file.h"
+#include "core/image_file.h"
 #include "dataset/semantic_masks.h"
 
 #include <nlohmann/json.hpp>
@@ -41,7 +42,7 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
     mask = mask.empty() ? (m != 0) : (mask | (m != 0));
   }
   if (mask.empty() || cv::countNonZero(mask) == 0) return f.image;
-  cv::Mat image = cv::imread(f.image, cv::IMREAD_UNCHANGED);
+  cv::Mat image = ReadImageFile(f.image, cv::IMREAD_UNCHANGED);
   if (image.empty()) throw std::runtime_error(f.image + ": missing or unreadable image");
   if (options.mask_margin > 0) {
     const int k = 2 * options.mask_margin + 1;
@@ -55,7 +56,7 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
   filled.copyTo(image, mask);
   fs::create_directories(target.parent_path());
   const std::string partial = PartialPath(target.string());
-  if (!cv::imwrite(partial, image)) throw std::runtime_error(partial + ": cannot write masked image");
+  if (!WriteImageFile(partial, image)) throw std::runtime_error(partial + ": cannot write masked image");
   CommitPartial(partial, target.string());
   return target.string();
 }

@@ -1,6 +1,7 @@
 #include "synth/sequence_writer.h"
 
 #include "core/atomic_file.h"
+#include "core/image_file.h"
 #include "synth/renderer.h"
 
 #include <nlohmann/json.hpp>
@@ -24,7 +25,7 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
   // Level 1: these files are written once and read thousands of times; size matters less than
   // the time to write 300 frames.
   static const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
-  if (!cv::imwrite(path.string(), image, params)) {
+  if (!WriteImageFile(path.string(), image, params)) {
     throw std::runtime_error(path.string() + ": cannot write PNG");
   }
 }
@@ -105,15 +106,9 @@ std::string FrameStem(const Scene& scene, int frame) {
   return text;
 }
 
-void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options) {
-  const fs::path target = fs::path(directory).lexically_normal();
+// Every file of the sequence, into `staging`.
+void WriteStaging(const Scene& scene, const fs::path& staging) {
   std::error_code error;
-  if (fs::exists(target) && !fs::is_empty(target) && !options.overwrite) {
-    throw std::runtime_error(target.string() + ": exists and is not empty (use --force to replace)");
-  }
-  // Unique per process, so that two writers of the same sequence never share a staging folder.
-  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(staging, error);
   for (const char* sub : {"rgb", "depth", "right", "masks"}) {
     const bool wanted = std::string(sub) == "rgb" || std::string(sub) == "masks" ||
                         (std::string(sub) == "depth" && scene.mode == SensorMode::kRgbd) ||
@@ -141,6 +136,23 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
             nlohmann::json{{"scenario", scene.name}, {"seed", scene.seed},
                            {"frames", scene.Frames()}, {"classes", scene.classes}}
                     .dump(2) + "\n");
+}
+
+void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options) {
+  const fs::path target = fs::path(directory).lexically_normal();
+  std::error_code error;
+  if (fs::exists(target) && !fs::is_empty(target) && !options.overwrite) {
+    throw std::runtime_error(target.string() + ": exists and is not empty (use --force to replace)");
+  }
+  // Unique per process, so that two writers of the same sequence never share a staging folder.
+  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging, error);
+  try {
+    WriteStaging(scene, staging);
+  } catch (...) {
+    fs::remove_all(staging, error);  // a failed writer leaves nothing behind
+    throw;
+  }
 
   // Only a replacement removes what is there: a writer that was not asked to replace must never
   // delete a sequence another process finished (and may be reading) meanwhile.

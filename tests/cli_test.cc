@@ -5,9 +5,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <cstdio>
 #include <sstream>
@@ -134,4 +136,23 @@ TEST_CASE("maskfarm eval --json reports ATE, tracking rate and USM", "[cli][eval
   REQUIRE(bad.exit_code == 1);
   REQUIRE_THAT(bad.out, Catch::Contains("none.txt: no data lines"));
   REQUIRE(Run("eval --gt " + dir + "/gt.txt --est " + dir + "/est.txt --align affine").exit_code == 1);
+}
+
+TEST_CASE("without its image codecs plugin maskfarm still starts, and image work fails naming it", "[cli]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "maskfarm_cli_no_codecs";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "bin");
+  fs::copy_file(MASKFARM_BINARY, dir / "bin" / "maskfarm");
+  const auto run = [&](const std::string& arguments) {
+    return RunCommand("exec " + (dir / "bin" / "maskfarm").string() + " " + arguments);
+  };
+  REQUIRE(run("count --length 10 --k0 2 --k1 2").exit_code == 0);
+  const CommandResult synth = run("synth --scenario inversion --seed 1 --frames 60 --out " + (dir / "seq").string());
+  CHECK(synth.exit_code == 1);
+  CHECK_THAT(synth.out, Catch::Contains("cannot load the image codecs plugin") &&
+                            Catch::Contains((dir / "bin" / "libmaskfarm_imgcodecs.so").string()));
+  CHECK(std::count(synth.out.begin(), synth.out.end(), '\n') == 1);
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // bin/ only
+  fs::remove_all(dir);
 }

@@ -14,12 +14,10 @@ struct CommandResult {
   std::string out;     // stdout and stderr together
 };
 
-// `environment`: "NAME=value ..." set for this command only.
-inline CommandResult RunMaskfarmWith(const std::string& environment, const std::string& arguments) {
-  const std::string command =
-      environment + " exec " + std::string(MASKFARM_BINARY) + " " + arguments + " 2>&1";
+// `command` through the shell, its stderr with its stdout.
+inline CommandResult RunCommand(const std::string& command) {
   CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   REQUIRE(pipe != nullptr);
   std::array<char, 4096> buffer{};
   size_t n;
@@ -29,6 +27,11 @@ inline CommandResult RunMaskfarmWith(const std::string& environment, const std::
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return result;
+}
+
+// `environment`: "NAME=value ..." set for this command only.
+inline CommandResult RunMaskfarmWith(const std::string& environment, const std::string& arguments) {
+  return RunCommand(environment + " exec " + std::string(MASKFARM_BINARY) + " " + arguments);
 }
 
 inline CommandResult RunMaskfarm(const std::string& arguments) { return RunMaskfarmWith("", arguments); }
