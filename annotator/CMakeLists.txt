@@ -4,6 +4,7 @@ maskfarm_library(maskfarm_annotator
   farm_config.cc
   progress.cc
   run_scoring.cc
+  file_digests.cc
   prepared_sequence.cc
   sequence_state.cc
   stage.cc

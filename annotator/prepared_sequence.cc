@@ -1,5 +1,6 @@
 #include "annotator/prepared_sequence.h"
 
+#include "annotator/file_digests.h"
 #include "annotator/progress.h"
 #include "annotator/run_scoring.h"
 #include "core/content_hash.h"
@@ -90,7 +91,16 @@ std::string DefaultCacheDir(const std::string& database) {
   return (fs::path(WorkDir(database)) / "cache").string();
 }
 
-std::string DataHash(const Sequence& s) {
+// One memo per sequence folder, beside the feature caches (shared by a chain's shards).
+std::string DigestMemoPath(const std::string& memo_dir, const Sequence& s) {
+  ContentHash root;
+  root.Add(fs::absolute(s.root).lexically_normal().string());
+  return (fs::path(memo_dir) / ("digests-" + s.name + "-" + root.Hex().substr(0, 8) + ".txt")).string();
+}
+
+std::string DataHash(const Sequence& s) { return DataHash(s, ""); }
+
+std::string DataHash(const Sequence& s, const std::string& memo_dir) {
   // Every file a run reads, by content (in parallel: this is most of the input's bytes).
   std::vector<std::string> files;
   for (const auto& f : s.frames) {
@@ -105,13 +115,9 @@ std::string DataHash(const Sequence& s) {
   files.push_back(s.groundtruth);
   files.push_back(s.oracle);
   files.push_back(s.groundtruth_times);
-  std::vector<uint64_t> digests(files.size(), 0);
-  tbb::parallel_for(size_t{0}, files.size(), [&](size_t i) {
-    if (files[i].empty()) return;
-    ContentHash file;
-    file.AddFile(files[i]);
-    digests[i] = file.Digest();
-  });
+  FileDigests memo(memo_dir.empty() ? "" : DigestMemoPath(memo_dir, s));
+  const std::vector<uint64_t> digests = memo.Of(files);
+  memo.Save();
   ContentHash all;
   all.Add("maskfarm-data-2|" + s.name + "|" + LayoutName(s.layout) + "|");
   const Calibration& c = s.calibration;
@@ -135,7 +141,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
   p.mode = config.mode.empty() ? sequence.default_mode : ParseSensorMode(config.mode);
   CheckSequence(sequence, config, p.mode);
   p.lambda = ScoringOptions::For(sequence, p.mode, config.lambda).lambda;
-  p.data_hash = DataHash(sequence);
+  p.data_hash = DataHash(sequence, cache_dir);
   if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);
   if (config.backend == "orbvo") {
     p.cache_path = BuildFeatureCache(sequence, p.mode, p.data_hash, cache_dir, progress);

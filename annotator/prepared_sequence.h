@@ -37,5 +37,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
 // The identity of a sequence's input: the bytes of every image, depth map, mask, label image and
 // ground-truth file, the stamps, the calibration and the class names.
 std::string DataHash(const Sequence& sequence);
+// The same, with the files' digests remembered by their stat in `memo_dir` (FileDigests).
+std::string DataHash(const Sequence& sequence, const std::string& memo_dir);
 
 }  // namespace maskfarm
