@@ -2,6 +2,8 @@
 
 #include "annotator/job_input.h"
 
+#include "core/statistics.h"
+#include "core/usable_cpus.h"
 #include "db/database.h"
 
 #include <algorithm>
@@ -78,12 +80,12 @@ void ReportLabelled(const SequenceState& state) {
 // or nothing when runs are missing and there is no `execute`; `state` is left as recorded.
 std::optional<std::vector<PlannedRun>> DoPlannedRuns(Database& db, const StageContext& context,
                                                      const Stage& stage, const ExecuteRuns& execute,
-                                                     SequenceState& state) {
+                                                     const TakesRound& takes_round, SequenceState& state) {
   const RecordRun record = [&](const RunRecord& run) { db.PutRun(run); };
   std::vector<PlannedRun> planned = stage.plan(context, state);
   std::vector<PlannedRun> missing = NotRecorded(planned, state);
   while (!missing.empty()) {
-    if (!execute) return std::nullopt;
+    if (!execute || (takes_round && !takes_round(missing, state))) return std::nullopt;
     execute(missing, stage.name + " " + context.Name(), record);
     state = LoadState(db, context.Name());
     bool errors = false;
@@ -105,14 +107,15 @@ std::optional<std::vector<PlannedRun>> DoPlannedRuns(Database& db, const StageCo
 }  // namespace
 
 std::optional<std::string> AdvanceSequence(Database& db, const StageContext& context,
-                                           const StageList& stages, const ExecuteRuns& execute) {
+                                           const StageList& stages, const ExecuteRuns& execute,
+                                           const TakesRound& takes_round) {
   for (const auto& stage : stages) {
     SequenceState state = LoadState(db, context.Name());
     if (!stage.IsDue(state)) continue;
     if (state.sequence && !state.sequence->failure.empty()) {
       db.SetFailure(context.Name(), "");  // try it again
     }
-    const auto planned = DoPlannedRuns(db, context, stage, execute, state);
+    const auto planned = DoPlannedRuns(db, context, stage, execute, takes_round, state);
     if (!planned) return std::nullopt;  // runs to do, and none to be done here
     if (auto failure = StageFailure(stage, *planned, state, context.config.max_failure_rate)) {
       db.SetFailure(context.Name(), *failure);
@@ -121,6 +124,19 @@ std::optional<std::string> AdvanceSequence(Database& db, const StageContext& con
     RecordDerived(db, context.Name(), stage.derive(context, state), stage.moves_to);
   }
   return std::nullopt;
+}
+
+// The step's rule (AnnotateOptions::step_seconds): rounds short enough to do here. Without a
+// recorded run to time, none is.
+TakesRound ShortRounds(double step_seconds, int jobs) {
+  return [=](const std::vector<PlannedRun>& missing, const SequenceState& state) {
+    std::vector<double> seconds;
+    for (const RunRecord& r : state.runs) {
+      if (r.status == RunStatus::kOk) seconds.push_back(r.seconds);
+    }
+    if (seconds.empty()) return false;
+    return static_cast<double>(missing.size()) * Median(seconds) / jobs <= step_seconds;
+  };
 }
 
 void Annotate(const AnnotateOptions& options) {
@@ -149,11 +165,15 @@ void Annotate(const AnnotateOptions& options) {
     const StageContext context{p, options.config};
     WorkerRunExecutor workers(p, options.config, options.database, options.jobs, options.progress);
     ExecuteRuns execute;
-    if (!options.no_runs) {
+    TakesRound takes_round;
+    if (!options.no_runs || options.step_seconds > 0) {
       execute = [&](const std::vector<PlannedRun>& runs, const std::string& what,
                     const RecordRun& record) { workers(runs, what, record); };
     }
-    const auto failure = AdvanceSequence(db, context, stages, execute);
+    if (options.no_runs && options.step_seconds > 0) {
+      takes_round = ShortRounds(options.step_seconds, options.jobs > 0 ? options.jobs : UsableCpus());
+    }
+    const auto failure = AdvanceSequence(db, context, stages, execute, takes_round);
     const SequenceState state = LoadState(db, p.sequence.name);
     if (failure) {
       failed.push_back(p.sequence.name + " failed: " + *failure);

@@ -6,6 +6,7 @@
 #include "annotator/run_executor.h"
 #include "annotator/stage.h"
 
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ struct AnnotateOptions {
   // Advance the stages as far as the recorded runs allow and do no SLAM run (the step between
   // rounds of shards; docs/cluster.md).
   bool no_runs = false;
+  // With no_runs: still do, here, a round of missing runs that takes at most this many seconds
+  // (its runs x the median recorded run duration / jobs). On a cluster such a round costs less
+  // in the step than a cycle of shards does in queueing and start-up. 0: none.
+  double step_seconds = 0;
 };
 
 // Throws std::runtime_error / std::invalid_argument with a one-line message naming the file and
@@ -36,12 +41,15 @@ void Annotate(const AnnotateOptions& options);
 
 // The job loop for one sequence: for each stage that is due, do its planned runs that are not
 // recorded (each committed as it finishes), then record what it derives in one transaction.
-// Without `execute`, no run is done: the loop stops at the first stage with runs to do.
+// Without `execute`, no run is done: the loop stops at the first stage with runs to do; so it does
+// at the first round of missing runs that `takes_round` (when given) declines.
 // A stage whose runs could not all be done, or failed beyond `max_failure_rate`, or whose
 // baselines never ran, stops the sequence: its failure is recorded and returned (one line). Returns
 // nothing once the last stage is done; throws when the job itself breaks (what is committed
 // stays: calling it again resumes, and tries a failed sequence again).
+using TakesRound = std::function<bool(const std::vector<PlannedRun>& missing, const SequenceState& state)>;
 std::optional<std::string> AdvanceSequence(Database& db, const StageContext& context,
-                                           const StageList& stages, const ExecuteRuns& execute);
+                                           const StageList& stages, const ExecuteRuns& execute,
+                                           const TakesRound& takes_round = nullptr);
 
 }  // namespace maskfarm

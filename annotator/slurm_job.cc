@@ -32,6 +32,14 @@ std::string Words(const std::vector<std::string>& words) {
   return line;
 }
 
+// A number as the shortest text that reads back the same.
+std::string Number(double value) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return text.str();
+}
+
 // The #SBATCH lines every job of the chain shares (the log path is given at submission: #SBATCH
 // lines cannot quote).
 std::string SbatchHeader(const SlurmOptions& o, const std::string& name) {
@@ -55,7 +63,8 @@ std::vector<std::string> SlurmWords(const SlurmOptions& o) {
   std::vector<std::string> w = {o.maskfarm, "slurm", o.dataset, "--db", o.database};
   if (!o.config.empty()) w.insert(w.end(), {"--config", o.config});
   w.insert(w.end(), {"--tasks", std::to_string(o.tasks), "--cpus-per-task",
-                     std::to_string(o.cpus_per_task), "--scratch", o.scratch, "--max-cycles",
+                     std::to_string(o.cpus_per_task), "--scratch", o.scratch, "--cycle-seconds",
+                     Number(o.cycle_seconds), "--max-cycles",
                      std::to_string(o.max_cycles), "--submit"});
   if (!o.partition.empty()) w.insert(w.end(), {"--partition", o.partition});
   if (!o.time.empty()) w.insert(w.end(), {"--time", o.time});
@@ -92,22 +101,25 @@ std::string ShardScript(const SlurmOptions& o) {
 std::string StepScript(const SlurmOptions& o) {
   const fs::path dir = SlurmDir(o.database);
   std::vector<std::string> advance = AnnotateWords(o);
-  advance.insert(advance.end(), {"--db", "$work", "--no-runs", "--quiet"});
+  advance.insert(advance.end(), {"--db", "$work", "--no-runs", "--step-seconds", Number(o.cycle_seconds),
+                                 "--jobs", "$jobs", "--quiet"});
   const std::string main = ShellQuote(o.database);
   return ScriptHead(o, "maskfarm-step",
                     "# maskfarm: the step after a cycle's shards: merge them into a copy of the main\n"
                     "# database on scratch and advance the stages (one process), put the copy back\n"
                     "# whole (a rename), start the next cycle.\n",
                     "maskfarm-step-$SLURM_JOB_ID") +
-         "work=\"$scratch/main.sqlite\"\n"
+         "work=\"$scratch/main.sqlite\"\njobs=\"${SLURM_CPUS_PER_TASK:-1}\"\n"
          "if [ -f " + main + " ]; then cp " + main + " \"$work\"; fi\n"
          "shards=(" + ShellQuote((dir / "shards").string()) + "/\"$cycle\"-*.sqlite)\n" +
          "merge=()\nfor s in \"${shards[@]}\"; do merge+=(--merge \"$s\"); done\n" +
          // $work must stay a variable: replace the quoted placeholder word.
          [&] {
            std::string line = Words(advance);
-           const std::string quoted = ShellQuote("$work");
-           line.replace(line.find(quoted), quoted.size(), "\"$work\"");
+           for (const std::string variable : {"$work", "$jobs"}) {
+             const std::string quoted = ShellQuote(variable);
+             line.replace(line.find(quoted), quoted.size(), "\"" + variable + "\"");
+           }
            return line;
          }() + " \"${merge[@]}\" || status=$?\n" +
          "if [ -f \"$work\" ]; then\n"
@@ -220,6 +232,7 @@ int CountStalls(const SlurmOptions& o, const ChainState& state) {
 void SlurmOptions::Check() const {
   if (tasks < 1) throw std::invalid_argument("--tasks must be >= 1");
   if (cpus_per_task < 1) throw std::invalid_argument("--cpus-per-task must be >= 1");
+  if (!(cycle_seconds >= 0)) throw std::invalid_argument("--cycle-seconds must be >= 0");
   if (cycle < 0 || max_cycles < 0) throw std::invalid_argument("--cycle and --max-cycles must be >= 0");
   for (const auto& a : sbatch_args) {
     if (a.rfind("-", 0) != 0 || a.find('\n') != std::string::npos) {

@@ -23,6 +23,10 @@ struct SlurmOptions {
   std::vector<std::string> sbatch_args;  // more sbatch options, each one word (e.g. --account=x)
   // Shell words evaluated on the node: where shards and the step's copy of the database live.
   std::string scratch = "${SLURM_TMPDIR:-${TMPDIR:-/tmp}}";
+  // What a cycle of shards costs beyond its runs (queueing, start-up, the step): a round of runs
+  // that the step can do in this many seconds on its own CPUs, it does itself (annotate
+  // --step-seconds). 0: every round goes to shards.
+  double cycle_seconds = 60;
   int cycle = 0;          // the cycle this call starts
   int max_cycles = 1000;  // refuse to start a cycle beyond this
   int max_stalls = 3;     // stop after this many cycles in a row that recorded nothing new

@@ -63,6 +63,8 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("redo", po::value<std::string>(), "annotate these sequences again from scratch, comma-separated")
       ("cache", po::value<std::string>(), "folder of the feature caches (default: beside the database)")
       ("no-runs", "advance the stages as far as the recorded runs allow; run no SLAM")
+      ("step-seconds", po::value<double>()->default_value(0),
+       "with --no-runs: still do a round of runs that takes at most this long here (by the recorded runs' median duration)")
       ("merge", po::value<std::vector<std::string>>()->composing(),
        "with --no-runs: first merge this shard database into --db (repeatable; as `maskfarm merge`)")
       ("shard", po::value<std::string>(), "I/N: do only shard I of the pending runs, into --db (needs --from)")
@@ -88,6 +90,9 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                       a.progress = !v.count("quiet");
                       if (v.count("cache")) a.cache_dir = v["cache"].as<std::string>();
                       a.no_runs = v.count("no-runs") > 0;
+                      a.step_seconds = v["step-seconds"].as<double>();
+                      if (a.step_seconds < 0) throw std::invalid_argument("--step-seconds must be >= 0");
+                      if (a.step_seconds > 0 && !a.no_runs) throw std::invalid_argument("--step-seconds goes with --no-runs");
                       return RunAnnotate(a, v);
                     }, &positional);
 }

@@ -28,6 +28,8 @@ int SlurmCommand(const std::vector<std::string>& args) {
       ("time", po::value<std::string>(), "sbatch --time, per task")
       ("sbatch-arg", po::value<std::vector<std::string>>(), "one more sbatch option (repeatable), given as --sbatch-arg=--account=lab")
       ("scratch", po::value<std::string>()->default_value(defaults.scratch), "node-local scratch (shell words, evaluated on the node)")
+      ("cycle-seconds", po::value<double>()->default_value(defaults.cycle_seconds),
+       "what a cycle of shards costs beyond its runs (queueing, start-up): rounds the step can do in less, it does itself (0: none)")
       ("max-cycles", po::value<int>()->default_value(defaults.max_cycles), "give up after this many cycles")
       ("cycle", po::value<int>()->default_value(0), "(used by the step) the cycle to start")
       ("submit", "submit the next cycle (without it, only write the scripts and say how)");
@@ -46,6 +48,7 @@ int SlurmCommand(const std::vector<std::string>& args) {
                       if (v.count("time")) s.time = v["time"].as<std::string>();
                       if (v.count("sbatch-arg")) s.sbatch_args = v["sbatch-arg"].as<std::vector<std::string>>();
                       s.scratch = v["scratch"].as<std::string>();
+                      s.cycle_seconds = v["cycle-seconds"].as<double>();
                       s.max_cycles = v["max-cycles"].as<int>();
                       s.cycle = v["cycle"].as<int>();
                       s.submit = v.count("submit") > 0;

@@ -24,6 +24,7 @@ namespace {
 struct ShardedJob {
   const FarmDir& dir;
   std::string main;
+  std::string step_options = "";  // more options of the step (annotate --no-runs)
 
   std::string ShardArgs(int index, int count, const std::string& shard) const {
     return "annotate " + (dir.root / "dataset").string() + " --config " + (dir.root / "farm.json").string() +
@@ -34,7 +35,7 @@ struct ShardedJob {
     return (dir.root / ("shard-" + std::to_string(cycle) + "-" + std::to_string(index) + ".sqlite")).string();
   }
   void Advance() const {
-    const CommandResult r = RunMaskfarm(dir.Args(main) + " --no-runs");
+    const CommandResult r = RunMaskfarm(dir.Args(main) + " --no-runs" + step_options);
     INFO(r.out);
     REQUIRE(r.exit_code == 0);
   }
@@ -75,6 +76,21 @@ TEST_CASE("shards: an annotation done in shards and merged equals the plain one"
   }
   REQUIRE(Fingerprint(job.main) == Fingerprint(dir.Db("plain.sqlite")));
   REQUIRE(Database(job.main, Database::Mode::kReadOnly).IntegrityOk());
+}
+
+TEST_CASE("shards: a step given --step-seconds does the short rounds itself, with the same result", "[shard]") {
+  const FarmDir dir("shards-step", {"late-mover"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("plain.sqlite"))).exit_code == 0);
+  // Long enough for every round after the samples (a few dozen runs of a fraction of a second).
+  const ShardedJob job{dir, dir.Db("main.sqlite"), " --step-seconds 1000"};
+  job.Advance();  // no run recorded yet to tell how long a round takes: the samples wait for shards
+  REQUIRE(Database(job.main, Database::Mode::kReadOnly).Runs("late-mover").empty());
+  job.Cycle(0, 2);
+  REQUIRE(job.Labelled());
+  REQUIRE(Fingerprint(job.main) == Fingerprint(dir.Db("plain.sqlite")));
+  const CommandResult wrong = RunMaskfarm(dir.Args(dir.Db("other.sqlite")) + " --step-seconds 5");
+  REQUIRE(wrong.exit_code == 1);
+  REQUIRE_THAT(wrong.out, Catch::Contains("--step-seconds goes with --no-runs"));
 }
 
 TEST_CASE("shards: killed mid-way and run again, merged twice, or from another config", "[shard]") {

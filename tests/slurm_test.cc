@@ -57,15 +57,16 @@ std::string Logs(const fs::path& dir) {
   return all;
 }
 
-// Submits the chain of `dir`'s dataset into `main` (2 tasks of 1 CPU) and waits until Slurm holds
-// none of its jobs, calling `while_queued` meanwhile. The deadline only keeps a broken chain from
-// hanging the suite; nothing is judged by time. Returns the chain's logs.
-std::string RunChain(const FarmDir& dir, const std::string& main, const std::function<void()>& while_queued) {
+// Submits the chain of `dir`'s dataset into `main` (2 tasks of 1 CPU, and `options`) and waits
+// until Slurm holds none of its jobs, calling `while_queued` meanwhile. The deadline only keeps a
+// broken chain from hanging the suite; nothing is judged by time. Returns the chain's logs.
+std::string RunChain(const FarmDir& dir, const std::string& main, const std::function<void()>& while_queued,
+                     const std::string& options = "") {
   REQUIRE(QueuedJobs(main) == 0);  // no chain of an earlier run of this test still writes here
   const CommandResult submitted =
       RunMaskfarm("slurm " + (dir.root / "dataset").string() + " --db " + main + " --config " +
                   (dir.root / "farm.json").string() + " --tasks 2 --cpus-per-task 1 --scratch " +
-                  (dir.root / "scratch").string() + " --submit");
+                  (dir.root / "scratch").string() + " --submit" + options);
   INFO(submitted.out);
   REQUIRE(submitted.exit_code == 0);
   REQUIRE_THAT(submitted.out, Catch::Contains("cycle 0: step"));
@@ -76,6 +77,15 @@ std::string RunChain(const FarmDir& dir, const std::string& main, const std::fun
   }
   REQUIRE(QueuedJobs(main) == 0);
   return Logs(main + ".slurm/logs");
+}
+
+// How many steps the chain ran (each writes a log of its own).
+int StepLogs(const std::string& main) {
+  int steps = 0;
+  for (const auto& entry : fs::directory_iterator(main + ".slurm/logs")) {
+    steps += entry.path().filename().string().rfind("step-", 0) == 0;
+  }
+  return steps;
 }
 
 }  // namespace
@@ -90,6 +100,7 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   const std::string main = dir.Db("main.sqlite");
   // The chain ends when the last step finds every sequence labelled and submits nothing;
   // `status` reads MAIN while the chain runs (each step replaces it whole).
+  // --cycle-seconds 0: every round goes to shards, a cycle each.
   int status_reads = 0;
   const std::string logs = RunChain(dir, main, [&] {
     if (!fs::exists(main)) return;
@@ -97,9 +108,10 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
     INFO(during.out);
     REQUIRE(during.exit_code == 0);
     ++status_reads;
-  });
+  }, " --cycle-seconds 0");
   INFO(logs);
   REQUIRE(status_reads > 0);
+  REQUIRE(StepLogs(main) > 4);
   REQUIRE_THAT(logs, Catch::Contains("is labelled in " + main));
   REQUIRE(Fingerprint(main) == Fingerprint(dir.Db("plain.sqlite")));
   REQUIRE(Database(main, Database::Mode::kReadOnly).IntegrityOk());
@@ -107,6 +119,22 @@ TEST_CASE("slurm: a dataset annotated through maskfarm slurm --submit equals a p
   const CommandResult status = RunMaskfarm("status --db " + main + " --json");
   REQUIRE(status.exit_code == 0);
   REQUIRE_THAT(status.out, Catch::Contains("\"stage\":\"labelled\""));
+}
+
+TEST_CASE("slurm: the step does the rounds shorter than a cycle's cost itself", "[slurm]") {
+  if (!SlurmIsUp()) {
+    MASKFARM_SKIP("no Slurm cluster (scripts/test.sh starts one as root; MASKFARM_SLURM is not 1)");
+    return;
+  }
+  const FarmDir dir("slurm-short-rounds", {"late-mover"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db("plain.sqlite"))).exit_code == 0);
+  const std::string main = dir.Db("main.sqlite");
+  const std::string logs = RunChain(dir, main, [] {});  // the default cost: 60 s
+  INFO(logs);
+  REQUIRE_THAT(logs, Catch::Contains("is labelled in " + main));
+  // The first step draws the samples; the shards run them; the second step does the rest.
+  REQUIRE(StepLogs(main) == 2);
+  REQUIRE(Fingerprint(main) == Fingerprint(dir.Db("plain.sqlite")));
 }
 
 TEST_CASE("slurm: the scripts are written, and say how to submit them, without --submit", "[slurm]") {
