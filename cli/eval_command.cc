@@ -58,22 +58,24 @@ int Evaluate(const po::variables_map& v) {
   options.association = v.count("assoc") ? ParseAssociationKind(v["assoc"].as<std::string>())
                         : stamped        ? AssociationKind::kTum
                                          : AssociationKind::kIndex;
-  // Duplicate ground-truth stamps are resolved as the tool whose association we replicate does.
-  const DuplicateStamps gt_duplicates = options.association == AssociationKind::kTum
-                                            ? DuplicateStamps::kKeepLast
-                                            : DuplicateStamps::kKeepFirst;
+  // Duplicate stamps are resolved as the tool whose association we replicate does: TUM's scripts
+  // keep the last pose of a stamp (a dict), evo keeps every pose and pairs each of the shorter
+  // trajectory with the first nearest of the longer.
+  const DuplicateStamps duplicates = options.association == AssociationKind::kTum
+                                         ? DuplicateStamps::kKeepLast
+                                         : DuplicateStamps::kKeepAll;
   const Trajectory reference =
-      ReadTrajectory(v["gt"].as<std::string>(), gt_format, Optional(v, "gt-times"), gt_duplicates);
+      ReadTrajectory(v["gt"].as<std::string>(), gt_format, Optional(v, "gt-times"), duplicates);
   Trajectory estimate;
   try {
-    estimate = ReadTrajectory(v["est"].as<std::string>(), est_format, Optional(v, "est-times"));
+    estimate = ReadTrajectory(v["est"].as<std::string>(), est_format, Optional(v, "est-times"), duplicates);
   } catch (const EmptyTrajectoryError& e) {
     // A SLAM that tracked no frame writes no pose: that is a score (TR = 0), not a bad file.
     std::cerr << "maskfarm eval: warning: " << e.what() << ": scored as no tracked frame\n";
     estimate.has_stamps = stamped;
   }
-  for (const std::string& warning : reference.warnings) {
-    std::cerr << "maskfarm eval: warning: " << warning << "\n";
+  for (const Trajectory* t : {&reference, static_cast<const Trajectory*>(&estimate)}) {
+    for (const std::string& warning : t->warnings) std::cerr << "maskfarm eval: warning: " << warning << "\n";
   }
   if (v.count("max-dt")) options.max_dt = v["max-dt"].as<double>();
   const TrajectoryEvaluation evaluation = EvaluateTrajectory(reference, estimate, options);

@@ -79,6 +79,7 @@ std::vector<std::pair<size_t, size_t>> NearestPairs(const std::vector<double>& s
     if (upper > 0 && std::abs(longer[upper - 1] - t) <= std::abs(longer[best] - t)) {
       best = upper - 1;
     }
+    while (best > 0 && longer[best - 1] == longer[best]) --best;  // the first of equal stamps
     if (std::abs(longer[best] - t) <= max_dt) pairs.emplace_back(s, best);
   }
   return pairs;

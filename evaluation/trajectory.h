@@ -32,7 +32,9 @@ enum class TrajectoryFormat { kTum, kKitti, kEuroc };
 // What a reader does with two poses that carry the same stamp. Real ground-truth files have them
 // (TUM fr2/desk has one), and the reference tools differ: evaluate_ate.py reads the file into a
 // dict, so the later pose wins; evo keeps both and its nearest-stamp search always finds the first.
-enum class DuplicateStamps { kError, kKeepFirst, kKeepLast };
+// What a reader does with poses that share a stamp: refuse the file, keep one of them (TUM's
+// tools read a file into a dict keyed by stamp: the last wins), or keep them all (evo).
+enum class DuplicateStamps { kError, kKeepFirst, kKeepLast, kKeepAll };
 
 TrajectoryFormat ParseTrajectoryFormat(const std::string& name);  // "tum", "kitti", "euroc"
 std::string FormatName(TrajectoryFormat format);

@@ -139,6 +139,15 @@ void ResolveDuplicates(const std::string& path, const std::vector<Row>& rows,
     CheckIncreasing(path, rows, stamps);
     return;
   }
+  if (policy == DuplicateStamps::kKeepAll) {
+    for (size_t i = 1; i < stamps.size(); ++i) {
+      if (stamps[i] != stamps[i - 1]) continue;
+      trajectory.warnings.push_back(path + ":" + std::to_string(rows[i].line) + ": duplicate timestamp " +
+                                    rows[i].tokens[0] + " (also on line " + std::to_string(rows[i - 1].line) +
+                                    "), both poses kept (as evo does)");
+    }
+    return;
+  }
   Trajectory kept;
   kept.has_stamps = trajectory.has_stamps;
   for (size_t i = 0; i < stamps.size(); ++i) {

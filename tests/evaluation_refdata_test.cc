@@ -70,11 +70,12 @@ TEST_CASE("ATE on the reference trajectories equals evo and evaluate_ate.py", "[
     options.association = row.association;
     options.max_dt = row.association == AssociationKind::kIndex ? -1 : row.max_dt;
     options.alignment = row.alignment;
+    // As maskfarm eval reads them: TUM's tools keep the last pose of a stamp, evo every pose.
     const DuplicateStamps duplicates = row.association == AssociationKind::kTum
                                            ? DuplicateStamps::kKeepLast
-                                           : DuplicateStamps::kKeepFirst;
+                                           : DuplicateStamps::kKeepAll;
     const Trajectory gt = ReadTrajectory(*gt_path, row.format, "", duplicates);
-    const Trajectory est = ReadTrajectory(*est_path, row.format);
+    const Trajectory est = ReadTrajectory(*est_path, row.format, "", duplicates);
     const TrajectoryEvaluation result = EvaluateTrajectory(gt, est, options);
     INFO(row.gt << " vs " << row.est << ", " << AssociationName(row.association) << " "
                 << row.max_dt << ", " << AlignmentName(row.alignment));

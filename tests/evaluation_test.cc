@@ -212,3 +212,36 @@ TEST_CASE("KITTI poses with and without times, and EuRoC CSV", "[evaluation][io]
   REQUIRE(e.orientations[0].w() == Approx(0.534 / std::sqrt(0.534 * 0.534 + 0.153 * 0.153 +
                                                             0.827 * 0.827 + 0.082 * 0.082)));
 }
+
+// tests/data/duplicate_stamps (made by make_files.py there, which says how): the estimate is the
+// ground truth moved by a rigid transform T, except that the stamp 1.502 s appears twice (17-digit
+// stamps that round to the same double, as in evo's V102.txt) with the poses T(p + d) and T(p - d),
+// |d| = 5 cm; the ground truth repeats 1.500 s with a copy 5 m off; one estimated pose has no
+// ground truth within 10 ms. evo (file_interface reads every line; sync.associate_trajectories
+// pairs each pose of the shorter trajectory with np.argmin of |dt| over the longer, the first of
+// equal stamps, when <= 0.01 s) makes 22 pairs: 20 exact, the two duplicates each |d| away. The +d
+// and -d cancel in Umeyama's means and cross-covariance, so the SE(3) alignment is T exactly, and:
+// RMSE = 0.05 sqrt(2/22), mean = 0.1/22, median 0, max 0.05.
+TEST_CASE("duplicate stamps are kept and associated as evo does", "[evaluation][io]") {
+  const std::string dir = std::string(MASKFARM_SOURCE_DIR) + "/tests/data/duplicate_stamps/";
+  REQUIRE_THROWS_WITH(ReadTumTrajectory(dir + "est.txt"), Catch::Contains("est.txt:13: duplicate timestamp"));
+  const Trajectory reference = ReadTumTrajectory(dir + "gt.txt", DuplicateStamps::kKeepAll);
+  const Trajectory estimate = ReadTumTrajectory(dir + "est.txt", DuplicateStamps::kKeepAll);
+  REQUIRE(reference.Size() == 202);
+  REQUIRE(estimate.Size() == 23);
+  REQUIRE(estimate.warnings.size() == 1);
+  REQUIRE_THAT(estimate.warnings[0], Catch::Contains("est.txt:13: duplicate timestamp 1.502e+00 (also on line 12)"));
+  EvaluationOptions options;
+  options.association = AssociationKind::kNearest;
+  options.alignment = AlignmentKind::kSe3;
+  const TrajectoryEvaluation e = EvaluateTrajectory(reference, estimate, options);
+  REQUIRE(e.Matched() == 22);
+  REQUIRE(e.ate.has_value());
+  CHECK(e.ate->rmse == Approx(0.05 * std::sqrt(2.0 / 22)).margin(1e-8));
+  CHECK(e.ate->mean == Approx(0.1 / 22).margin(1e-8));
+  CHECK(e.ate->median == Approx(0.0).margin(1e-8));
+  CHECK(e.ate->max == Approx(0.05).margin(1e-8));
+  // Keeping one pose of each stamp instead is what TUM's tools do, and gives another answer.
+  const Trajectory first = ReadTumTrajectory(dir + "est.txt", DuplicateStamps::kKeepFirst);
+  REQUIRE(EvaluateTrajectory(reference, first, options).Matched() == 21);
+}
