@@ -75,7 +75,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
       c.backend = b.get<std::string>();
     } else if (b.is_object()) {
       static const std::set<std::string> backend_keys = {"type", "command", "trajectory_format",
-                                                         "mask_margin"};
+                                                         "mask_margin", "time_scale"};
       for (const auto& [key, value] : b.items()) {
         if (!backend_keys.count(key)) Bad(source, "unknown key 'backend." + key + "'");
       }
@@ -83,6 +83,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
       c.command.command = Get<std::string>(b, "command", source);
       if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
       if (b.contains("mask_margin")) c.command.mask_margin = Get<int>(b, "mask_margin", source);
+      if (b.contains("time_scale")) c.command.time_scale = Get<double>(b, "time_scale", source);
     } else {
       Bad(source, "'backend' must be \"orbvo\" or an object {\"type\": \"command\", \"command\": ...}");
     }
@@ -125,6 +126,9 @@ nlohmann::json FarmConfig::ToJson() const {
                     {"command", command.command},
                     {"trajectory_format", command.trajectory_format},
                     {"mask_margin", command.mask_margin}};
+    // Only when set: configs (and their hashes) from before the key stay what they were. It is
+    // part of the hash because a SLAM with threads of its own may track differently unslept.
+    if (command.time_scale != 1.0) j["backend"]["time_scale"] = command.time_scale;
   }
   return j;
 }
@@ -138,11 +142,14 @@ void FarmConfig::Check() const {
   aggregation.thresholds = thresholds;
   aggregation.Check();
   if (lambda && !(*lambda > 0 && std::isfinite(*lambda))) throw std::invalid_argument("lambda must be > 0");
-  if (backend != "orbvo" && backend != "command") {
-    throw std::invalid_argument("backend must be \"orbvo\" or \"command\", got '" + backend + "'");
+  if (backend != "orbvo" && backend != "command" && backend != "server") {
+    throw std::invalid_argument("backend must be \"orbvo\", \"command\" or \"server\", got '" + backend + "'");
   }
-  if (backend == "command" && command.command.empty()) {
-    throw std::invalid_argument("the command backend needs 'command'");
+  if (backend != "orbvo" && command.command.empty()) {
+    throw std::invalid_argument("the " + backend + " backend needs 'command'");
+  }
+  if (!(command.time_scale >= 1.0) || !std::isfinite(command.time_scale)) {
+    throw std::invalid_argument("backend.time_scale must be >= 1");
   }
   if (command.trajectory_format != "tum" && command.trajectory_format != "kitti") {
     throw std::invalid_argument("backend.trajectory_format must be tum or kitti");

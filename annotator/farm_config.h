@@ -11,7 +11,8 @@
 
 namespace maskfarm {
 
-// An external SLAM driven as a black box, one process per run.
+// An external SLAM driven as a black box: one process per run ("command"), or one per worker
+// that is handed run after run ("server"; slam_runner/server_backend.h has the protocol).
 struct CommandBackendConfig {
   // Placeholders: {sequence} the masked sequence view folder, {list} its frame list file
   // (rgb.txt, or the TUM association file for RGB-D), {output} the trajectory to write, {seed},
@@ -19,6 +20,9 @@ struct CommandBackendConfig {
   std::string command;
   std::string trajectory_format = "tum";  // or "kitti" (one pose per frame, in order)
   int mask_margin = 4;                    // dilation of semantic masks in the masked images, px
+  // The view's list stamps run this many times faster than the recording (mapped back when the
+  // trajectory is read), so that a SLAM example that sleeps to the stamps does not wait.
+  double time_scale = 1.0;
 };
 
 struct FarmConfig {
@@ -31,7 +35,7 @@ struct FarmConfig {
   double sigma_r = 0.005;
   std::optional<double> lambda;  // USM, 1/m; default 10, or 0.1 for KITTI
   uint64_t seed = 0;
-  std::string backend = "orbvo";  // or "command"
+  std::string backend = "orbvo";  // or "command" (a process per run), "server" (one per worker)
   CommandBackendConfig command;
   std::string mode;               // "rgbd", "stereo", "mono"; empty: the sequence's own
   double run_timeout = 600.0;     // seconds; a run taking longer is killed and scored as failed

@@ -107,8 +107,10 @@ void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const st
   if (runs.empty()) return;
   if (!pool_) StartWorkers();
   Progress progress(what, static_cast<long>(runs.size()), progress_);
-  const double timeout =
-      config_.backend == "command" ? config_.run_timeout + 60.0 : config_.run_timeout;
+  // An external SLAM's own timeout comes first; a server may also take run_timeout to get ready.
+  const double timeout = config_.backend == "orbvo"     ? config_.run_timeout
+                         : config_.backend == "server" ? 2 * config_.run_timeout + 60.0
+                                                       : config_.run_timeout + 60.0;
   std::vector<int> attempts(runs.size(), 0);
   // A few tasks ahead of the workers, not all: a task carries its mask (700 kB at 10^5 frames).
   size_t submitted = 0;

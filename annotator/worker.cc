@@ -6,6 +6,7 @@
 #include "annotator/run_scoring.h"
 #include "dataset/sequence_reader.h"
 #include "slam_runner/command_backend.h"
+#include "slam_runner/server_backend.h"
 #include "slam_runner/orbvo.h"
 
 #include <filesystem>
@@ -37,7 +38,9 @@ std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmCon
   // Keyed by what shapes a masked image besides the data (the work folder is keyed by that).
   options.view.cache_dir = worker.workdir + "/masked-m" + std::to_string(config.command.mask_margin);
   options.view.mask_margin = config.command.mask_margin;
+  options.view.time_scale = config.command.time_scale;
   std::filesystem::create_directories(options.work_dir);
+  if (config.backend == "server") return std::make_unique<ServerBackend>(options);
   return std::make_unique<CommandBackend>(options);
 }
 

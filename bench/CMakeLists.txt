@@ -22,3 +22,9 @@ add_executable(shard_bench shard_bench.cc)
 target_link_libraries(shard_bench PRIVATE maskfarm_db)
 target_compile_definitions(shard_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
 add_dependencies(shard_bench maskfarm)
+
+add_executable(external_bench external_bench.cc)
+target_link_libraries(external_bench PRIVATE maskfarm_dataset maskfarm_slam_runner)
+target_compile_definitions(external_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
+                                                  MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(external_bench maskfarm)

@@ -66,6 +66,9 @@ int RunCommand(const std::string& name, const std::string& synopsis,
   }
   try {
     return body(values);
+  } catch (const po::error& e) {  // a usage error only the command can see
+    std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n" << usage << options;
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n";
     return kExitFailure;

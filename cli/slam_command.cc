@@ -94,22 +94,70 @@ int RunSlam(const po::variables_map& v) {
   return kExitOk;
 }
 
+// One run of the server protocol (slam_runner/server_backend.h): orbvo on the (already masked)
+// view, its trajectory written where asked.
+void ServeRun(const std::vector<std::string>& request, const po::variables_map& v) {
+  if (request.size() != 5) {
+    throw std::runtime_error("expected 'maskfarm run<TAB>seed<TAB>view<TAB>list<TAB>output', got " +
+                             std::to_string(request.size()) + " fields");
+  }
+  const Sequence sequence = ReadSequence(request[2]);
+  FeatureCacheOptions cache_options;
+  cache_options.mode = v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
+  const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
+  const TemporalMask none(sequence.Frames(), sequence.Classes(), 0);  // the view's images are masked
+  const RunResult run = RunOrbvo(cache, sequence.calibration, none, std::stoull(request[1]), OrbvoOptions{});
+  WriteTumTrajectory(request[4], RunTrajectory(sequence, run));
+}
+
+// `maskfarm slam --serve`: the embedded SLAM as a SLAM server, one run per line on stdin until EOF.
+int Serve(const po::variables_map& v) {
+  std::cout << "maskfarm ready" << std::endl;
+  for (std::string line; std::getline(std::cin, line);) {
+    std::vector<std::string> request;
+    for (size_t at = 0;;) {
+      const size_t tab = line.find('\t', at);
+      request.push_back(line.substr(at, tab - at));
+      if (tab == std::string::npos) break;
+      at = tab + 1;
+    }
+    try {
+      if (request[0] != "maskfarm run") throw std::runtime_error("unknown request '" + line.substr(0, 60) + "'");
+      ServeRun(request, v);
+      std::cout << "maskfarm done" << std::endl;
+    } catch (const std::exception& e) {
+      std::string why = e.what();
+      for (char& c : why) c = c == '\n' ? ' ' : c;
+      std::cout << "maskfarm failed " << why << std::endl;
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int SlamCommand(const std::vector<std::string>& args) {
   po::options_description options("slam options");
   options.add_options()
-      ("sequence", po::value<std::string>()->required(), "sequence directory")
+      ("sequence", po::value<std::string>(), "sequence directory")
+      ("serve", "be a SLAM server (backend type \"server\"): read runs on stdin, one per line, until EOF")
       ("mode", po::value<std::string>(), "rgbd, stereo or mono (default: the sequence's)")
       ("mask-none", "apply no semantic mask (default)")
       ("mask-all", "apply every class's mask on every frame")
       ("mask", po::value<std::string>(), "temporal mask file: one line in `maskfarm sample` format")
       ("seed", po::value<unsigned long long>()->default_value(0), "RANSAC seed of the run")
-      ("out", po::value<std::string>()->required(), "trajectory to write (TUM format)")
+      ("out", po::value<std::string>(), "trajectory to write (TUM format)")
       ("cache", po::value<std::string>(), "feature cache file: loaded if present, else built and saved")
       ("lambda", po::value<double>(), "USM lambda, 1/m (default 10, 0.1 for KITTI)")
       ("json", "print one JSON object");
-  return RunCommand("slam", "--sequence DIR --out TRAJ.txt [options]", options, args, RunSlam);
+  return RunCommand("slam", "--sequence DIR --out TRAJ.txt [options]\n       maskfarm slam --serve [--mode M]",
+                    options, args, [](const po::variables_map& v) {
+                      if (v.count("serve")) return Serve(v);
+                      for (const char* required : {"sequence", "out"}) {
+                        if (!v.count(required)) throw po::required_option(required);
+                      }
+                      return RunSlam(v);
+                    });
 }
 
 }  // namespace maskfarm

@@ -6,7 +6,9 @@ maskfarm_library(maskfarm_slam_runner
   orbvo.cc
   slam_backend.cc
   masked_view.cc
-  command_backend.cc)
+  guarded_process.cc
+  command_backend.cc
+  server_backend.cc)
 target_link_libraries(maskfarm_slam_runner
   PUBLIC maskfarm_core maskfarm_dataset maskfarm_evaluation Eigen3::Eigen ${MASKFARM_OPENCV_LIBS}
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json)

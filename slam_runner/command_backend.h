@@ -2,9 +2,11 @@
 // Any SLAM binary as a black box: one process per run, fed a masked sequence view, read back
 // through the trajectory file it writes (docs/orbslam2.md shows ORB-SLAM2's examples plugged in).
 
+#include "slam_runner/guarded_process.h"
 #include "slam_runner/masked_view.h"
 #include "slam_runner/slam_backend.h"
 
+#include <filesystem>
 #include <string>
 
 namespace maskfarm {
@@ -30,15 +32,20 @@ class CommandBackend : public SlamBackend {
   RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) override;
 
  private:
+  int RunCommand(const std::vector<Placeholder>& values, const std::filesystem::path& log) const;
+
   CommandBackendOptions options_;
   int runs_ = 0;
 };
 
-// `value` as one word of /bin/sh: in single quotes, each ' written as '\''.
-std::string ShellQuote(const std::string& value);
 
-// Substitutes each {name} placeholder with ShellQuote(value); unknown ones are left as they are.
-using Placeholder = std::pair<std::string, std::string>;
-std::string ExpandCommand(const std::string& command, const std::vector<Placeholder>& values);
+// Reads the trajectory a run wrote to `output` into `result.frames` (stamps mapped back through
+// `clock`). No file, or one that is not a trajectory, makes the run failed, saying why in its log
+// tail; an empty one is a run that tracked nothing.
+void CollectTrajectory(const Sequence& sequence, const std::string& output, const std::string& format,
+                       const ViewClock& clock, RunResult& result);
+
+// The last `bytes` of a file (all of it when shorter; nothing when it cannot be read).
+std::string FileTail(const std::string& path, size_t bytes);
 
 }  // namespace maskfarm

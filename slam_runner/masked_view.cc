@@ -68,6 +68,9 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
   fs::create_directories(dir);
   SequenceView view;
   view.directory = dir.string();
+  view.clock = {sequence.frames.empty() ? 0.0 : sequence.frames.front().stamp, options.time_scale};
+  // Compressed stamps get more digits: the SLAM's are mapped back `scale` times coarser.
+  const char* stamp_format = options.time_scale == 1 ? "%.6f" : "%.9f";
   const Calibration& c = sequence.calibration;
   std::vector<std::string> images;
   for (int f = 0; f < sequence.Frames(); ++f) {
@@ -86,7 +89,8 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
       if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
         fs::create_symlink(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
       }
-      std::snprintf(stamp, sizeof stamp, "%.6e\n", sequence.frames[static_cast<size_t>(f)].stamp);
+      std::snprintf(stamp, sizeof stamp, options.time_scale == 1 ? "%.6e\n" : "%.9e\n",
+                    view.clock.View(sequence.frames[static_cast<size_t>(f)].stamp));
       times += stamp;
     }
     WriteFileAtomically(dir / "times.txt", times);
@@ -108,7 +112,7 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
-    std::snprintf(stamp, sizeof stamp, "%.6f", frame.stamp);
+    std::snprintf(stamp, sizeof stamp, stamp_format, view.clock.View(frame.stamp));
     const std::string image = link("rgb", f, images[static_cast<size_t>(f)]);
     rgb += std::string(stamp) + " " + image + "\n";
     if (!frame.depth.empty() && mode == SensorMode::kRgbd) {

@@ -14,6 +14,17 @@ namespace maskfarm {
 struct MaskedViewOptions {
   std::string cache_dir;  // masked images: <cache_dir>/<combination>/<frame stem>.png
   int mask_margin = 4;    // dilation, pixels
+  double time_scale = 1;  // the lists' stamps run this many times faster (ViewClock)
+};
+
+// The stamps of a view's lists: the recording's, compressed `scale` times about the first frame's
+// stamp, so that an example program that sleeps from stamp to stamp (ORB-SLAM2's do) sleeps that
+// much less. Stamps written back by the SLAM are mapped back with Original.
+struct ViewClock {
+  double origin = 0;  // the first frame's stamp: unchanged
+  double scale = 1;
+  double View(double stamp) const { return origin + (stamp - origin) / scale; }
+  double Original(double view_stamp) const { return origin + (view_stamp - origin) * scale; }
 };
 
 // The masked image of `frame` with the classes of bit set `classes` applied (rendered on first
@@ -25,6 +36,7 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
 struct SequenceView {
   std::string directory;  // a sequence folder maskfarm (and ORB-SLAM2's examples) can read
   std::string list;       // rgb.txt; the TUM association file for RGB-D; times.txt for KITTI
+  ViewClock clock;        // of the lists' stamps
 };
 
 // Writes the view of one run into `directory` (created).
