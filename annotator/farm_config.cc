@@ -38,7 +38,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (!json.is_object()) Bad(source, "the config must be a JSON object");
   static const std::set<std::string> known = {"samples", "runs", "k0", "k1", "thresholds",
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
-                                              "mode", "run_timeout", "retries", "features",
+                                              "mode", "run_timeout", "retries", "features", "lost",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
                                               "method", "refine_budget"};
   for (const auto& [key, value] : json.items()) {
@@ -58,6 +58,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("run_timeout")) c.run_timeout = Get<double>(json, "run_timeout", source);
   if (json.contains("retries")) c.retries = Get<int>(json, "retries", source);
   if (json.contains("features")) c.features = Get<int>(json, "features", source);
+  if (json.contains("lost")) c.lost = Get<std::string>(json, "lost", source);
   if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
   if (json.contains("method")) c.method = Get<std::string>(json, "method", source);
   if (json.contains("refine_budget") && !json.at("refine_budget").is_null()) {
@@ -112,7 +113,7 @@ nlohmann::json FarmConfig::ToJson() const {
   nlohmann::json j = {{"samples", samples}, {"runs", runs},           {"k0", k0},
                       {"k1", k1},           {"thresholds", thresholds}, {"sigma_a", sigma_a},
                       {"sigma_r", sigma_r}, {"seed", seed},           {"run_timeout", run_timeout},
-                      {"retries", retries}, {"features", features},
+                      {"retries", retries}, {"features", features}, {"lost", lost},
                       {"label_min_runs", label_min_runs}, {"max_failure_rate", max_failure_rate}};
   j["lambda"] = lambda ? nlohmann::json(*lambda) : nlohmann::json(nullptr);
   j["mode"] = mode;
@@ -160,6 +161,9 @@ void FarmConfig::Check() const {
   if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
   if (retries < 0) throw std::invalid_argument("retries must be >= 0");
   if (features < 50) throw std::invalid_argument("features must be >= 50");
+  if (lost != "relocalize" && lost != "reinit") {
+    throw std::invalid_argument("lost must be \"relocalize\" or \"reinit\", got '" + lost + "'");
+  }
   if (method != "paper" && method != "joint" && method != "refined") {
     throw std::invalid_argument("method must be \"paper\", \"joint\" or \"refined\", got '" +
                                 method + "'");

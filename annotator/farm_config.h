@@ -41,6 +41,7 @@ struct FarmConfig {
   double run_timeout = 600.0;     // seconds; a run taking longer is killed and scored as failed
   int retries = 1;                // re-tries of a run whose process crashed or hung
   int features = 1000;            // orbvo: features per frame
+  std::string lost = "relocalize";  // orbvo's tracking-loss rule: "relocalize" (ORB-SLAM2's) or "reinit"
   // Project threshold candidates onto E(l, k0, k1), so labels change no faster than the samples
   // do (docs/method.md); false: the paper's raw [R >= t] columns.
   bool label_min_runs = true;

@@ -22,6 +22,7 @@ std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmCon
   if (config.backend == "orbvo") {
     OrbvoOptions orbvo;
     orbvo.features = config.features;
+    orbvo.lost = ParseLostRule(config.lost);
     FeatureCacheOptions cache;
     cache.mode = mode;
     auto backend = std::make_unique<OrbvoBackend>(orbvo, cache);

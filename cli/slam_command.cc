@@ -61,8 +61,9 @@ int RunSlam(const po::variables_map& v) {
                              "sequence or mode");
   }
 
-  const RunResult run = RunOrbvo(cache, sequence.calibration, mask,
-                                 v["seed"].as<unsigned long long>(), OrbvoOptions{});
+  OrbvoOptions orbvo;
+  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
+  const RunResult run = RunOrbvo(cache, sequence.calibration, mask, v["seed"].as<unsigned long long>(), orbvo);
   const Trajectory trajectory = RunTrajectory(sequence, run);
   WriteTumTrajectory(v["out"].as<std::string>(), trajectory);
 
@@ -106,7 +107,9 @@ void ServeRun(const std::vector<std::string>& request, const po::variables_map& 
   cache_options.mode = v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
   const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
   const TemporalMask none(sequence.Frames(), sequence.Classes(), 0);  // the view's images are masked
-  const RunResult run = RunOrbvo(cache, sequence.calibration, none, std::stoull(request[1]), OrbvoOptions{});
+  OrbvoOptions orbvo;
+  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
+  const RunResult run = RunOrbvo(cache, sequence.calibration, none, std::stoull(request[1]), orbvo);
   WriteTumTrajectory(request[4], RunTrajectory(sequence, run));
 }
 
@@ -146,6 +149,7 @@ int SlamCommand(const std::vector<std::string>& args) {
       ("mask-all", "apply every class's mask on every frame")
       ("mask", po::value<std::string>(), "temporal mask file: one line in `maskfarm sample` format")
       ("seed", po::value<unsigned long long>()->default_value(0), "RANSAC seed of the run")
+      ("lost", po::value<std::string>()->default_value("relocalize"), "tracking loss: relocalize (as ORB-SLAM2) or reinit")
       ("out", po::value<std::string>(), "trajectory to write (TUM format)")
       ("cache", po::value<std::string>(), "feature cache file: loaded if present, else built and saved")
       ("lambda", po::value<double>(), "USM lambda, 1/m (default 10, 0.1 for KITTI)")

@@ -1,5 +1,6 @@
 #include "slam_runner/orbvo.h"
 
+#include "core/enum_names.h"
 #include "slam_runner/feature_selection.h"
 #include "slam_runner/hamming.h"
 #include "slam_runner/image_grid.h"
@@ -15,7 +16,18 @@
 
 namespace maskfarm {
 
+namespace {
+
+constexpr EnumName<OrbvoOptions::LostRule> kLostRuleNames[] = {
+    {OrbvoOptions::LostRule::kRelocalize, "relocalize"}, {OrbvoOptions::LostRule::kReinit, "reinit"}};
+
+}  // namespace
+
+OrbvoOptions::LostRule ParseLostRule(const std::string& name) { return ParseName(kLostRuleNames, name, "lost rule"); }
+std::string LostRuleName(OrbvoOptions::LostRule rule) { return NameOf(kLostRuleNames, rule); }
+
 void OrbvoOptions::Check() const {
+  if (reset_max_keyframes < 0) throw std::invalid_argument("orbvo reset_max_keyframes must be >= 0");
   if (features < 50) throw std::invalid_argument("orbvo features must be >= 50");
   if (min_tracking_inliers < 6) throw std::invalid_argument("orbvo min_tracking_inliers must be >= 6");
   if (local_keyframes < 1) throw std::invalid_argument("orbvo local_keyframes must be >= 1");
@@ -117,7 +129,10 @@ class Tracker {
       return;
     }
     PnpResult estimate;
-    if (TrackLocalMap(estimate) || Relocalize(estimate)) {
+    // Lost, as ORB-SLAM2: only relocalisation brings the run back.
+    const bool tracked = lost_ ? Relocalize(estimate) : TrackLocalMap(estimate) || Relocalize(estimate);
+    if (tracked) {
+      lost_ = false;
       lost_streak_ = 0;
       velocity_ = estimate.world_to_camera * pose_.inverse();
       has_velocity_ = frame_ == last_tracked_ + 1;
@@ -127,15 +142,37 @@ class Tracker {
       if (NeedKeyframe(estimate)) InsertKeyframe(estimate);
       return;
     }
-    // Lost. As ORB-SLAM2, keep trying to relocalise; once enough features have been seen for a
-    // few frames without success, give the map up and start a new one from the last known pose.
     has_velocity_ = false;
+    if (options_.lost == OrbvoOptions::LostRule::kReinit) {
+      Reinitialize(result);
+    } else if (keyframes_made_ <= options_.reset_max_keyframes) {
+      Reset(result);
+    } else {
+      lost_ = true;
+    }
+  }
+
+  // kReinit: keep trying to relocalise; once enough features have been seen for a few frames
+  // without success, give the map up and start a new one from the last known pose.
+  void Reinitialize(RunResult& result) {
     if (++lost_streak_ >= options_.frames_before_new_map && HasEnoughForMap()) {
       map_.Clear();
       mono_reference_.clear();
       ++map_resets_;
       if (!Mono() && InitializeWithDepth()) MarkTracked(result, frame_, pose_);
     }
+  }
+
+  // kRelocalize with a young map: ORB-SLAM2's Reset(). The map and the trajectory so far go; the
+  // next frame starts a new map at the origin.
+  void Reset(RunResult& result) {
+    map_.Clear();
+    mono_reference_.clear();
+    ++map_resets_;
+    for (int f = 0; f < frame_; ++f) result.frames[static_cast<size_t>(f)] = FrameResult{};
+    pose_ = Eigen::Isometry3d::Identity();
+    keyframes_made_ = 0;
+    last_tracked_ = -1;
   }
 
   bool HasEnoughForMap() const {
@@ -169,6 +206,7 @@ class Tracker {
       if (features_->depth[i] > 0) keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
     }
     map_.Add(std::move(keyframe));
+    ++keyframes_made_;
     frames_since_keyframe_ = 0;
     has_velocity_ = false;
     last_tracked_ = frame_;
@@ -302,6 +340,7 @@ class Tracker {
       }
     }
     map_.Add(std::move(keyframe));
+    ++keyframes_made_;
     frames_since_keyframe_ = 0;
   }
 
@@ -412,6 +451,7 @@ class Tracker {
     map_.Add(std::move(first_keyframe));
     pose_ = keyframe.world_to_camera;
     map_.Add(std::move(keyframe));
+    keyframes_made_ += 2;
     MarkTracked(result, mono_reference_frame_, reference_pose);
     mono_reference_.clear();
     frames_since_keyframe_ = 0;
@@ -502,6 +542,8 @@ class Tracker {
   bool has_velocity_ = false;
   int last_tracked_ = -1;
   int lost_streak_ = 0;
+  bool lost_ = false;       // kRelocalize: lost until a relocalisation
+  int keyframes_made_ = 0;  // since the map started (the window keeps only the newest)
   int frames_since_keyframe_ = 0;
   int map_resets_ = 0;
 

@@ -25,7 +25,17 @@ struct OrbvoOptions {
   double match_radius = 10.0;         // projection search window, pixels at level 0
   int max_descriptor_distance = 64;   // Hamming, of 256 bits
   double match_ratio = 0.85;          // best / second-best distance
-  int frames_before_new_map = 3;      // lost frames with enough features before giving up the map
+  // What a run does once tracking is lost (docs/orbvo.md, "Tracking loss").
+  //   kRelocalize, as ORB-SLAM2: the frames stay lost (untracked, not in the trajectory) until one
+  //   relocalises against the map. A map that is still young (reset_max_keyframes keyframes or
+  //   fewer made since it started) is reset instead: it is dropped, and with it the frames tracked
+  //   so far, as ORB-SLAM2's Reset() drops them from the trajectory; the next frame starts anew.
+  //   kReinit (orbvo before 2026-12): after frames_before_new_map lost frames with enough features,
+  //   a new map from the last known pose, every later frame tracked.
+  enum class LostRule { kRelocalize, kReinit };
+  LostRule lost = LostRule::kRelocalize;
+  int reset_max_keyframes = 5;        // ORB-SLAM2: a map of <= 5 keyframes is reset when lost
+  int frames_before_new_map = 3;      // kReinit: lost frames with enough features before a new map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
   double mono_init_parallax_px = 12.0;
   int mono_init_min_points = 60;
@@ -33,6 +43,10 @@ struct OrbvoOptions {
 
   void Check() const;  // throws std::invalid_argument
 };
+
+// "relocalize" / "reinit"; throws std::invalid_argument naming the value.
+OrbvoOptions::LostRule ParseLostRule(const std::string& name);
+std::string LostRuleName(OrbvoOptions::LostRule rule);
 
 // Runs orbvo over a feature cache.
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,

@@ -156,3 +156,46 @@ TEST_CASE("a temporal mask of the wrong length is refused", "[orbvo]") {
   REQUIRE_THROWS_WITH(RunOrbvo(f.cache, f.sequence.calibration, TemporalMask(10, 1), 1, OrbvoOptions{}),
                       Catch::Contains("10 frames, the sequence 300"));
 }
+
+namespace {
+
+// static-dominant with the object masked on frames [first, last): too few features are left to
+// track on, and the unmasked object is the same scene as before.
+TemporalMask MaskedBetween(const Fixture& f, int first, int last) {
+  TemporalMask mask = f.None();
+  for (int frame = first; frame < last; ++frame) mask.Set(frame, 0, 1);
+  return mask;
+}
+
+int TrackedIn(const RunResult& run, int first, int last) {
+  int n = 0;
+  for (int frame = first; frame < last; ++frame) n += run.frames[static_cast<size_t>(frame)].tracked;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset, reinit kept", "[orbvo]") {
+  const Fixture f("static-dominant", "rgbd");
+  OrbvoOptions relocalize, reinit;
+  reinit.lost = OrbvoOptions::LostRule::kReinit;
+  // Lost once the mask leaves too few features, with a mature map (frames 0-29 made its keyframes).
+  const TemporalMask late = MaskedBetween(f, 30, 150);
+  const RunResult a = RunOrbvo(f.cache, f.sequence.calibration, late, 1, relocalize);
+  const RunResult b = RunOrbvo(f.cache, f.sequence.calibration, late, 1, reinit);
+  INFO("relocalize: " << a.TrackedFrames() << " tracked, " << a.map_resets << " resets; reinit: "
+                      << b.TrackedFrames() << " tracked, " << b.map_resets << " resets");
+  REQUIRE(a.map_resets == 0);
+  REQUIRE(TrackedIn(a, 0, 30) == 30);
+  REQUIRE(TrackedIn(a, 60, 150) == 0);    // lost while masked: no pose, no new map
+  REQUIRE(TrackedIn(a, 160, 300) == 140);  // relocalised on the old map once the mask is off
+  REQUIRE(b.map_resets >= 1);              // the earlier rule starts a new map instead ...
+  REQUIRE(TrackedIn(b, 60, 150) > 0);      // ... and reports the masked frames as tracked
+  // Lost with a map of one keyframe: ORB-SLAM2 resets, and the frames tracked on it are dropped.
+  const RunResult young = RunOrbvo(f.cache, f.sequence.calibration, MaskedBetween(f, 3, 120), 1, relocalize);
+  REQUIRE(young.map_resets >= 1);
+  REQUIRE(TrackedIn(young, 0, 3) == 0);
+  REQUIRE(TrackedIn(young, 130, 300) == 170);
+  REQUIRE(OrbvoOptions::LostRule::kReinit == ParseLostRule("reinit"));
+  REQUIRE_THROWS_WITH(ParseLostRule("never"), "unknown lost rule 'never' (relocalize or reinit)");
+}
