@@ -126,6 +126,9 @@ std::string DataHash(const Sequence& s, const std::string& memo_dir) {
                 c.height, c.fx, c.fy, c.cx, c.cy, c.depth_factor, c.baseline);
   all.Add(numbers);
   for (double d : c.distortion) all.Add(std::to_string(d));
+  // Only when there is one: the hashes of sequences without it stay what they were.
+  if (!s.groundtruth_to_camera.empty()) all.Add("T_BS|");
+  for (double d : s.groundtruth_to_camera) all.Add(std::to_string(d));
   for (const auto& f : s.frames) all.Add(std::to_string(f.stamp));
   for (const auto& name : s.classes) all.Add(name + "|");
   for (size_t i = 0; i < files.size(); ++i) {

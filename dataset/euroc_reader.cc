@@ -1,6 +1,8 @@
 // EuRoC ASL: mav0/cam0/{data.csv,sensor.yaml,data/}, cam1, state_groundtruth_estimate0/data.csv.
 #include "dataset/sequence_reader.h"
 
+#include <Eigen/Geometry>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -50,6 +52,25 @@ Calibration ReadSensorYaml(const fs::path& path) {
   return c;
 }
 
+// cam0's T_BS (`T_BS: ... data: [16 numbers]`): the camera's pose in the body frame, which is
+// the frame of EuRoC's ground truth. A rotation that is not one is an error: a typo there would
+// move every ground-truth pose.
+std::vector<double> ReadBodyToCamera(const fs::path& path) {
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("T_BS:");
+  if (at == std::string::npos) return {};
+  const std::vector<double> m = YamlNumbers(text.substr(at), "data", path);
+  if (m.size() != 16) throw std::runtime_error(path.string() + ": T_BS data needs 16 numbers, has " + std::to_string(m.size()));
+  const Eigen::Matrix4d t = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m.data());
+  const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
+  if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || r.determinant() < 0 ||
+      (t.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
+    throw std::runtime_error(path.string() + ": T_BS is not a rigid transform");
+  }
+  return m;
+}
+
 }  // namespace
 
 Sequence ReadEurocSequence(const std::string& directory) {
@@ -93,6 +114,7 @@ Sequence ReadEurocSequence(const std::string& directory) {
   if (fs::exists(gt)) {
     sequence.groundtruth = gt.string();
     sequence.groundtruth_format = TrajectoryFormat::kEuroc;
+    sequence.groundtruth_to_camera = ReadBodyToCamera(cam0 / "sensor.yaml");
   }
   AttachSemanticMasks(sequence, stems);
   return sequence;

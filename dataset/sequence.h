@@ -58,6 +58,10 @@ struct Sequence {
   std::string groundtruth;  // path, empty when absent
   TrajectoryFormat groundtruth_format = TrajectoryFormat::kTum;
   std::string groundtruth_times;  // KITTI times.txt when the ground truth is a KITTI pose file
+  // The camera's pose in the frame the ground truth follows (EuRoC's cam0 T_BS: the ground truth
+  // is the body's, the IMU's); ReadGroundTruth turns it into the camera's. Row-major 4x4;
+  // empty: the ground truth is the camera's.
+  std::vector<double> groundtruth_to_camera;
   std::string oracle;             // synthetic: oracle.txt
 
   int Frames() const { return static_cast<int>(frames.size()); }

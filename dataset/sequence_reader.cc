@@ -1,5 +1,7 @@
 #include "dataset/sequence_reader.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
@@ -74,8 +76,23 @@ Trajectory ReadGroundTruth(const Sequence& sequence) {
   if (sequence.groundtruth.empty()) {
     throw std::runtime_error(sequence.root + ": the sequence has no ground truth");
   }
-  return ReadTrajectory(sequence.groundtruth, sequence.groundtruth_format,
-                        sequence.groundtruth_times, DuplicateStamps::kKeepLast);
+  Trajectory trajectory = ReadTrajectory(sequence.groundtruth, sequence.groundtruth_format,
+                                         sequence.groundtruth_times, DuplicateStamps::kKeepLast);
+  if (sequence.groundtruth_to_camera.size() == 16) {
+    // world <- camera = (world <- body)(body <- camera).
+    const Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(
+        sequence.groundtruth_to_camera.data());
+    const Eigen::Isometry3d body_to_camera(m);
+    for (size_t i = 0; i < trajectory.Size(); ++i) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = trajectory.orientations[i].toRotationMatrix();
+      pose.translation() = trajectory.positions[i];
+      const Eigen::Isometry3d camera = pose * body_to_camera;
+      trajectory.positions[i] = camera.translation();
+      trajectory.orientations[i] = Eigen::Quaterniond(camera.linear());
+    }
+  }
+  return trajectory;
 }
 
 }  // namespace maskfarm

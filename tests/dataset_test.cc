@@ -172,6 +172,34 @@ TEST_CASE("KITTI odometry and EuRoC folders", "[dataset]") {
   REQUIRE(e.frames[1].stamp - e.frames[0].stamp == Approx(0.05).margin(1e-6));
   REQUIRE(e.calibration.fx == Approx(458.654));
   REQUIRE(e.calibration.distortion.size() == 4);
+  REQUIRE(e.groundtruth.empty());
+
+  // Ground truth in the body (IMU) frame, turned into cam0's by T_BS (EuRoC's own cam0 extrinsics).
+  const std::string t_bs = "T_BS:\n  cols: 4\n  rows: 4\n  data: [0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975,\n"
+                           "         0.999557249008, 0.0149672133247, 0.025715529948, -0.064676986768,\n"
+                           "        -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949,\n"
+                           "         0.0, 0.0, 0.0, 1.0]\n";
+  Write(euroc / "mav0" / "cam0" / "sensor.yaml",
+        "sensor_type: camera\n" + t_bs + "resolution: [752, 480]\nintrinsics: [458.654, 457.296, 367.215, 248.375]\n"
+        "distortion_coefficients: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]\n");
+  const double h = std::sqrt(0.5);  // the body turned 90 degrees about z at the second pose
+  Write(euroc / "mav0" / "state_groundtruth_estimate0" / "data.csv",
+        "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], v..., b_w..., b_a...\n"
+        "1403636579763555584,0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0\n"
+        "1403636579813555456,1,0,0," + std::to_string(h) + ",0,0," + std::to_string(h) + ",0,0,0,0,0,0,0,0,0\n");
+  const Sequence g = ReadSequence(euroc.string());
+  const Trajectory camera = ReadGroundTruth(g);
+  REQUIRE(camera.Size() == 2);
+  const Eigen::Vector3d lever(-0.0216401454975, -0.064676986768, 0.00981073058949);
+  REQUIRE((camera.positions[0] - lever).norm() < 1e-9);
+  REQUIRE((camera.positions[1] - (Eigen::Vector3d(1, 0, 0) + Eigen::Vector3d(-lever.y(), lever.x(), lever.z()))).norm() < 1e-6);
+  // cam0's optical axis: T_BS's third column, turned with the body (x, y, z -> -y, x, z).
+  const Eigen::Vector3d axis = camera.orientations[1] * Eigen::Vector3d::UnitZ();
+  REQUIRE((axis - Eigen::Vector3d(-0.025715529948, 0.00414029679422, 0.999660727178)).norm() < 1e-6);
+  Write(euroc / "mav0" / "cam0" / "sensor.yaml",
+        "T_BS:\n  data: [1, 0, 0, 0,  0, 2, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\nresolution: [752, 480]\n"
+        "intrinsics: [458.654, 457.296, 367.215, 248.375]\ndistortion_coefficients: [0, 0, 0, 0]\n");
+  REQUIRE_THAT(ErrorOf([&] { ReadSequence(euroc.string()); }), Catch::Contains("sensor.yaml: T_BS is not a rigid transform"));
 }
 
 TEST_CASE("a dataset folder holds sequences, and each says its layout", "[dataset]") {
