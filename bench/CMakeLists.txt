@@ -28,3 +28,9 @@ target_link_libraries(external_bench PRIVATE maskfarm_dataset maskfarm_slam_runn
 target_compile_definitions(external_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
                                                   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(external_bench maskfarm)
+
+add_executable(proxy_fidelity proxy_fidelity.cc)
+target_link_libraries(proxy_fidelity PRIVATE maskfarm_annotator maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json)
+target_compile_definitions(proxy_fidelity PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
+                                                  MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(proxy_fidelity maskfarm)

@@ -1,0 +1,174 @@
+// Does orbvo rank temporal masks as real ORB-SLAM2 does? On the sequences of
+// ../shared/refdata/orbslam2_scores (rendered here with `maskfarm synth`, checked against the
+// frames ORB-SLAM2 ran on), orbvo runs every mask ORB-SLAM2 ran (never, always, the oracle and 16
+// samples) with seeds 1-3, and this prints per sequence:
+//   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties);
+//   - the regret of orbvo's best mask: ORB-SLAM2's median USM of its own best mask minus that of
+//     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
+//   - never / always / oracle for both.
+// Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
+// sequence. Arguments: [--lost relocalize|reinit] [--keyframes N] [maskfarm binary] [scores.jsonl].
+#include "annotator/run_scoring.h"
+#include "core/statistics.h"
+#include "core/temporal_mask.h"
+#include "dataset/sequence_reader.h"
+#include "slam_runner/orbvo.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace maskfarm;
+
+namespace {
+
+struct MaskScores {
+  std::string name, mask;
+  double orbslam2 = 0, orbvo = 0;  // median USM over runs
+};
+
+// The first 16 hex digits of the SHA-256 of rgb/*.png concatenated in name order.
+std::string RgbChecksum(const fs::path& sequence) {
+  const std::string command = "cd '" + sequence.string() +
+                              "' && LC_ALL=C ls rgb/*.png | LC_ALL=C sort | xargs cat | sha256sum | cut -c1-16";
+  std::string out;
+  if (FILE* pipe = popen(command.c_str(), "r")) {
+    char buffer[64];
+    while (fgets(buffer, sizeof buffer, pipe)) out += buffer;
+    pclose(pipe);
+  }
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+std::vector<double> Ranks(const std::vector<double>& values) {
+  std::vector<size_t> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return values[a] < values[b]; });
+  std::vector<double> ranks(values.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && values[order[j + 1]] == values[order[i]]) ++j;
+    for (size_t k = i; k <= j; ++k) ranks[order[k]] = 0.5 * static_cast<double>(i + j);
+    i = j + 1;
+  }
+  return ranks;
+}
+
+double Spearman(const std::vector<MaskScores>& masks) {
+  std::vector<double> a, b;
+  for (const auto& m : masks) a.push_back(m.orbslam2), b.push_back(m.orbvo);
+  const std::vector<double> ra = Ranks(a), rb = Ranks(b);
+  const double n = static_cast<double>(ra.size()), mean = (n - 1) / 2;
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - mean) * (rb[i] - mean), saa += (ra[i] - mean) * (ra[i] - mean), sbb += (rb[i] - mean) * (rb[i] - mean);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+long Masked(const std::string& mask) { return std::count(mask.begin(), mask.end(), '1'); }
+
+double Regret(const std::vector<MaskScores>& masks) {
+  const MaskScores* chosen = &masks.front();
+  double best = masks.front().orbslam2;
+  for (const auto& m : masks) {
+    best = std::max(best, m.orbslam2);
+    if (m.orbvo > chosen->orbvo || (m.orbvo == chosen->orbvo && Masked(m.mask) > Masked(chosen->mask))) chosen = &m;
+  }
+  return best - chosen->orbslam2;
+}
+
+double OrbvoMedian(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
+                   const std::string& text, const OrbvoOptions& options) {
+  TemporalMask mask(sequence.Frames(), 1);
+  SetColumnFromText(mask, 0, text);
+  const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, std::nullopt);
+  std::vector<double> usm;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    usm.push_back(ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring).Value());
+  }
+  return Median(usm);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  OrbvoOptions options;
+  while (args.size() >= 2 && (args[0] == "--lost" || args[0] == "--keyframes")) {
+    if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
+    if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
+    args.erase(args.begin(), args.begin() + 2);
+  }
+  const std::string binary = args.size() > 0 ? args[0] : MASKFARM_BINARY;
+  const std::string scores_path = args.size() > 1 ? args[1] : std::string(MASKFARM_SOURCE_DIR) +
+                                                                 "/../shared/refdata/orbslam2_scores/scores.jsonl";
+  std::ifstream in(scores_path);
+  if (!in) {
+    std::fprintf(stderr, "proxy_fidelity: %s: cannot read the ORB-SLAM2 scores\n", scores_path.c_str());
+    return 1;
+  }
+  std::map<std::string, std::vector<MaskScores>> sequences;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto j = nlohmann::json::parse(line);
+    std::vector<double> usm;
+    for (const auto& run : j.at("runs")) usm.push_back(run.at("usm").get<double>());
+    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), Median(usm), 0});
+  }
+  const std::map<std::string, std::string> checksums = {{"inversion-101", "acb4ecec1aa7e98a"},
+                                                        {"late-mover-102", "22fab63ae613cb28"},
+                                                        {"static-dominant-103", "bf5be24e27687036"}};
+  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity";
+  std::vector<double> rhos;
+  double worst_regret = 0;
+  std::printf("proxy_fidelity, orbvo lost rule %s, local map of %d keyframes, 3 seeds per mask:\n",
+              LostRuleName(options.lost).c_str(), options.local_keyframes);
+  for (auto& [name, masks] : sequences) {
+    const fs::path path = dir / name;
+    const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
+    if (!fs::exists(path / "synth.json")) {
+      const std::string synth = binary + " synth --scenario " + scenario + " --seed " + seed +
+                                " --frames 120 --force --out '" + path.string() + "' 2>/dev/null";
+      if (std::system(synth.c_str()) != 0) return 1;
+    }
+    if (checksums.count(name) && RgbChecksum(path) != checksums.at(name)) {
+      std::fprintf(stderr, "proxy_fidelity: %s: the renderer's frames differ from those ORB-SLAM2 ran on "
+                           "(render them from commit 7467182, as ../shared/refdata/orbslam2_scores says)\n",
+                   path.c_str());
+      return 1;
+    }
+    const Sequence sequence = ReadSequence(path.string());
+    FeatureCacheOptions cache_options;
+    cache_options.mode = SensorMode::kRgbd;
+    const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
+    const Trajectory groundtruth = ReadGroundTruth(sequence);
+    std::map<std::string, const MaskScores*> named;
+    for (auto& m : masks) {
+      m.orbvo = OrbvoMedian(sequence, cache, groundtruth, m.mask, options);
+      named[m.name] = &m;
+    }
+    const double rho = Spearman(masks), regret = Regret(masks);
+    rhos.push_back(rho);
+    worst_regret = std::max(worst_regret, regret);
+    auto both = [&](const char* key) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2, named.at(key)->orbvo);
+      return std::string(text);
+    };
+    std::printf("  %-20s rho %.2f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
+                rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
+  }
+  std::printf("proxy_fidelity: median rho %.2f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
+              worst_regret);
+  return 0;
+}
