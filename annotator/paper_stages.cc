@@ -43,8 +43,8 @@ SequenceRecord NewSequenceRecord(const StageContext& context) {
   record.frames = sequence.Frames();
   record.classes = sequence.classes;
   record.stamps = sequence.Stamps();
-  for (const auto& f : sequence.frames) {
-    record.images.push_back(fs::absolute(f.image).lexically_normal().lexically_relative(root).string());
+  for (const auto& image : context.prepared.recorded_images) {
+    record.images.push_back(fs::absolute(image).lexically_normal().lexically_relative(root).string());
   }
   record.config_json = context.config.ToJson().dump();
   record.config_hash = context.config.Hash();

@@ -6,6 +6,7 @@
 #include "core/content_hash.h"
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
+#include "dataset/stereo_rectification.h"
 #include "slam_runner/feature_cache.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -142,9 +143,15 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
                          bool progress) {
   PreparedSequence p;
   p.mode = config.mode.empty() ? sequence.default_mode : ParseSensorMode(config.mode);
+  for (const auto& f : sequence.frames) p.recorded_images.push_back(f.image);
+  if (p.mode == SensorMode::kStereo && sequence.rig) {
+    p.data_hash = DataHash(sequence, cache_dir);  // the recording's identity, not its rectified copy's
+    p.rectified_dir = (fs::absolute(cache_dir) / ("rectified-" + sequence.name + "-" + p.data_hash)).lexically_normal().string();
+    sequence = RectifyStereo(sequence, p.rectified_dir);
+  }
   CheckSequence(sequence, config, p.mode);
   p.lambda = ScoringOptions::For(sequence, p.mode, config.lambda).lambda;
-  p.data_hash = DataHash(sequence, cache_dir);
+  if (p.data_hash.empty()) p.data_hash = DataHash(sequence, cache_dir);
   if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);
   if (config.backend == "orbvo") {
     p.cache_path = BuildFeatureCache(sequence, p.mode, p.data_hash, cache_dir, progress);

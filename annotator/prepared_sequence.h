@@ -18,6 +18,10 @@ struct PreparedSequence {
   std::string cache_path;  // orbvo's feature cache; empty for external SLAMs
   std::optional<TemporalMask> oracle;  // a synthetic sequence's motion truth (oracle.txt)
   std::string dataset_root;  // the dataset folder it was found in (absolute): records are relative
+  // An unrectified stereo pair run in stereo: `sequence` reads its rectified copy, made here
+  // (RectifyStereo). What the database records stays the recording's: its frames' images.
+  std::string rectified_dir;
+  std::vector<std::string> recorded_images;
 };
 
 // The folder beside the database for derived files: feature caches, masked views, worker config.

@@ -83,7 +83,7 @@ void WorkerRunExecutor::StartWorkers() {
       std::vector<std::string>{SelfExecutable(), "worker", "--sequence", prepared_.sequence.root,
                                "--config", config_path, "--mode", SensorModeName(prepared_.mode),
                                "--cache", prepared_.cache_path, "--workdir", work.string(),
-                               "--lambda", lambda},
+                               "--lambda", lambda, "--rectified", prepared_.rectified_dir},
       static_cast<int>(workers_));
 }
 

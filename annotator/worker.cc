@@ -5,6 +5,7 @@
 #include "annotator/run_protocol.h"
 #include "annotator/run_scoring.h"
 #include "dataset/sequence_reader.h"
+#include "dataset/stereo_rectification.h"
 #include "slam_runner/command_backend.h"
 #include "slam_runner/server_backend.h"
 #include "slam_runner/orbvo.h"
@@ -63,7 +64,8 @@ RunRecord Outcome(const RunResult& run, const RunScore& score) {
 }  // namespace
 
 void ServeRuns(const WorkerOptions& options, int task_fd, int reply_fd) {
-  const Sequence sequence = ReadSequence(options.sequence);
+  Sequence sequence = ReadSequence(options.sequence);
+  if (!options.rectified.empty()) sequence = RectifyStereo(sequence, options.rectified);
   const FarmConfig config = FarmConfig::FromFile(options.config);
   const SensorMode mode = ParseSensorMode(options.mode);
   const Trajectory groundtruth = ReadGroundTruth(sequence);

@@ -13,6 +13,7 @@ struct WorkerOptions {
   std::string mode;      // rgbd, stereo or mono
   std::string cache;     // feature cache (orbvo)
   std::string workdir;   // scratch folder of the sequence
+  std::string rectified;  // the rectified copy of an unrectified stereo pair (RectifyStereo); empty: none
   double lambda = 0.0;   // USM, 1/m
 };
 

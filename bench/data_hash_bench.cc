@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
       synth::ScenarioOptions scenario;
       scenario.name = "two-class";
       scenario.seed = 1;
-      synth::WriteSequence(synth::BuildScenario(scenario), dir, {true});
+      synth::WriteSequence(synth::BuildScenario(scenario), dir, synth::WriteOptions{true, std::nullopt});
     }
     dirs.push_back(dir);
   }

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     synth::ScenarioOptions scenario;
     scenario.name = "late-mover";
     scenario.seed = 1;
-    synth::WriteSequence(synth::BuildScenario(scenario), dir, {true});
+    synth::WriteSequence(synth::BuildScenario(scenario), dir, synth::WriteOptions{true, std::nullopt});
   }
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Sequence sequence = ReadSequence(dir);

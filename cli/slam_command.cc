@@ -1,13 +1,16 @@
+#include "annotator/prepared_sequence.h"
 #include "annotator/run_scoring.h"
 #include "cli/command_line.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
+#include "dataset/stereo_rectification.h"
 #include "evaluation/trajectory_io.h"
 #include "slam_runner/orbvo.h"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -37,10 +40,20 @@ TemporalMask MaskFromFile(const std::string& path, const Sequence& sequence) {
   return mask;
 }
 
+// Where `maskfarm slam` keeps the rectified copy of an unrectified stereo pair: beside --cache,
+// or in the temporary folder; keyed by the recording's content, so a changed recording is
+// rectified again.
+std::string RectifiedFolder(const po::variables_map& v, const Sequence& sequence) {
+  const std::filesystem::path base = v.count("cache") ? std::filesystem::path(v["cache"].as<std::string>()).parent_path()
+                                                      : std::filesystem::temp_directory_path() / "maskfarm-rectified";
+  return (base / ("rectified-" + sequence.name + "-" + DataHash(sequence, base.string()))).string();
+}
+
 int RunSlam(const po::variables_map& v) {
-  const Sequence sequence = ReadSequence(v["sequence"].as<std::string>());
+  Sequence sequence = ReadSequence(v["sequence"].as<std::string>());
   const SensorMode mode =
       v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
+  if (mode == SensorMode::kStereo && sequence.rig) sequence = RectifyStereo(sequence, RectifiedFolder(v, sequence));
   const int masks = static_cast<int>(v.count("mask-none") + v.count("mask-all") + v.count("mask"));
   if (masks > 1) throw std::invalid_argument("give at most one of --mask-none, --mask-all, --mask");
   const TemporalMask mask =

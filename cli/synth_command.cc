@@ -33,6 +33,9 @@ int SynthCommand(const std::vector<std::string>& args) {
       ("frames", po::value<int>()->default_value(300), "number of frames (30 per second)")
       ("size", po::value<std::string>()->default_value("640x480"), "image size WxH")
       ("mode", po::value<std::string>()->default_value("rgbd"), "rgbd, stereo or mono")
+      ("layout", po::value<std::string>()->default_value("tum"),
+       "tum, or euroc: an EuRoC MAV folder (grey unrectified stereo pair with lens distortion, body-frame ground truth)")
+      ("degrade", "euroc: add motion blur and exposure changes to the sensor noise")
       ("force", "replace an existing non-empty output directory")
       ("preview", po::value<std::string>(), "also write a PNG of the middle frame: image, masks, depth");
   return RunCommand(
@@ -46,7 +49,16 @@ int SynthCommand(const std::vector<std::string>& args) {
         scenario.mode = ParseSensorMode(v["mode"].as<std::string>());
         const auto start = std::chrono::steady_clock::now();
         const synth::Scene scene = synth::BuildScenario(scenario);
-        synth::WriteSequence(scene, v["out"].as<std::string>(), {v.count("force") > 0});
+        synth::WriteOptions write;
+        write.overwrite = v.count("force") > 0;
+        const std::string layout = v["layout"].as<std::string>();
+        if (layout != "tum" && layout != "euroc") throw po::invalid_option_value("--layout " + layout);
+        if (v.count("degrade") && layout != "euroc") throw po::error("--degrade goes with --layout euroc");
+        if (layout == "euroc") {
+          write.euroc = synth::EurocOptions{};
+          write.euroc->degrade = v.count("degrade") > 0;
+        }
+        synth::WriteSequence(scene, v["out"].as<std::string>(), write);
         if (v.count("preview")) {
           synth::WritePreviewPng(scene, scene.Frames() * 6 / 10, v["preview"].as<std::string>());
         }
@@ -54,7 +66,7 @@ int SynthCommand(const std::vector<std::string>& args) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "synth: " << scenario.name << " seed " << scenario.seed << ", "
                   << scene.Frames() << " frames " << scenario.width << "x" << scenario.height
-                  << " " << SensorModeName(scenario.mode) << " -> "
+                  << " " << (write.euroc ? std::string("EuRoC stereo") : SensorModeName(scenario.mode)) << " -> "
                   << v["out"].as<std::string>() << " in " << seconds << " s\n";
         return kExitOk;
       });

@@ -16,6 +16,7 @@ int WorkerCommand(const std::vector<std::string>& args) {
       ("mode", po::value<std::string>()->required(), "rgbd, stereo or mono")
       ("cache", po::value<std::string>()->default_value(""), "feature cache file (orbvo)")
       ("workdir", po::value<std::string>()->required(), "scratch folder")
+      ("rectified", po::value<std::string>()->default_value(""), "rectified copy of an unrectified stereo pair")
       ("lambda", po::value<double>()->required(), "USM lambda, 1/m");
   return RunCommand("worker", "--sequence DIR --config FILE --mode M --workdir DIR --lambda X",
                     options, args, [](const po::variables_map& v) {
@@ -25,6 +26,7 @@ int WorkerCommand(const std::vector<std::string>& args) {
                       worker.mode = v["mode"].as<std::string>();
                       worker.cache = v["cache"].as<std::string>();
                       worker.workdir = v["workdir"].as<std::string>();
+                      worker.rectified = v["rectified"].as<std::string>();
                       worker.lambda = v["lambda"].as<double>();
                       ServeRuns(worker, kTaskFd, kReplyFd);
                       return kExitOk;

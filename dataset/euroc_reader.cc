@@ -71,6 +71,60 @@ std::vector<double> ReadBodyToCamera(const fs::path& path) {
   return m;
 }
 
+// A camera's data.csv: `timestamp [ns],filename` per line, stamps increasing.
+std::vector<SequenceFrame> ReadCameraList(const fs::path& cam) {
+  std::ifstream in(cam / "data.csv");
+  if (!in) throw std::runtime_error((cam / "data.csv").string() + ": missing frame list");
+  std::vector<SequenceFrame> frames;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const size_t comma = line.find(',');
+    if (comma == std::string::npos) {
+      throw std::runtime_error((cam / "data.csv").string() + ":" + std::to_string(number) +
+                               ": expected 'timestamp [ns],filename'");
+    }
+    SequenceFrame frame;
+    frame.stamp = std::stod(line.substr(0, comma)) / 1e9;
+    frame.image = (cam / "data" / line.substr(comma + 1)).string();
+    if (!fs::exists(frame.image)) throw std::runtime_error(frame.image + ": missing image");
+    if (!frames.empty() && frame.stamp <= frames.back().stamp) {
+      throw std::runtime_error((cam / "data.csv").string() + ":" + std::to_string(number) +
+                               ": timestamp is not after the previous one");
+    }
+    frames.push_back(frame);
+  }
+  if (frames.empty()) throw std::runtime_error((cam / "data.csv").string() + ": lists no frame");
+  return frames;
+}
+
+// cam1, when it is there, as the right camera of an unrectified rig: its frames must be cam0's.
+void AttachRightCamera(const fs::path& cam1, const std::vector<double>& body_to_left, Sequence& sequence) {
+  const std::vector<SequenceFrame> right = ReadCameraList(cam1);
+  if (right.size() != sequence.frames.size()) {
+    throw std::runtime_error((cam1 / "data.csv").string() + ": lists " + std::to_string(right.size()) +
+                             " frames, cam0 " + std::to_string(sequence.frames.size()));
+  }
+  for (size_t f = 0; f < right.size(); ++f) {
+    if (std::abs(right[f].stamp - sequence.frames[f].stamp) > 1e-4) {
+      throw std::runtime_error((cam1 / "data.csv").string() + ": frame " + std::to_string(f + 1) +
+                               " is not at cam0's stamp");
+    }
+    sequence.frames[f].right = right[f].image;
+  }
+  const std::vector<double> body_to_right = ReadBodyToCamera(cam1 / "sensor.yaml");
+  if (body_to_left.empty() || body_to_right.empty()) {
+    throw std::runtime_error((cam1 / "sensor.yaml").string() + ": cam0 and cam1 need T_BS for stereo");
+  }
+  using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+  const Eigen::Matrix4d right_from_left = Eigen::Map<const RowMajor4>(body_to_right.data()).inverse() *
+                                          Eigen::Map<const RowMajor4>(body_to_left.data());
+  StereoRig rig{sequence.calibration, ReadSensorYaml(cam1 / "sensor.yaml"), std::vector<double>(16)};
+  Eigen::Map<RowMajor4>(rig.right_from_left.data()) = right_from_left;
+  sequence.rig = rig;
+}
+
 }  // namespace
 
 Sequence ReadEurocSequence(const std::string& directory) {
@@ -80,42 +134,21 @@ Sequence ReadEurocSequence(const std::string& directory) {
   sequence.root = dir.string();
   sequence.name = dir.filename().string();
   sequence.layout = SequenceLayout::kEuroc;
-  std::ifstream in(cam0 / "data.csv");
-  std::string line;
-  int number = 0;
+  sequence.frames = ReadCameraList(cam0);
   std::vector<std::string> stems;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const size_t comma = line.find(',');
-    if (comma == std::string::npos) {
-      throw std::runtime_error((cam0 / "data.csv").string() + ":" + std::to_string(number) +
-                               ": expected 'timestamp [ns],filename'");
-    }
-    SequenceFrame frame;
-    frame.stamp = std::stod(line.substr(0, comma)) / 1e9;
-    frame.image = (cam0 / "data" / line.substr(comma + 1)).string();
-    if (!fs::exists(frame.image)) throw std::runtime_error(frame.image + ": missing image");
-    if (!sequence.frames.empty() && frame.stamp <= sequence.frames.back().stamp) {
-      throw std::runtime_error((cam0 / "data.csv").string() + ":" + std::to_string(number) +
-                               ": timestamp is not after the previous one");
-    }
-    sequence.frames.push_back(frame);
-    stems.push_back(fs::path(frame.image).stem().string());
-  }
-  if (sequence.frames.empty()) {
-    throw std::runtime_error((cam0 / "data.csv").string() + ": lists no frame");
-  }
+  for (const auto& frame : sequence.frames) stems.push_back(fs::path(frame.image).stem().string());
   sequence.calibration = ReadSensorYaml(cam0 / "sensor.yaml");
-  // EuRoC's stereo pair is not rectified; the embedded SLAM runs it monocular.
+  // Monocular unless rectified (RectifyStereo): the raw pair has no common rows.
   sequence.default_mode = SensorMode::kMono;
+  const std::vector<double> body_to_left = ReadBodyToCamera(cam0 / "sensor.yaml");
   const fs::path gt = dir / "mav0" / "state_groundtruth_estimate0" / "data.csv";
   if (fs::exists(gt)) {
     sequence.groundtruth = gt.string();
     sequence.groundtruth_format = TrajectoryFormat::kEuroc;
-    sequence.groundtruth_to_camera = ReadBodyToCamera(cam0 / "sensor.yaml");
+    sequence.groundtruth_to_camera = body_to_left;
   }
+  if (fs::exists(dir / "mav0" / "cam1" / "data.csv")) AttachRightCamera(dir / "mav0" / "cam1", body_to_left, sequence);
+  if (fs::exists(dir / "oracle.txt")) sequence.oracle = (dir / "oracle.txt").string();
   AttachSemanticMasks(sequence, stems);
   return sequence;
 }

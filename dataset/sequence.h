@@ -8,6 +8,7 @@
 #include "evaluation/usm.h"
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,14 @@ struct Calibration {
   std::vector<double> distortion;  // OpenCV order (k1 k2 p1 p2 [k3]); empty: none
   double depth_factor = 5000.0;    // depth PNG value per metre
   double baseline = 0.0;           // stereo, metres (rectified pair)
+};
+
+// A stereo pair as recorded, not rectified (EuRoC): each camera's intrinsics and distortion, and
+// where the right camera is. RectifyStereo (dataset/stereo_rectification.h) makes the sequence a
+// stereo SLAM reads.
+struct StereoRig {
+  Calibration left, right;
+  std::vector<double> right_from_left;  // 4x4 row-major: a point in the left camera's frame, in the right's
 };
 
 struct SequenceFrame {
@@ -63,6 +72,7 @@ struct Sequence {
   // empty: the ground truth is the camera's.
   std::vector<double> groundtruth_to_camera;
   std::string oracle;             // synthetic: oracle.txt
+  std::optional<StereoRig> rig;   // an unrectified pair (its frames' `right` are the raw images)
 
   int Frames() const { return static_cast<int>(frames.size()); }
   int Classes() const { return static_cast<int>(classes.size()); }

@@ -76,7 +76,10 @@ inline Eigen::Vector2f FaceCoordinates(const Eigen::Vector3f& p, int axis) {
 RenderedView RenderView(const Scene& scene, int frame, bool right_eye) {
   const PinholeCamera& cam = scene.camera;
   Eigen::Isometry3d camera_to_world = scene.camera_pose[static_cast<size_t>(frame)];
-  if (right_eye) camera_to_world = camera_to_world * Eigen::Translation3d(cam.baseline, 0, 0);
+  if (right_eye) {
+    camera_to_world = camera_to_world * (cam.right_in_left ? *cam.right_in_left
+                                                           : Eigen::Isometry3d(Eigen::Translation3d(cam.baseline, 0, 0)));
+  }
   const Eigen::Matrix3f rotation = camera_to_world.linear().cast<float>();
   const Eigen::Vector3f origin = camera_to_world.translation().cast<float>();
   // z = 1 in the camera frame, so the hit distance t along dir is the depth itself.

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ struct PinholeCamera {
   int height = 480;
   double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
   double baseline = 0.1;
+  // The right camera's pose in the left's when it is not the ideal rectified one (EuRoC layout).
+  std::optional<Eigen::Isometry3d> right_in_left;
 };
 
 struct TexturedSurface {

@@ -53,7 +53,9 @@ std::string GroundTruth(const Scene& scene) {
   return text;
 }
 
-std::string Oracle(const Scene& scene) {
+}  // namespace
+
+std::string OracleText(const Scene& scene) {
   std::string text = "# 1 = an object of the class moves at this frame\n# timestamp";
   for (const auto& cls : scene.classes) text += " " + cls;
   text += "\n";
@@ -64,6 +66,8 @@ std::string Oracle(const Scene& scene) {
   }
   return text;
 }
+
+namespace {
 
 nlohmann::json Calibration(const Scene& scene) {
   const PinholeCamera& c = scene.camera;
@@ -130,12 +134,8 @@ void WriteStaging(const Scene& scene, const fs::path& staging) {
     WriteFileAtomically(staging / "right.txt", FrameList(scene, "right color images", "right"));
   }
   WriteFileAtomically(staging / "groundtruth.txt", GroundTruth(scene));
-  WriteFileAtomically(staging / "oracle.txt", Oracle(scene));
+  WriteFileAtomically(staging / "oracle.txt", OracleText(scene));
   WriteFileAtomically(staging / "calibration.json", Calibration(scene).dump(2) + "\n");
-  WriteFileAtomically(staging / "synth.json",
-            nlohmann::json{{"scenario", scene.name}, {"seed", scene.seed},
-                           {"frames", scene.Frames()}, {"classes", scene.classes}}
-                    .dump(2) + "\n");
 }
 
 void WriteSequence(const Scene& scene, const std::string& directory, const WriteOptions& options) {
@@ -148,7 +148,15 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
   const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
   fs::remove_all(staging, error);
   try {
-    WriteStaging(scene, staging);
+    if (options.euroc) {
+      WriteEurocStaging(scene, staging, *options.euroc);
+    } else {
+      WriteStaging(scene, staging);
+    }
+    nlohmann::json about = {{"scenario", scene.name}, {"seed", scene.seed}, {"frames", scene.Frames()},
+                            {"classes", scene.classes}};
+    if (options.euroc) about["layout"] = "euroc";
+    WriteFileAtomically(staging / "synth.json", about.dump(2) + "\n");
   } catch (...) {
     fs::remove_all(staging, error);  // a failed writer leaves nothing behind
     throw;

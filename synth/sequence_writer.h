@@ -1,8 +1,10 @@
 #pragma once
 // Writes a rendered scene in the dataset layout the farm reads (docs/dataset.md).
 
+#include "synth/euroc_layout.h"
 #include "synth/scene.h"
 
+#include <optional>
 #include <string>
 
 namespace maskfarm::synth {
@@ -11,6 +13,7 @@ constexpr double kDepthFactor = 5000.0;  // TUM RGB-D: 16-bit depth PNG, value /
 
 struct WriteOptions {
   bool overwrite = false;  // replace an existing non-empty directory
+  std::optional<EurocOptions> euroc;  // the EuRoC layout (synth/euroc_layout.h) instead of TUM's
 };
 
 // Renders every frame (in parallel) and writes the sequence into `directory`. Throws
@@ -21,6 +24,9 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
 // A picture of one frame for people: the image, the semantic masks over it (one colour per
 // class) and the depth, side by side, with the frame's oracle state in the caption.
 void WritePreviewPng(const Scene& scene, int frame, const std::string& path);
+
+// oracle.txt: per frame its stamp and, per class, 1 when an object of the class moves.
+std::string OracleText(const Scene& scene);
 
 // The frame stem (file name without extension) of a frame: its stamp, "%.6f".
 std::string FrameStem(const Scene& scene, int frame);

@@ -10,10 +10,11 @@
 #include <string>
 
 // Renders `options` into `dir` unless it is there; another process may finish it first.
-inline void RenderOnce(const maskfarm::synth::ScenarioOptions& options, const std::filesystem::path& dir) {
+inline void RenderOnce(const maskfarm::synth::ScenarioOptions& options, const std::filesystem::path& dir,
+                       const maskfarm::synth::WriteOptions& write = {}) {
   if (std::filesystem::exists(dir / "synth.json")) return;
   try {
-    maskfarm::synth::WriteSequence(maskfarm::synth::BuildScenario(options), dir.string(), {false});
+    maskfarm::synth::WriteSequence(maskfarm::synth::BuildScenario(options), dir.string(), write);
   } catch (const std::runtime_error&) {
     if (!std::filesystem::exists(dir / "synth.json")) throw;
   }
@@ -43,3 +44,33 @@ inline std::string SmallSequence(const std::string& scenario) {
   RenderOnce(options, dir);
   return dir.string();
 }
+
+// The EuRoC-layout twin of SyntheticSequence("static", ...): the same scene, as a grey unrectified
+// pair with lens distortion, motion blur and exposure changes, ground truth of the body.
+inline std::string StaticEurocSequence() {
+  const std::filesystem::path dir = std::filesystem::path(MASKFARM_TEST_DATA_DIR) / "static-euroc";
+  maskfarm::synth::ScenarioOptions options;
+  options.name = "static";
+  options.seed = 1;
+  maskfarm::synth::WriteOptions write;
+  write.euroc = maskfarm::synth::EurocOptions{};
+  write.euroc->degrade = true;
+  RenderOnce(options, dir, write);
+  return dir.string();
+}
+
+// A short EuRoC-layout sequence for the farm (90 frames at 320x240, no degradations).
+inline std::string SmallEurocSequence() {
+  const std::filesystem::path dir = std::filesystem::path(MASKFARM_TEST_DATA_DIR) / "small" / "late-mover-euroc";
+  maskfarm::synth::ScenarioOptions options;
+  options.name = "late-mover";
+  options.seed = 2;
+  options.frames = 90;
+  options.width = 320;
+  options.height = 240;
+  maskfarm::synth::WriteOptions write;
+  write.euroc = maskfarm::synth::EurocOptions{};
+  RenderOnce(options, dir, write);
+  return dir.string();
+}
+
