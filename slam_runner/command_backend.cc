@@ -101,17 +101,31 @@ void CollectTrajectory(const Sequence& sequence, const std::string& output, cons
 
 std::string FileTail(const std::string& path, size_t bytes) { return Tail(path, bytes); }
 
+ExternalRun StartExternalRun(const Sequence& sequence, const TemporalMask& mask,
+                             const CommandBackendOptions& options, int number) {
+  ExternalRun run;
+  run.result.frames.resize(static_cast<size_t>(sequence.Frames()));
+  run.dir = fs::absolute(options.work_dir) / ("run-" + std::to_string(::getpid()) + "-" + std::to_string(number));
+  fs::remove_all(run.dir);
+  fs::create_directories(run.dir);
+  run.view = WriteSequenceView(sequence, mask, options.mode, (run.dir / "view").string(), options.view);
+  run.output = (run.dir / "trajectory.txt").string();
+  return run;
+}
+
+RunResult EndExternalRun(ExternalRun& run) {
+  run.result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.start).count();
+  std::error_code ignored;
+  fs::remove_all(run.dir, ignored);
+  return std::move(run.result);
+}
+
 RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) {
-  const auto start = std::chrono::steady_clock::now();
-  RunResult result;
-  result.frames.resize(static_cast<size_t>(sequence.Frames()));
-  const fs::path run_dir = fs::absolute(options_.work_dir) /
-                           ("run-" + std::to_string(::getpid()) + "-" + std::to_string(runs_++));
-  fs::remove_all(run_dir);
-  fs::create_directories(run_dir);
-  const SequenceView view =
-      WriteSequenceView(sequence, mask, options_.mode, (run_dir / "view").string(), options_.view);
-  const fs::path output = run_dir / "trajectory.txt";
+  ExternalRun run = StartExternalRun(sequence, mask, options_, runs_++);
+  RunResult& result = run.result;
+  const fs::path& run_dir = run.dir;
+  const SequenceView& view = run.view;
+  const fs::path output = run.output;
   const fs::path log = run_dir / "stderr.log";
   const std::vector<Placeholder> values = {{"sequence", view.directory},
                                            {"list", view.list},
@@ -136,10 +150,7 @@ RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask
   }
   CollectTrajectory(sequence, output.string(), options_.trajectory_format, view.clock, result);
   if (result.status != RunStatus::kOk) result.log_tail += Tail(log, 2000);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::error_code ignored;
-  fs::remove_all(run_dir, ignored);
-  return result;
+  return EndExternalRun(run);
 }
 
 }  // namespace maskfarm

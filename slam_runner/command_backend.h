@@ -6,6 +6,7 @@
 #include "slam_runner/masked_view.h"
 #include "slam_runner/slam_backend.h"
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 
@@ -38,6 +39,20 @@ class CommandBackend : public SlamBackend {
   int runs_ = 0;
 };
 
+
+// What every external run starts with: a scratch folder of its own (`number` makes it unique in
+// this process), the masked view written into it, the result sized to the sequence.
+struct ExternalRun {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::filesystem::path dir;
+  SequenceView view;
+  std::string output;  // dir/trajectory.txt, for the SLAM to write
+  RunResult result;
+};
+ExternalRun StartExternalRun(const Sequence& sequence, const TemporalMask& mask,
+                             const CommandBackendOptions& options, int number);
+// Its wall time into the result, the folder removed.
+RunResult EndExternalRun(ExternalRun& run);
 
 // Reads the trajectory a run wrote to `output` into `result.frames` (stamps mapped back through
 // `clock`). No file, or one that is not a trajectory, makes the run failed, saying why in its log

@@ -138,16 +138,10 @@ bool ServerBackend::Start(RunResult& result) {
 }
 
 RunResult ServerBackend::Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) {
-  const auto start = std::chrono::steady_clock::now();
-  RunResult result;
-  result.frames.resize(static_cast<size_t>(sequence.Frames()));
-  const fs::path run_dir = fs::absolute(options_.work_dir) /
-                           ("run-" + std::to_string(::getpid()) + "-" + std::to_string(runs_++));
-  fs::remove_all(run_dir);
-  fs::create_directories(run_dir);
-  const SequenceView view =
-      WriteSequenceView(sequence, mask, options_.mode, (run_dir / "view").string(), options_.view);
-  const std::string output = (run_dir / "trajectory.txt").string();
+  ExternalRun run = StartExternalRun(sequence, mask, options_, runs_++);
+  RunResult& result = run.result;
+  const SequenceView& view = run.view;
+  const std::string& output = run.output;
   for (const std::string& field : {view.directory, view.list, output}) {
     if (field.find_first_of("\t\n") != std::string::npos) {
       throw std::runtime_error(field + ": a path with a tab or a newline cannot be sent to a SLAM server");
@@ -173,10 +167,7 @@ RunResult ServerBackend::Run(const Sequence& sequence, const TemporalMask& mask,
     }
     if (result.status != RunStatus::kOk) result.log_tail += LogSince(log_offset);
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::error_code ignored;
-  fs::remove_all(run_dir, ignored);
-  return result;
+  return EndExternalRun(run);
 }
 
 }  // namespace maskfarm
