@@ -32,6 +32,25 @@ T Get(const nlohmann::json& json, const std::string& key, const std::string& sou
   }
 }
 
+// "backend": "orbvo", or an object for an external SLAM.
+void ReadBackend(const nlohmann::json& b, const std::string& source, FarmConfig& c) {
+  if (b.is_string()) {
+    c.backend = b.get<std::string>();
+    return;
+  }
+  if (!b.is_object()) Bad(source, "'backend' must be \"orbvo\" or an object {\"type\": \"command\", \"command\": ...}");
+  static const std::set<std::string> backend_keys = {"type", "command", "trajectory_format", "mask_margin",
+                                                     "time_scale"};
+  for (const auto& [key, value] : b.items()) {
+    if (!backend_keys.count(key)) Bad(source, "unknown key 'backend." + key + "'");
+  }
+  c.backend = b.value("type", std::string("command"));
+  c.command.command = Get<std::string>(b, "command", source);
+  if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
+  if (b.contains("mask_margin")) c.command.mask_margin = Get<int>(b, "mask_margin", source);
+  if (b.contains("time_scale")) c.command.time_scale = Get<double>(b, "time_scale", source);
+}
+
 }  // namespace
 
 FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& source) {
@@ -70,25 +89,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("max_failure_rate")) {
     c.max_failure_rate = Get<double>(json, "max_failure_rate", source);
   }
-  if (json.contains("backend")) {
-    const auto& b = json.at("backend");
-    if (b.is_string()) {
-      c.backend = b.get<std::string>();
-    } else if (b.is_object()) {
-      static const std::set<std::string> backend_keys = {"type", "command", "trajectory_format",
-                                                         "mask_margin", "time_scale"};
-      for (const auto& [key, value] : b.items()) {
-        if (!backend_keys.count(key)) Bad(source, "unknown key 'backend." + key + "'");
-      }
-      c.backend = b.value("type", std::string("command"));
-      c.command.command = Get<std::string>(b, "command", source);
-      if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
-      if (b.contains("mask_margin")) c.command.mask_margin = Get<int>(b, "mask_margin", source);
-      if (b.contains("time_scale")) c.command.time_scale = Get<double>(b, "time_scale", source);
-    } else {
-      Bad(source, "'backend' must be \"orbvo\" or an object {\"type\": \"command\", \"command\": ...}");
-    }
-  }
+  if (json.contains("backend")) ReadBackend(json.at("backend"), source, c);
   try {
     c.Check();
   } catch (const std::invalid_argument& e) {
