@@ -104,8 +104,9 @@ double OrbvoMedian(const Sequence& sequence, const FeatureCache& cache, const Tr
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   OrbvoOptions options;
-  while (args.size() >= 2 && (args[0] == "--lost" || args[0] == "--keyframes")) {
+  while (args.size() >= 2 && (args[0] == "--lost" || args[0] == "--keyframes" || args[0] == "--th-depth")) {
     if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
+    if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
     if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
     args.erase(args.begin(), args.begin() + 2);
   }

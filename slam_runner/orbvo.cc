@@ -332,16 +332,34 @@ class Tracker {
       TriangulateWithPrevious(matched, keyframe);
       keyframe.features = CurrentView(matched);
     } else {
-      const Eigen::Isometry3d camera_to_world = pose_.inverse();
-      for (uint32_t i : selected_) {
-        if (!matched[i] && features_->depth[i] > 0) {
-          keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
-        }
-      }
+      AddClosePoints(matched, keyframe);
     }
     map_.Add(std::move(keyframe));
     ++keyframes_made_;
     frames_since_keyframe_ = 0;
+  }
+
+  // An RGB-D/stereo keyframe's new points: of every unmatched feature with depth or, with th_depth
+  // (ORB-SLAM2's rule), of those closer than th_depth baselines, or the 100 closest when fewer are
+  // close (docs/orbvo.md says why it is not the default yet).
+  void AddClosePoints(const std::vector<uint8_t>& matched, Keyframe& keyframe) const {
+    const Eigen::Isometry3d camera_to_world = pose_.inverse();
+    if (options_.th_depth <= 0) {
+      for (uint32_t i : selected_) {
+        if (!matched[i] && features_->depth[i] > 0) keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
+      }
+      return;
+    }
+    std::vector<std::pair<float, uint32_t>> by_depth;
+    for (uint32_t i : selected_) {
+      if (!matched[i] && features_->depth[i] > 0) by_depth.emplace_back(features_->depth[i], i);
+    }
+    std::sort(by_depth.begin(), by_depth.end());
+    const double close = options_.th_depth * bf_ / camera_.fx;
+    for (size_t k = 0; k < by_depth.size(); ++k) {
+      if (by_depth[k].first > close && k >= 100) break;
+      keyframe.points.push_back(MakePoint(by_depth[k].second, camera_to_world * Backproject(by_depth[k].second)));
+    }
   }
 
   // --- Monocular ---------------------------------------------------------------------------

@@ -35,6 +35,10 @@ struct OrbvoOptions {
   enum class LostRule { kRelocalize, kReinit };
   LostRule lost = LostRule::kRelocalize;
   int reset_max_keyframes = 5;        // ORB-SLAM2: a map of <= 5 keyframes is reset when lost
+  // > 0: RGB-D/stereo keyframes make points only of features closer than this many baselines, or
+  // of the 100 closest (ORB-SLAM2's ThDepth, 40 in its TUM settings). 0 (the default): of every
+  // feature with depth. An experiment for now (docs/orbvo.md).
+  double th_depth = 0;
   int frames_before_new_map = 3;      // kReinit: lost frames with enough features before a new map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
   double mono_init_parallax_px = 12.0;
