@@ -2,6 +2,7 @@
 
 #include "aggregator/aggregation_options.h"
 #include "sampler/random.h"
+#include "slam_runner/orbvo.h"
 
 #include <cmath>
 #include <cstdio>
@@ -162,9 +163,7 @@ void FarmConfig::Check() const {
   if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
   if (retries < 0) throw std::invalid_argument("retries must be >= 0");
   if (features < 50) throw std::invalid_argument("features must be >= 50");
-  if (lost != "relocalize" && lost != "reinit") {
-    throw std::invalid_argument("lost must be \"relocalize\" or \"reinit\", got '" + lost + "'");
-  }
+  ParseLostRule(lost);  // throws for a rule orbvo does not have
   if (method != "paper" && method != "joint" && method != "refined") {
     throw std::invalid_argument("method must be \"paper\", \"joint\" or \"refined\", got '" +
                                 method + "'");

@@ -128,8 +128,12 @@ std::string DataHash(const Sequence& s, const std::string& memo_dir) {
   all.Add(numbers);
   for (double d : c.distortion) all.Add(std::to_string(d));
   // Only when there is one: the hashes of sequences without it stay what they were.
-  if (!s.groundtruth_to_camera.empty()) all.Add("T_BS|");
-  for (double d : s.groundtruth_to_camera) all.Add(std::to_string(d));
+  if (s.groundtruth_to_camera) {
+    all.Add("T_BS|");
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) all.Add(std::to_string(s.groundtruth_to_camera->matrix()(i, j)));
+    }
+  }
   for (const auto& f : s.frames) all.Add(std::to_string(f.stamp));
   for (const auto& name : s.classes) all.Add(name + "|");
   for (size_t i = 0; i < files.size(); ++i) {

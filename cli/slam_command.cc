@@ -40,6 +40,13 @@ TemporalMask MaskFromFile(const std::string& path, const Sequence& sequence) {
   return mask;
 }
 
+// orbvo as the options say.
+OrbvoOptions OrbvoFromOptions(const po::variables_map& v) {
+  OrbvoOptions orbvo;
+  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
+  return orbvo;
+}
+
 // Where `maskfarm slam` keeps the rectified copy of an unrectified stereo pair: beside --cache,
 // or in the temporary folder; keyed by the recording's content, so a changed recording is
 // rectified again.
@@ -74,9 +81,8 @@ int RunSlam(const po::variables_map& v) {
                              "sequence or mode");
   }
 
-  OrbvoOptions orbvo;
-  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
-  const RunResult run = RunOrbvo(cache, sequence.calibration, mask, v["seed"].as<unsigned long long>(), orbvo);
+  const RunResult run =
+      RunOrbvo(cache, sequence.calibration, mask, v["seed"].as<unsigned long long>(), OrbvoFromOptions(v));
   const Trajectory trajectory = RunTrajectory(sequence, run);
   WriteTumTrajectory(v["out"].as<std::string>(), trajectory);
 
@@ -108,26 +114,36 @@ int RunSlam(const po::variables_map& v) {
   return kExitOk;
 }
 
+// What `--serve` runs every request with, read from the options once.
+struct ServeOptions {
+  bool own_mode = false;  // --mode given; else each view's own
+  SensorMode mode = SensorMode::kRgbd;
+  OrbvoOptions orbvo;
+};
+
 // One run of the server protocol (slam_runner/server_backend.h): orbvo on the (already masked)
 // view, its trajectory written where asked.
-void ServeRun(const std::vector<std::string>& request, const po::variables_map& v) {
+void ServeRun(const std::vector<std::string>& request, const ServeOptions& options) {
   if (request.size() != 5) {
     throw std::runtime_error("expected 'maskfarm run<TAB>seed<TAB>view<TAB>list<TAB>output', got " +
                              std::to_string(request.size()) + " fields");
   }
   const Sequence sequence = ReadSequence(request[2]);
   FeatureCacheOptions cache_options;
-  cache_options.mode = v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
+  cache_options.mode = options.own_mode ? options.mode : sequence.default_mode;
   const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
   const TemporalMask none(sequence.Frames(), sequence.Classes(), 0);  // the view's images are masked
-  OrbvoOptions orbvo;
-  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
-  const RunResult run = RunOrbvo(cache, sequence.calibration, none, std::stoull(request[1]), orbvo);
+  const RunResult run = RunOrbvo(cache, sequence.calibration, none, std::stoull(request[1]), options.orbvo);
   WriteTumTrajectory(request[4], RunTrajectory(sequence, run));
 }
 
 // `maskfarm slam --serve`: the embedded SLAM as a SLAM server, one run per line on stdin until EOF.
 int Serve(const po::variables_map& v) {
+  // Bad options fail here, once, not in every run.
+  ServeOptions options;
+  options.orbvo = OrbvoFromOptions(v);
+  options.own_mode = v.count("mode") > 0;
+  if (options.own_mode) options.mode = ParseSensorMode(v["mode"].as<std::string>());
   std::cout << "maskfarm ready" << std::endl;
   for (std::string line; std::getline(std::cin, line);) {
     std::vector<std::string> request;
@@ -139,7 +155,7 @@ int Serve(const po::variables_map& v) {
     }
     try {
       if (request[0] != "maskfarm run") throw std::runtime_error("unknown request '" + line.substr(0, 60) + "'");
-      ServeRun(request, v);
+      ServeRun(request, options);
       std::cout << "maskfarm done" << std::endl;
     } catch (const std::exception& e) {
       std::string why = e.what();

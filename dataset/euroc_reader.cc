@@ -55,11 +55,11 @@ Calibration ReadSensorYaml(const fs::path& path) {
 // cam0's T_BS (`T_BS: ... data: [16 numbers]`): the camera's pose in the body frame, which is
 // the frame of EuRoC's ground truth. A rotation that is not one is an error: a typo there would
 // move every ground-truth pose.
-std::vector<double> ReadBodyToCamera(const fs::path& path) {
+std::optional<Eigen::Isometry3d> ReadBodyToCamera(const fs::path& path) {
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const size_t at = text.find("T_BS:");
-  if (at == std::string::npos) return {};
+  if (at == std::string::npos) return std::nullopt;
   const std::vector<double> m = YamlNumbers(text.substr(at), "data", path);
   if (m.size() != 16) throw std::runtime_error(path.string() + ": T_BS data needs 16 numbers, has " + std::to_string(m.size()));
   const Eigen::Matrix4d t = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m.data());
@@ -68,7 +68,7 @@ std::vector<double> ReadBodyToCamera(const fs::path& path) {
       (t.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
     throw std::runtime_error(path.string() + ": T_BS is not a rigid transform");
   }
-  return m;
+  return Eigen::Isometry3d(t);
 }
 
 // A camera's data.csv: `timestamp [ns],filename` per line, stamps increasing.
@@ -100,7 +100,8 @@ std::vector<SequenceFrame> ReadCameraList(const fs::path& cam) {
 }
 
 // cam1, when it is there, as the right camera of an unrectified rig: its frames must be cam0's.
-void AttachRightCamera(const fs::path& cam1, const std::vector<double>& body_to_left, Sequence& sequence) {
+void AttachRightCamera(const fs::path& cam1, const std::optional<Eigen::Isometry3d>& body_to_left,
+                       Sequence& sequence) {
   const std::vector<SequenceFrame> right = ReadCameraList(cam1);
   if (right.size() != sequence.frames.size()) {
     throw std::runtime_error((cam1 / "data.csv").string() + ": lists " + std::to_string(right.size()) +
@@ -113,16 +114,12 @@ void AttachRightCamera(const fs::path& cam1, const std::vector<double>& body_to_
     }
     sequence.frames[f].right = right[f].image;
   }
-  const std::vector<double> body_to_right = ReadBodyToCamera(cam1 / "sensor.yaml");
-  if (body_to_left.empty() || body_to_right.empty()) {
+  const std::optional<Eigen::Isometry3d> body_to_right = ReadBodyToCamera(cam1 / "sensor.yaml");
+  if (!body_to_left || !body_to_right) {
     throw std::runtime_error((cam1 / "sensor.yaml").string() + ": cam0 and cam1 need T_BS for stereo");
   }
-  using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
-  const Eigen::Matrix4d right_from_left = Eigen::Map<const RowMajor4>(body_to_right.data()).inverse() *
-                                          Eigen::Map<const RowMajor4>(body_to_left.data());
-  StereoRig rig{sequence.calibration, ReadSensorYaml(cam1 / "sensor.yaml"), std::vector<double>(16)};
-  Eigen::Map<RowMajor4>(rig.right_from_left.data()) = right_from_left;
-  sequence.rig = rig;
+  sequence.rig = StereoRig{sequence.calibration, ReadSensorYaml(cam1 / "sensor.yaml"),
+                           body_to_right->inverse() * *body_to_left};
 }
 
 }  // namespace
@@ -140,7 +137,7 @@ Sequence ReadEurocSequence(const std::string& directory) {
   sequence.calibration = ReadSensorYaml(cam0 / "sensor.yaml");
   // Monocular unless rectified (RectifyStereo): the raw pair has no common rows.
   sequence.default_mode = SensorMode::kMono;
-  const std::vector<double> body_to_left = ReadBodyToCamera(cam0 / "sensor.yaml");
+  const std::optional<Eigen::Isometry3d> body_to_left = ReadBodyToCamera(cam0 / "sensor.yaml");
   const fs::path gt = dir / "mav0" / "state_groundtruth_estimate0" / "data.csv";
   if (fs::exists(gt)) {
     sequence.groundtruth = gt.string();

@@ -7,6 +7,8 @@
 #include "evaluation/trajectory_io.h"
 #include "evaluation/usm.h"
 
+#include <Eigen/Geometry>
+
 #include <map>
 #include <optional>
 #include <string>
@@ -30,7 +32,7 @@ struct Calibration {
 // stereo SLAM reads.
 struct StereoRig {
   Calibration left, right;
-  std::vector<double> right_from_left;  // 4x4 row-major: a point in the left camera's frame, in the right's
+  Eigen::Isometry3d right_from_left = Eigen::Isometry3d::Identity();  // a left-camera point, in the right camera's frame
 };
 
 struct SequenceFrame {
@@ -68,9 +70,9 @@ struct Sequence {
   TrajectoryFormat groundtruth_format = TrajectoryFormat::kTum;
   std::string groundtruth_times;  // KITTI times.txt when the ground truth is a KITTI pose file
   // The camera's pose in the frame the ground truth follows (EuRoC's cam0 T_BS: the ground truth
-  // is the body's, the IMU's); ReadGroundTruth turns it into the camera's. Row-major 4x4;
-  // empty: the ground truth is the camera's.
-  std::vector<double> groundtruth_to_camera;
+  // is the body's, the IMU's); ReadGroundTruth turns it into the camera's. None: the ground truth
+  // is the camera's.
+  std::optional<Eigen::Isometry3d> groundtruth_to_camera;
   std::string oracle;             // synthetic: oracle.txt
   std::optional<StereoRig> rig;   // an unrectified pair (its frames' `right` are the raw images)
 

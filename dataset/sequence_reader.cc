@@ -78,11 +78,9 @@ Trajectory ReadGroundTruth(const Sequence& sequence) {
   }
   Trajectory trajectory = ReadTrajectory(sequence.groundtruth, sequence.groundtruth_format,
                                          sequence.groundtruth_times, DuplicateStamps::kKeepLast);
-  if (sequence.groundtruth_to_camera.size() == 16) {
+  if (sequence.groundtruth_to_camera) {
     // world <- camera = (world <- body)(body <- camera).
-    const Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(
-        sequence.groundtruth_to_camera.data());
-    const Eigen::Isometry3d body_to_camera(m);
+    const Eigen::Isometry3d& body_to_camera = *sequence.groundtruth_to_camera;
     for (size_t i = 0; i < trajectory.Size(); ++i) {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.linear() = trajectory.orientations[i].toRotationMatrix();

@@ -4,7 +4,6 @@
 #include "core/image_file.h"
 #include "dataset/frame_image.h"
 
-#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,16 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 cv::Matx33d CameraMatrix(const Calibration& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
-
-std::vector<double> RowMajor(const Eigen::Matrix4d& m) {
-  std::vector<double> out(16);
-  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.data()) = m;
-  return out;
-}
-
-Eigen::Matrix4d FromRowMajor(const std::vector<double>& v) {
-  return Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
-}
 
 void WriteWarped(const std::string& from, const std::string& to, const cv::Mat& map_x, const cv::Mat& map_y,
                  int interpolation, const Calibration& raw) {
@@ -48,12 +37,11 @@ StereoRectification ComputeRectification(const StereoRig& rig) {
   if (l.width != r.width || l.height != r.height) {
     throw std::runtime_error("the stereo cameras' images differ in size: cannot rectify");
   }
-  const Eigen::Matrix4d right_from_left = FromRowMajor(rig.right_from_left);
   cv::Matx33d rotation;
   cv::Vec3d translation;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rotation(i, j) = right_from_left(i, j);
-    translation[i] = right_from_left(i, 3);
+    for (int j = 0; j < 3; ++j) rotation(i, j) = rig.right_from_left.linear()(i, j);
+    translation[i] = rig.right_from_left.translation()(i);
   }
   if (cv::norm(translation) < 1e-6) throw std::runtime_error("the stereo cameras have no baseline: cannot rectify");
   const cv::Size size(l.width, l.height);
@@ -69,11 +57,9 @@ StereoRectification ComputeRectification(const StereoRig& rig) {
   c.baseline = -p2.at<double>(0, 3) / p2.at<double>(0, 0);
   c.depth_factor = l.depth_factor;
   // r1 turns the raw left camera's coordinates into the rectified one's: x_rect = r1 x_left.
-  Eigen::Matrix4d rectified_in_left = Eigen::Matrix4d::Identity();
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rectified_in_left(i, j) = r1.at<double>(j, i);
+    for (int j = 0; j < 3; ++j) out.rectified_in_left.linear()(i, j) = r1.at<double>(j, i);
   }
-  out.rectified_in_left = RowMajor(rectified_in_left);
   return out;
 }
 
@@ -84,10 +70,7 @@ Sequence RectifyStereo(const Sequence& raw, const std::string& folder) {
   s.rig.reset();
   s.calibration = rect.calibration;
   s.default_mode = SensorMode::kStereo;
-  const Eigen::Matrix4d to_camera =
-      (s.groundtruth_to_camera.size() == 16 ? FromRowMajor(s.groundtruth_to_camera) : Eigen::Matrix4d::Identity()) *
-      FromRowMajor(rect.rectified_in_left);
-  s.groundtruth_to_camera = RowMajor(to_camera);
+  s.groundtruth_to_camera = s.groundtruth_to_camera.value_or(Eigen::Isometry3d::Identity()) * rect.rectified_in_left;
   const fs::path dir(folder);
   const auto place = [&](const std::string& sub, const std::string& path) {
     return (dir / sub / fs::path(path).filename()).string();

@@ -6,6 +6,7 @@
 
 #include "dataset/sequence.h"
 
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include <string>
@@ -15,8 +16,8 @@ namespace maskfarm {
 struct StereoRectification {
   Calibration calibration;  // of the rectified left camera: no distortion, `baseline` set
   cv::Mat left_x, left_y, right_x, right_y;  // remap maps, CV_32F
-  // The rectified left camera's pose in the raw left camera's frame (a rotation only), row-major 4x4.
-  std::vector<double> rectified_in_left;
+  // The rectified left camera's pose in the raw left camera's frame (a rotation only).
+  Eigen::Isometry3d rectified_in_left = Eigen::Isometry3d::Identity();
 };
 
 // Throws std::runtime_error when the rig cannot be rectified (no baseline, different sizes).

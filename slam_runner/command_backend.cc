@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Tail(const fs::path& path, size_t bytes) {
+// The last `bytes` of a file (all of it when shorter; nothing when it cannot be read).
+std::string FileTail(const std::string& path, size_t bytes) {
   std::ifstream in(path, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return text.size() > bytes ? text.substr(text.size() - bytes) : text;
@@ -99,8 +100,6 @@ void CollectTrajectory(const Sequence& sequence, const std::string& output, cons
   }
 }
 
-std::string FileTail(const std::string& path, size_t bytes) { return Tail(path, bytes); }
-
 ExternalRun StartExternalRun(const Sequence& sequence, const TemporalMask& mask,
                              const CommandBackendOptions& options, int number) {
   ExternalRun run;
@@ -149,7 +148,7 @@ RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
   CollectTrajectory(sequence, output.string(), options_.trajectory_format, view.clock, result);
-  if (result.status != RunStatus::kOk) result.log_tail += Tail(log, 2000);
+  if (result.status != RunStatus::kOk) result.log_tail += FileTail(log.string(), 2000);
   return EndExternalRun(run);
 }
 

@@ -60,7 +60,4 @@ RunResult EndExternalRun(ExternalRun& run);
 void CollectTrajectory(const Sequence& sequence, const std::string& output, const std::string& format,
                        const ViewClock& clock, RunResult& result);
 
-// The last `bytes` of a file (all of it when shorter; nothing when it cannot be read).
-std::string FileTail(const std::string& path, size_t bytes);
-
 }  // namespace maskfarm

@@ -55,11 +55,11 @@ ServerBackend::Deadline ServerBackend::Timeout() const {
                                                 std::chrono::duration<double>(options_.timeout_seconds));
 }
 
+// The last 2,000 bytes the server wrote to its stderr after `offset`.
 std::string ServerBackend::LogSince(long offset) const {
-  const std::string all = FileTail(log_, static_cast<size_t>(1) << 20);
-  const long skip = std::max(0L, offset - std::max(0L, FileSize(log_) - static_cast<long>(all.size())));
-  const std::string since = static_cast<size_t>(skip) < all.size() ? all.substr(static_cast<size_t>(skip)) : "";
-  return since.size() > 2000 ? since.substr(since.size() - 2000) : since;
+  std::ifstream in(log_, std::ios::binary);
+  in.seekg(std::max(offset, FileSize(log_) - 2000));
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // The next protocol line: `expected` (ready, done), failed (its reason in `detail`), the server's end, the deadline,

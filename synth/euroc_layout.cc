@@ -107,12 +107,6 @@ cv::Mat Grey(const Scene& scene, int frame, const cv::Mat& bgr, const EurocOptio
   return grey;
 }
 
-void Write(const fs::path& path, const cv::Mat& image) {
-  if (!WriteImageFile(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
-    throw std::runtime_error(path.string() + ": cannot write PNG");
-  }
-}
-
 void WriteEurocFrame(const Scene& wide, const Scene& scene, int f, const DistortionMaps& maps, const EurocOptions& o,
                      const fs::path& dir) {
   const std::string name = std::to_string(Nanoseconds(scene, f)) + ".png";
@@ -121,7 +115,7 @@ void WriteEurocFrame(const Scene& wide, const Scene& scene, int f, const Distort
   for (const auto& [view, cam] : {std::pair{&left, "cam0"}, std::pair{&right, "cam1"}}) {
     cv::Mat distorted;
     cv::remap(view->image, distorted, maps.x, maps.y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    Write(dir / "mav0" / cam / "data" / name, Grey(scene, f, distorted, o, centre_depth));
+    WritePng(dir / "mav0" / cam / "data" / name, Grey(scene, f, distorted, o, centre_depth));
   }
   cv::Mat label;
   cv::remap(left.label, label, maps.x, maps.y, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
@@ -130,7 +124,7 @@ void WriteEurocFrame(const Scene& wide, const Scene& scene, int f, const Distort
     for (size_t i = 0; i < scene.objects.size(); ++i) {
       if (scene.objects[i].class_name == cls) mask.setTo(255, label == static_cast<int>(i + 1));
     }
-    Write(dir / "masks" / cls / name, mask);
+    WritePng(dir / "masks" / cls / name, mask);
   }
 }
 

@@ -21,15 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  // Level 1: these files are written once and read thousands of times; size matters less than
-  // the time to write 300 frames.
-  static const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
-  if (!WriteImageFile(path.string(), image, params)) {
-    throw std::runtime_error(path.string() + ": cannot write PNG");
-  }
-}
-
 std::string FrameList(const Scene& scene, const std::string& what, const std::string& folder) {
   std::string text = "# " + what + "\n# file: 'maskfarm synth " + scene.name + " seed " +
                      std::to_string(scene.seed) + "'\n# timestamp filename\n";
@@ -54,6 +45,15 @@ std::string GroundTruth(const Scene& scene) {
 }
 
 }  // namespace
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+  // Level 1: these files are written once and read thousands of times; size matters less than
+  // the time to write 300 frames.
+  static const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  if (!WriteImageFile(path.string(), image, params)) {
+    throw std::runtime_error(path.string() + ": cannot write PNG");
+  }
+}
 
 std::string OracleText(const Scene& scene) {
   std::string text = "# 1 = an object of the class moves at this frame\n# timestamp";

@@ -4,6 +4,7 @@
 #include "synth/euroc_layout.h"
 #include "synth/scene.h"
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -24,6 +25,10 @@ void WriteSequence(const Scene& scene, const std::string& directory, const Write
 // A picture of one frame for people: the image, the semantic masks over it (one colour per
 // class) and the depth, side by side, with the frame's oracle state in the caption.
 void WritePreviewPng(const Scene& scene, int frame, const std::string& path);
+
+// A PNG written fast (level 1: these files are written once and read thousands of times). Throws
+// std::runtime_error naming the path.
+void WritePng(const std::filesystem::path& path, const cv::Mat& image);
 
 // oracle.txt: per frame its stamp and, per class, 1 when an object of the class moves.
 std::string OracleText(const Scene& scene);

@@ -61,9 +61,7 @@ TEST_CASE("EuRoC layout: the pair is rectified, T_BS applied, and it tracks as i
     const Eigen::Matrix3d relative = truth.orientations[i].toRotationMatrix().transpose() * camera.orientations[i].toRotationMatrix();
     REQUIRE((relative - turn).norm() < 1e-6);
   }
-  const Eigen::Matrix3d expected_turn =
-      Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(rect.rectified_in_left.data()).topLeftCorner<3, 3>();
-  REQUIRE((turn - expected_turn).norm() < 1e-6);
+  REQUIRE((turn - rect.rectified_in_left.linear()).norm() < 1e-6);
 
   // Stereo on the rectified pair tracks as the rectified twin does; monocular initialises.
   const RunScore stereo = Track(rectified, SensorMode::kStereo), twin_stereo = Track(twin, SensorMode::kStereo);
