@@ -7,7 +7,8 @@
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
-// sequence. Arguments: [--lost relocalize|reinit] [--keyframes N] [maskfarm binary] [scores.jsonl].
+// sequence. Arguments: [--masks] [--lost relocalize|reinit] [--keyframes N]
+// [--th-depth N] [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -33,6 +34,7 @@ namespace {
 struct MaskScores {
   std::string name, mask;
   double orbslam2 = 0, orbvo = 0;  // median USM over runs
+  double orbslam2_tr = 0, orbslam2_ate = 0, orbvo_tr = 0, orbvo_ate = 0;  // medians, for --masks
 };
 
 // The first 16 hex digits of the SHA-256 of rgb/*.png concatenated in name order.
@@ -87,16 +89,41 @@ double Regret(const std::vector<MaskScores>& masks) {
   return best - chosen->orbslam2;
 }
 
-double OrbvoMedian(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
-                   const std::string& text, const OrbvoOptions& options) {
+void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
+                const OrbvoOptions& options, MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
-  SetColumnFromText(mask, 0, text);
+  SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, std::nullopt);
-  std::vector<double> usm;
+  std::vector<double> usm, tr, ate;
   for (uint64_t seed = 1; seed <= 3; ++seed) {
-    usm.push_back(ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring).Value());
+    const RunScore score = ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring);
+    usm.push_back(score.Value());
+    tr.push_back(score.tracking_rate);
+    ate.push_back(score.ate_rmse.value_or(-1));
   }
-  return Median(usm);
+  scores.orbvo = Median(usm);
+  scores.orbvo_tr = Median(tr);
+  scores.orbvo_ate = Median(ate);
+}
+
+// The mask as runs of equal bits: "0x40 1x50 0x30".
+std::string Runs(const std::string& mask) {
+  std::string out;
+  for (size_t i = 0; i < mask.size();) {
+    size_t j = i;
+    while (j < mask.size() && mask[j] == mask[i]) ++j;
+    out += (out.empty() ? "" : " ") + std::string(1, mask[i]) + "x" + std::to_string(j - i);
+    i = j;
+  }
+  return out;
+}
+
+void PrintMasks(const std::vector<MaskScores>& masks) {
+  std::printf("    %-7s %-27s %-27s %s\n", "mask", "ORB-SLAM2 usm / tr / ate", "orbvo usm / tr / ate", "bits");
+  for (const auto& m : masks) {
+    std::printf("    %-7s %.3f / %.2f / %.3f        %.3f / %.2f / %.3f        %s\n", m.name.c_str(), m.orbslam2,
+                m.orbslam2_tr, m.orbslam2_ate, m.orbvo, m.orbvo_tr, m.orbvo_ate, Runs(m.mask).c_str());
+  }
 }
 
 }  // namespace
@@ -104,6 +131,8 @@ double OrbvoMedian(const Sequence& sequence, const FeatureCache& cache, const Tr
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   OrbvoOptions options;
+  bool print_masks = false;
+  if (!args.empty() && args[0] == "--masks") print_masks = true, args.erase(args.begin());
   while (args.size() >= 2 && (args[0] == "--lost" || args[0] == "--keyframes" || args[0] == "--th-depth")) {
     if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
     if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
@@ -122,9 +151,17 @@ int main(int argc, char** argv) {
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
     const auto j = nlohmann::json::parse(line);
-    std::vector<double> usm;
-    for (const auto& run : j.at("runs")) usm.push_back(run.at("usm").get<double>());
-    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), Median(usm), 0});
+    std::vector<double> usm, tr, ate;
+    for (const auto& run : j.at("runs")) {
+      usm.push_back(run.at("usm").get<double>());
+      tr.push_back(run.at("tracking_rate").get<double>());
+      ate.push_back(run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
+    }
+    MaskScores scores{j.at("mask_name"), j.at("mask")};
+    scores.orbslam2 = Median(usm);
+    scores.orbslam2_tr = Median(tr);
+    scores.orbslam2_ate = Median(ate);
+    sequences[j.at("sequence")].push_back(scores);
   }
   const std::map<std::string, std::string> checksums = {{"inversion-101", "acb4ecec1aa7e98a"},
                                                         {"late-mover-102", "22fab63ae613cb28"},
@@ -155,7 +192,7 @@ int main(int argc, char** argv) {
     const Trajectory groundtruth = ReadGroundTruth(sequence);
     std::map<std::string, const MaskScores*> named;
     for (auto& m : masks) {
-      m.orbvo = OrbvoMedian(sequence, cache, groundtruth, m.mask, options);
+      ScoreOrbvo(sequence, cache, groundtruth, options, m);
       named[m.name] = &m;
     }
     const double rho = Spearman(masks), regret = Regret(masks);
@@ -168,6 +205,7 @@ int main(int argc, char** argv) {
     };
     std::printf("  %-20s rho %.2f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
                 rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
+    if (print_masks) PrintMasks(masks);
   }
   std::printf("proxy_fidelity: median rho %.2f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
               worst_regret);
