@@ -203,15 +203,15 @@ std::vector<float> StereoDepth(const std::vector<cv::KeyPoint>& left, const cv::
   return depth;
 }
 
-// Depth of a keypoint from a depth image, or 0. A keypoint on a depth edge (a silhouette corner,
-// the commonest corner of all) has a patch that straddles two surfaces: whichever depth the centre
-// pixel reads, the point does not move like it in the next frames, and such points pull the pose
-// towards too little motion. They keep their 2-D observation but get no depth.
+// Depth of a keypoint from a depth image, or 0. With skip_depth_edges, a keypoint on a depth edge
+// (a silhouette corner, the commonest corner of all) gets none: its patch straddles two surfaces,
+// and whichever depth the centre pixel reads, the point does not move like it in the next frames.
 float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const FeatureCacheOptions& o) {
   const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
   const int r = static_cast<int>(std::ceil(2.0 * std::pow(o.scale_factor, k.octave)));
   const uint16_t centre = depth.at<uint16_t>(y, x);
   if (centre == 0 || centre / factor >= o.max_depth) return 0.0f;
+  if (!o.skip_depth_edges) return static_cast<float>(centre / factor);
   uint16_t lo = centre, hi = centre;
   for (int v = std::max(0, y - r); v <= std::min(depth.rows - 1, y + r); ++v) {
     const uint16_t* row = depth.ptr<uint16_t>(v);
@@ -294,9 +294,9 @@ void FeatureCacheOptions::Check() const {
 
 std::string FeatureCacheOptions::Key() const {
   char key[160];
-  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17g-%s", kMagic, cell_size,
+  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17g%s-%s", kMagic, cell_size,
                 pool_per_cell, levels, scale_factor, fast_threshold, mask_margin, max_depth,
-                SensorModeName(mode).c_str());
+                skip_depth_edges ? "e" : "", SensorModeName(mode).c_str());
   ContentHash hash;
   hash.Add(std::string(key));
   return SensorModeName(mode) + "-" + hash.Hex().substr(0, 8);

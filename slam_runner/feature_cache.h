@@ -21,6 +21,10 @@ struct FeatureCacheOptions {
   int fast_threshold = 10;     // low, so that weak textures still give some corners
   int mask_margin = 4;         // dilation of semantic masks, pixels (the ORB patch spills over)
   double max_depth = 10.0;     // metres; farther depth readings are ignored
+  // RGB-D: no depth for a keypoint whose patch straddles a depth edge (orbvo before 2026-12). Off
+  // by default: ORB-SLAM2 reads the depth at the keypoint, and a border of background seen past a
+  // close object is mostly such corners (docs/orbvo.md).
+  bool skip_depth_edges = false;
   SensorMode mode = SensorMode::kRgbd;
 
   void Check() const;  // throws std::invalid_argument

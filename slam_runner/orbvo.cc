@@ -31,6 +31,8 @@ void OrbvoOptions::Check() const {
   if (features < 50) throw std::invalid_argument("orbvo features must be >= 50");
   if (min_tracking_inliers < 6) throw std::invalid_argument("orbvo min_tracking_inliers must be >= 6");
   if (local_keyframes < 1) throw std::invalid_argument("orbvo local_keyframes must be >= 1");
+  if (remember_keyframes < 0) throw std::invalid_argument("orbvo remember_keyframes must be >= 0");
+  if (th_depth < 0) throw std::invalid_argument("orbvo th_depth must be >= 0");
   if (!(match_radius > 0)) throw std::invalid_argument("orbvo match_radius must be > 0");
   if (!(match_ratio > 0 && match_ratio <= 1)) throw std::invalid_argument("orbvo match_ratio must be in (0, 1]");
 }
@@ -38,7 +40,7 @@ void OrbvoOptions::Check() const {
 namespace {
 
 struct Match {
-  const MapPoint* point;
+  MapPoint* point;
   uint32_t feature;  // index into the frame's pool
   bool in_newest;    // the point belongs to the newest keyframe
 };
@@ -90,6 +92,7 @@ class Tracker {
         map_(options.local_keyframes) {
     camera_ = {calibration.fx, calibration.fy, calibration.cx, calibration.cy};
     for (int l = 0; l < 16; ++l) scale2_[l] = std::pow(cache.ScaleFactor(), 2 * l);
+    map_.Remember(options.remember_keyframes);
     // A real stereo rig's baseline; for RGB-D a virtual one of 8 cm, as ORB-SLAM2's Kinect settings.
     bf_ = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0
                                 ? calibration.baseline
@@ -177,6 +180,7 @@ class Tracker {
 
   bool HasEnoughForMap() const {
     if (Mono()) return static_cast<int>(selected_.size()) >= 2 * options_.mono_init_min_points;
+    if (static_cast<int>(selected_.size()) < options_.min_init_features) return false;
     int with_depth = 0;
     for (uint32_t i : selected_) with_depth += features_->depth[i] > 0 ? 1 : 0;
     return with_depth >= options_.min_map_features;
@@ -189,6 +193,7 @@ class Tracker {
 
   MapPoint MakePoint(uint32_t i, const Eigen::Vector3d& world) const {
     MapPoint p;
+    p.last_seen = next_keyframe_id_ - 1;
     p.position = world;
     std::memcpy(p.descriptor.data(), features_->Descriptor(i), 32);
     p.octave = features_->octave[i];
@@ -199,12 +204,14 @@ class Tracker {
   bool InitializeWithDepth() {
     if (!HasEnoughForMap()) return false;
     Keyframe keyframe;
+    keyframe.id = next_keyframe_id_++;
     keyframe.frame = frame_;
     keyframe.world_to_camera = pose_;
     const Eigen::Isometry3d camera_to_world = pose_.inverse();
     for (uint32_t i : selected_) {
       if (features_->depth[i] > 0) keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
     }
+    keyframe.observed = static_cast<int>(keyframe.points.size());
     map_.Add(std::move(keyframe));
     ++keyframes_made_;
     frames_since_keyframe_ = 0;
@@ -214,7 +221,7 @@ class Tracker {
   }
 
   // A feature keeps the map point that matched it best.
-  void Claim(const BestTwoMatches& match, const MapPoint& point, bool in_newest) {
+  void Claim(const BestTwoMatches& match, MapPoint& point, bool in_newest) {
     if (match.best >= best_distance_[match.index]) return;
     best_distance_[match.index] = match.best;
     best_point_[match.index] = &point;
@@ -228,8 +235,8 @@ class Tracker {
     best_point_.assign(features_->count, nullptr);
     best_newest_.assign(features_->count, 0);
     const Keyframe* newest = &map_.Newest();
-    for (const Keyframe& keyframe : map_.Keyframes()) {
-      for (const MapPoint& point : keyframe.points) {
+    for (Keyframe& keyframe : map_.Keyframes()) {
+      for (MapPoint& point : keyframe.points) {
         const Eigen::Vector3d p = guess * point.position;
         if (p.z() < 0.05) continue;
         const Eigen::Vector2d uv = camera_.Project(p);
@@ -292,8 +299,8 @@ class Tracker {
     best_distance_.assign(features_->count, 256);
     best_point_.assign(features_->count, nullptr);
     best_newest_.assign(features_->count, 0);
-    for (const Keyframe& keyframe : map_.Keyframes()) {
-      for (const MapPoint& point : keyframe.points) {
+    for (Keyframe& keyframe : map_.Keyframes()) {
+      for (MapPoint& point : keyframe.points) {
         BestTwoMatches match;
         for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
         if (match.Accept(50, 0.75)) Claim(match, point, &keyframe == newest);
@@ -308,6 +315,7 @@ class Tracker {
 
   bool NeedKeyframe(const PnpResult& estimate) {
     ++frames_since_keyframe_;
+    if (!Mono()) return NeedKeyframeLikeOrbSlam2(estimate);
     int newest_matches = 0;
     for (size_t k = 0; k < matches_.size(); ++k) {
       if (estimate.inlier[k] && matches_[k].in_newest) ++newest_matches;
@@ -315,17 +323,45 @@ class Tracker {
     const auto newest_points = static_cast<double>(map_.Newest().points.size());
     const bool starving = estimate.inliers < 3 * options_.min_tracking_inliers;
     // A monocular keyframe is only useful with parallax: its new points are triangulated.
-    if (Mono() && !starving && Baseline(map_.Newest()) < kMonoMinBaseline) return false;
+    if (!starving && Baseline(map_.Newest()) < kMonoMinBaseline) return false;
     return frames_since_keyframe_ >= options_.max_frames_between_keyframes ||
            newest_matches < options_.keyframe_match_ratio * newest_points || starving;
+  }
+
+  // ORB-SLAM2's Tracking::NeedNewKeyFrame for RGB-D/stereo, its local mapping taken as always
+  // idle: a keyframe when the frame tracks fewer than 75 % of the points the newest keyframe
+  // observes (40 % while there is one keyframe), or when fewer than 100 close points are tracked
+  // and more than 70 close features are not; never on 15 inliers or fewer. A static camera makes
+  // none, so a map that is lost early is reset, as ORB-SLAM2's is.
+  bool NeedKeyframeLikeOrbSlam2(const PnpResult& estimate) const {
+    const double ref = map_.Newest().observed;
+    const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
+    bool need_close = false;
+    if (options_.th_depth > 0) {
+      const double close = options_.th_depth * bf_ / camera_.fx;
+      std::vector<uint8_t> matched(features_->count, 0);
+      for (size_t k = 0; k < matches_.size(); ++k) {
+        if (estimate.inlier[k]) matched[matches_[k].feature] = 1;
+      }
+      int tracked_close = 0, untracked_close = 0;
+      for (uint32_t i : selected_) {
+        const float z = features_->depth[i];
+        if (z > 0 && z < close) (matched[i] ? tracked_close : untracked_close)++;
+      }
+      need_close = tracked_close < 100 && untracked_close > 70;
+    }
+    return (estimate.inliers < ratio * ref || need_close) && estimate.inliers > 15;
   }
 
   void InsertKeyframe(const PnpResult& estimate) {
     std::vector<uint8_t> matched(features_->count, 0);
     for (size_t k = 0; k < matches_.size(); ++k) {
-      if (estimate.inlier[k]) matched[matches_[k].feature] = 1;
+      if (!estimate.inlier[k]) continue;
+      matched[matches_[k].feature] = 1;
+      matches_[k].point->last_seen = next_keyframe_id_;
     }
     Keyframe keyframe;
+    keyframe.id = next_keyframe_id_++;
     keyframe.frame = frame_;
     keyframe.world_to_camera = pose_;
     if (Mono()) {
@@ -334,6 +370,7 @@ class Tracker {
     } else {
       AddClosePoints(matched, keyframe);
     }
+    keyframe.observed = estimate.inliers + static_cast<int>(keyframe.points.size());
     map_.Add(std::move(keyframe));
     ++keyframes_made_;
     frames_since_keyframe_ = 0;
@@ -341,7 +378,7 @@ class Tracker {
 
   // An RGB-D/stereo keyframe's new points: of every unmatched feature with depth or, with th_depth
   // (ORB-SLAM2's rule), of those closer than th_depth baselines, or the 100 closest when fewer are
-  // close (docs/orbvo.md says why it is not the default yet).
+  // close.
   void AddClosePoints(const std::vector<uint8_t>& matched, Keyframe& keyframe) const {
     const Eigen::Isometry3d camera_to_world = pose_.inverse();
     if (options_.th_depth <= 0) {
@@ -453,10 +490,12 @@ class Tracker {
     // The reference frame sits at the last known pose (identity at the start).
     const Eigen::Isometry3d reference_pose = pose_;
     Keyframe first_keyframe;
+    first_keyframe.id = next_keyframe_id_++;
     first_keyframe.frame = mono_reference_frame_;
     first_keyframe.world_to_camera = reference_pose;
     first_keyframe.features = mono_reference_;
     Keyframe keyframe;
+    keyframe.id = next_keyframe_id_++;
     keyframe.frame = frame_;
     keyframe.world_to_camera = second * reference_pose;
     const Eigen::Isometry3d reference_to_world = reference_pose.inverse();
@@ -550,7 +589,7 @@ class Tracker {
   std::vector<uint32_t> selected_;
   FrameIndex index_;
   std::vector<int> best_distance_;
-  std::vector<const MapPoint*> best_point_;
+  std::vector<MapPoint*> best_point_;
   std::vector<uint8_t> best_newest_;
   PnpCorrespondences correspondences_;
   std::vector<Match> matches_;
@@ -564,6 +603,7 @@ class Tracker {
   int keyframes_made_ = 0;  // since the map started (the window keeps only the newest)
   int frames_since_keyframe_ = 0;
   int map_resets_ = 0;
+  int next_keyframe_id_ = 0;
 
   std::vector<KeyframeFeature> mono_reference_;
   int mono_reference_frame_ = 0;

@@ -19,8 +19,18 @@ struct OrbvoOptions {
   int features = 1000;                // per frame, spread over the grid (ORB-SLAM2 uses 1000-3000)
   int min_tracking_inliers = 30;      // fewer: the frame is lost
   int min_map_features = 80;          // features with depth needed to start a map
+  // RGB-D/stereo: selected features a frame needs to start a map. ORB-SLAM2 needs 500 keypoints;
+  // on a masked frame orbvo's pool is sparser than ORB-SLAM2's extractor, and 200 is where the two
+  // start on the shared sequences' masked frames (docs/orbvo.md).
+  int min_init_features = 200;
   int local_keyframes = 6;
-  double keyframe_match_ratio = 0.7;  // new keyframe when fewer of the newest keyframe's points match
+  // A keyframe older than the newest local_keyframes stays in the local map while one of those
+  // tracked one of its points, up to this many keyframes in all (ORB-SLAM2's local map of
+  // covisible keyframes: points made on an object while it stood still stay). 0: the newest only.
+  int remember_keyframes = 30;
+  // Monocular keyframes: when fewer of the newest keyframe's points match, or every so many frames.
+  // RGB-D/stereo keyframes follow ORB-SLAM2's rule (docs/orbvo.md).
+  double keyframe_match_ratio = 0.7;
   int max_frames_between_keyframes = 15;
   double match_radius = 10.0;         // projection search window, pixels at level 0
   int max_descriptor_distance = 64;   // Hamming, of 256 bits
@@ -36,9 +46,9 @@ struct OrbvoOptions {
   LostRule lost = LostRule::kRelocalize;
   int reset_max_keyframes = 5;        // ORB-SLAM2: a map of <= 5 keyframes is reset when lost
   // > 0: RGB-D/stereo keyframes make points only of features closer than this many baselines, or
-  // of the 100 closest (ORB-SLAM2's ThDepth, 40 in its TUM settings). 0 (the default): of every
-  // feature with depth. An experiment for now (docs/orbvo.md).
-  double th_depth = 0;
+  // of the 100 closest, and a keyframe is also made when few close points are tracked (ORB-SLAM2's
+  // ThDepth, 40 in its TUM settings). 0: points of every feature with depth.
+  double th_depth = 40;
   int frames_before_new_map = 3;      // kReinit: lost frames with enough features before a new map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
   double mono_init_parallax_px = 12.0;
