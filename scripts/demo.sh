@@ -2,8 +2,8 @@
 # The main job on the embedded default: installs the build dependencies, builds maskfarm, renders a
 # small synthetic dynamic dataset, annotates it with the embedded SLAM on all cores, and prints the
 # report: on held-out seeds, on every sequence the label must be at least as good as the better of
-# never masking and always masking (within sigma_a), and better by more than sigma_a on late-mover
-# and two-class.
+# never masking and always masking (within sigma_a), and better by 0.02 on two-class, where only
+# switching is best (scripts/check_demo_report.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

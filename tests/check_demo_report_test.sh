@@ -14,7 +14,7 @@ good() {  # all four scenes passing, with the given scene's lines replaced
   local s
   for s in inversion static-dominant late-mover two-class; do
     if [ "$s" = "$1" ]; then scene "$s" "$2" "$3" "$4"
-    else case $s in late-mover|two-class) scene "$s" +0.1000 +0.0100 80.0 ;; *) scene "$s" +0.0000 -0.0010 95.0 ;; esac
+    else case $s in two-class) scene "$s" +0.1000 +0.0100 80.0 ;; *) scene "$s" +0.0000 -0.0010 95.0 ;; esac
     fi
   done
 }
@@ -22,10 +22,10 @@ good none > "$dir/good.md"
 # A mask beats the oracle: agreement is not required.
 good inversion +0.1100 +0.0090 60.0 > "$dir/beats-oracle.md"
 good none | awk '/^## static-dominant/{skip=1} /^## late-mover/{skip=0} !skip' > "$dir/missing.md"
-good late-mover +0.0150 +0.0000 95.0 > "$dir/small-gain.md"
+good two-class +0.0150 +0.0000 95.0 > "$dir/small-gain.md"
 good inversion -0.0200 -0.0100 95.0 > "$dir/worse.md"
 good inversion +0.0500 -0.0400 95.0 > "$dir/far-from-oracle.md"
-good late-mover +0.1000 -0.0010 85.0 > "$dir/low-agreement.md"
+good two-class +0.1000 -0.0010 85.0 > "$dir/low-agreement.md"
 good none | sed '/^label agrees/d' > "$dir/no-agreement.md"
 fail=0
 for ok in good beats-oracle; do

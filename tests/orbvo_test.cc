@@ -78,12 +78,32 @@ TEST_CASE("static-dominant: never masking beats always masking", "[orbvo][scenar
   REQUIRE(always.tracking_rate < 0.9);  // masking left too few features
 }
 
-TEST_CASE("late-mover: masking only while the object moves beats both", "[orbvo][scenario]") {
+// Until 2026-12 orbvo scored switching best here (mask only while the object moves). ORB-SLAM2 does
+// not (../shared/refdata/orbslam2_scores: always 0.784, oracle 0.514): it maps only close points,
+// so the far room behind the object is barely in its map, and once the object is masked it is lost
+// for good. orbvo now maps as ORB-SLAM2 does and ranks the three as it does (docs/orbvo.md).
+TEST_CASE("late-mover: always masking beats switching, as for ORB-SLAM2: the far room is not in the map", "[orbvo][scenario]") {
   const Fixture f("late-mover", "rgbd");
   const RunScore never = f.Score(f.None()), always = f.Score(f.All()), oracle = f.Score(f.Oracle());
   INFO("never " << Describe(never) << " / always " << Describe(always) << " / oracle " << Describe(oracle));
-  REQUIRE(oracle.Value() > never.Value() + 0.05);
-  REQUIRE(oracle.Value() > always.Value() + 0.05);
+  REQUIRE(always.Value() > oracle.Value() + 0.05);
+  REQUIRE(always.Value() > never.Value() + 0.3);
+  REQUIRE(oracle.tracking_rate < 0.7);  // lost once the object is masked, never relocalised
+  REQUIRE(*oracle.ate_rmse < 0.01);     // what it tracked, it tracked well
+}
+
+// ORB-SLAM2 keeps a keyframe in its local map while the current frame shares points with it.
+// inversion's oracle masks the object from the moment it starts to walk: the room behind it is far,
+// so of the keyframes only the first (which maps every feature with depth) has it in the map.
+TEST_CASE("orbvo remembers keyframes whose points are still tracked, beyond its window", "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  OrbvoOptions forgetful;
+  forgetful.remember_keyframes = 0;
+  const RunResult remembers = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, OrbvoOptions{});
+  const RunResult forgets = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, forgetful);
+  INFO("tracked: remembering " << remembers.TrackedFrames() << ", newest keyframes only " << forgets.TrackedFrames());
+  REQUIRE(remembers.TrackedFrames() > 0.95 * f.sequence.Frames());
+  REQUIRE(forgets.TrackedFrames() < 0.8 * f.sequence.Frames());
 }
 
 TEST_CASE("two-class: masking the moving person, not the parked car, beats both", "[orbvo][scenario]") {
@@ -177,11 +197,14 @@ int TrackedIn(const RunResult& run, int first, int last) {
 
 TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset, reinit kept", "[orbvo]") {
   const Fixture f("static-dominant", "rgbd");
-  OrbvoOptions relocalize, reinit;
+  OrbvoOptions relocalize, reinit, mature;
   reinit.lost = OrbvoOptions::LostRule::kReinit;
-  // Lost once the mask leaves too few features, with a mature map (frames 0-29 made its keyframes).
+  // Lost once the mask leaves too few features, with a mature map. The camera of static-dominant
+  // is slow, and with ORB-SLAM2's keyframe rule 30 frames make fewer than 6 keyframes: the map is
+  // declared mature here by taking the young-map reset away.
+  mature.reset_max_keyframes = 0;
   const TemporalMask late = MaskedBetween(f, 30, 150);
-  const RunResult a = RunOrbvo(f.cache, f.sequence.calibration, late, 1, relocalize);
+  const RunResult a = RunOrbvo(f.cache, f.sequence.calibration, late, 1, mature);
   const RunResult b = RunOrbvo(f.cache, f.sequence.calibration, late, 1, reinit);
   INFO("relocalize: " << a.TrackedFrames() << " tracked, " << a.map_resets << " resets; reinit: "
                       << b.TrackedFrames() << " tracked, " << b.map_resets << " resets");
