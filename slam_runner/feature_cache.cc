@@ -294,9 +294,11 @@ void FeatureCacheOptions::Check() const {
 
 std::string FeatureCacheOptions::Key() const {
   char key[160];
-  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17g%s-%s", kMagic, cell_size,
+  // The depth-edge rule is always in the key: caches made before it was an option skipped edges
+  // and must not be taken for caches that do not.
+  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17ge%d-%s", kMagic, cell_size,
                 pool_per_cell, levels, scale_factor, fast_threshold, mask_margin, max_depth,
-                skip_depth_edges ? "e" : "", SensorModeName(mode).c_str());
+                skip_depth_edges ? 1 : 0, SensorModeName(mode).c_str());
   ContentHash hash;
   hash.Add(std::string(key));
   return SensorModeName(mode) + "-" + hash.Hex().substr(0, 8);

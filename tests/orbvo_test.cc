@@ -92,6 +92,16 @@ TEST_CASE("late-mover: always masking beats switching, as for ORB-SLAM2: the far
   REQUIRE(*oracle.ate_rmse < 0.01);     // what it tracked, it tracked well
 }
 
+TEST_CASE("late-mover-near: masking only while the object moves beats both, for a SLAM that maps close points", "[orbvo][scenario]") {
+  const Fixture f("late-mover-near", "rgbd");
+  const RunScore never = f.Score(f.None()), always = f.Score(f.All()), oracle = f.Score(f.Oracle());
+  INFO("never " << Describe(never) << " / always " << Describe(always) << " / oracle " << Describe(oracle));
+  REQUIRE(oracle.Value() > never.Value() + 0.05);
+  REQUIRE(oracle.Value() > always.Value() + 0.05);
+  REQUIRE(always.tracking_rate < 0.8);  // masked from the start, no map can start for a while
+  REQUIRE(oracle.tracking_rate > 0.95);  // the wall mapped while the object stood still carries it
+}
+
 // ORB-SLAM2 keeps a keyframe in its local map while the current frame shares points with it.
 // inversion's oracle masks the object from the moment it starts to walk: the room behind it is far,
 // so of the keyframes only the first (which maps every feature with depth) has it in the map.
@@ -150,6 +160,23 @@ TEST_CASE("a saved feature cache maps back and gives the identical run", "[orbvo
   std::fclose(truncated);
   std::filesystem::resize_file(path, 100);
   REQUIRE_THROWS_WITH(FeatureCache::Load(path), Catch::Contains("truncated"));
+}
+
+TEST_CASE("RGB-D depth is read at the keypoint, the depth-edge rule is an option and part of the cache's key", "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  FeatureCacheOptions edges;
+  edges.skip_depth_edges = true;
+  REQUIRE(edges.Key() != FeatureCacheOptions{}.Key());
+  const FeatureCache skipping = FeatureCache::Build(f.sequence, edges);
+  auto with_depth = [](const FrameFeatures& frame) {
+    int n = 0;
+    for (uint32_t i = 0; i < frame.count; ++i) n += frame.depth[i] > 0;
+    return n;
+  };
+  const FrameFeatures &all = f.cache.Frame(0), &skipped = skipping.Frame(0);
+  REQUIRE(all.count == skipped.count);
+  REQUIRE(with_depth(all) == static_cast<int>(all.count));  // the room is within max_depth
+  REQUIRE(with_depth(skipped) < 0.9 * with_depth(all));     // the silhouette's corners lose it
 }
 
 TEST_CASE("feature selection spreads the budget and never takes a masked feature", "[orbvo]") {
