@@ -28,7 +28,7 @@ int SynthCommand(const std::vector<std::string>& args) {
   options.add_options()
       ("out", po::value<std::string>()->required(), "sequence directory to write")
       ("scenario", po::value<std::string>()->required(),
-       "inversion, static-dominant, late-mover, two-class or static-start")
+       "inversion, static-dominant, late-mover, late-mover-near, two-class, static-start or static")
       ("seed", po::value<unsigned long long>()->default_value(0), "scene parameters and noise")
       ("frames", po::value<int>()->default_value(300), "number of frames (30 per second)")
       ("size", po::value<std::string>()->default_value("640x480"), "image size WxH")

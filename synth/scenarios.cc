@@ -184,7 +184,7 @@ void ScenarioOptions::Check() const {
 
 const std::vector<std::string>& ScenarioNames() {
   static const std::vector<std::string> names = {"inversion", "static-dominant", "late-mover",
-                                                 "two-class", "static-start", "static"};
+                                                 "late-mover-near", "two-class", "static-start", "static"};
   return names;
 }
 
@@ -230,6 +230,21 @@ Scene BuildScenario(const ScenarioOptions& options) {
                                        {1.0, Uniform(rng, 0.8, 1.1)}}, rng);
     TextureRoom(scene, rng, kMedium, kMedium);
     SceneObject object = DrawObject(scene, rng, {"dynamic", {0.9, 1.1}, {0.9, 0.97}, {0.88, 0.95}, 0.15});
+    FollowCamera(scene, object, FrameAt(scene, start), n, Uniform(rng, 0.5, 0.7), rng);
+    scene.objects.push_back(object);
+  } else if (options.name == "late-mover-near") {
+    // late-mover for a SLAM that maps only close points, as ORB-SLAM2 does. In front of a wall 3 m
+    // away (within ThDepth), the strip of wall the object leaves in view is mapped while it stands
+    // still, so masking the object once it moves keeps tracking; masked from the start, too few
+    // features are left to start a map until the camera has moved on. The camera moves more than
+    // in late-mover while the object stands still (a map lost young is reset), and the object
+    // covers less of the view (a thinner strip leaves too few features to track on).
+    const double start = Uniform(rng, 0.4, 0.5);
+    scene.camera_pose = CameraPath(n, {{start, Uniform(rng, 0.25, 0.35)},
+                                       {1.0, Uniform(rng, 0.8, 1.1)}}, rng);
+    TextureRoom(scene, rng, kMedium, kMedium);
+    scene.room_max.z() = 3.0;
+    SceneObject object = DrawObject(scene, rng, {"dynamic", {0.9, 1.1}, {0.8, 0.86}, {0.78, 0.84}, 0.15});
     FollowCamera(scene, object, FrameAt(scene, start), n, Uniform(rng, 0.5, 0.7), rng);
     scene.objects.push_back(object);
   } else if (options.name == "two-class") {

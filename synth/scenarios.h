@@ -21,7 +21,8 @@ struct ScenarioOptions {
   void Check() const;  // throws std::invalid_argument: unknown scenario, < 60 frames, tiny images
 };
 
-// inversion, static-dominant, late-mover, two-class, static-start, and static (nothing moves)
+// inversion, static-dominant, late-mover, late-mover-near, two-class, static-start, and static
+// (nothing moves)
 const std::vector<std::string>& ScenarioNames();
 
 Scene BuildScenario(const ScenarioOptions& options);

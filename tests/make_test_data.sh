@@ -18,7 +18,7 @@ make_small() {  # scenario
 }
 jobs=()
 for spec in "static rgbd" "static stereo" "static mono" "inversion rgbd" "static-dominant rgbd" \
-            "late-mover rgbd" "two-class rgbd" "static euroc"; do
+            "late-mover rgbd" "late-mover-near rgbd" "two-class rgbd" "static euroc"; do
   make_one $spec &
   jobs+=($!)
   # Two at a time: each already renders in parallel.

@@ -127,6 +127,7 @@ TEST_CASE("the oracle marks exactly the frames where an object of the class move
   for (const Expect& e : {Expect{"inversion", "dynamic", 1, false},
                           Expect{"static-dominant", "dynamic", 0, false},
                           Expect{"late-mover", "dynamic", 1, true},
+                          Expect{"late-mover-near", "dynamic", 1, true},
                           Expect{"two-class", "person", 1, false},
                           Expect{"two-class", "car", 0, false}}) {
     const Sequence sequence = ReadSequence(SyntheticSequence(e.scenario, "rgbd"));
