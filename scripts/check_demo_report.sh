@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The demo's gate, on its report, with every figure on held-out seeds (seeds that chose nothing):
 #  - everywhere: label >= the better baseline (never / always mask) - sigma_a;
-#  - two-class, the scene where only switching is best for orbvo: label >= the better baseline +
-#    0.02 (late-mover was one until orbvo mapped as ORB-SLAM2 does: now masking always is best
-#    there, as it is for ORB-SLAM2; docs/orbvo.md);
+#  - late-mover-near and two-class, the scenes where only switching is best: label >= the better
+#    baseline + 0.02 (late-mover was one until orbvo mapped as ORB-SLAM2 does: now masking always
+#    is best there, as it is for ORB-SLAM2; docs/dataset.md);
 #  - where the oracle is the best mask (no mask of the report beats it by more than sigma_a):
 #    label within 0.03 of the oracle and >= 90 % frame agreement with it.
 # Every scene must have its lines: a scene or a figure missing from the report is a failure, never
@@ -18,7 +18,7 @@ figure() {  # sequence prefix field
 }
 number() { [[ "$1" =~ ^[-+]?[0-9]+(\.[0-9]+)?$ ]]; }
 holds() { awk "BEGIN{exit !($1)}"; }
-for sequence in inversion static-dominant late-mover two-class; do
+for sequence in inversion static-dominant late-mover late-mover-near two-class; do
   margin=$(figure "$sequence" "held-out label - best held-out baseline:" 7)
   to_oracle=$(figure "$sequence" "held-out label - oracle:" 5)
   agreement=$(figure "$sequence" "label agrees with the oracle on" 7)
@@ -28,7 +28,7 @@ for sequence in inversion static-dominant late-mover two-class; do
     continue
   fi
   case "$sequence" in
-    two-class) floor=0.02 ;;
+    late-mover-near|two-class) floor=0.02 ;;
     *) floor=-$sigma_a ;;
   esac
   line="$sequence: label - best baseline = $margin (needs >= $floor)"

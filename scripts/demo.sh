@@ -2,8 +2,8 @@
 # The main job on the embedded default: installs the build dependencies, builds maskfarm, renders a
 # small synthetic dynamic dataset, annotates it with the embedded SLAM on all cores, and prints the
 # report: on held-out seeds, on every sequence the label must be at least as good as the better of
-# never masking and always masking (within sigma_a), and better by 0.02 on two-class, where only
-# switching is best (scripts/check_demo_report.sh).
+# never masking and always masking (within sigma_a), and better by 0.02 on late-mover-near and
+# two-class, where only switching is best (scripts/check_demo_report.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -13,7 +13,7 @@ mf=build/maskfarm
 demo=build/demo
 mkdir -p "$demo/dataset"
 
-for scenario in inversion static-dominant late-mover two-class; do
+for scenario in inversion static-dominant late-mover late-mover-near two-class; do
   [ -f "$demo/dataset/$scenario/synth.json" ] ||
     $mf synth --out "$demo/dataset/$scenario" --scenario "$scenario" --seed 1 --force
 done

@@ -10,11 +10,11 @@ scene() {
   printf '## %s\n\n| table |\n\nheld-out label - best held-out baseline: %s USM\n' "$1" "$2"
   printf 'held-out label - oracle: %s USM\nlabel agrees with the oracle on %s %% of frame x class decisions\n\n' "$3" "$4"
 }
-good() {  # all four scenes passing, with the given scene's lines replaced
+good() {  # every scene passing, with the given scene's lines replaced
   local s
-  for s in inversion static-dominant late-mover two-class; do
+  for s in inversion static-dominant late-mover late-mover-near two-class; do
     if [ "$s" = "$1" ]; then scene "$s" "$2" "$3" "$4"
-    else case $s in two-class) scene "$s" +0.1000 +0.0100 80.0 ;; *) scene "$s" +0.0000 -0.0010 95.0 ;; esac
+    else case $s in late-mover-near|two-class) scene "$s" +0.1000 +0.0100 80.0 ;; *) scene "$s" +0.0000 -0.0010 95.0 ;; esac
     fi
   done
 }
@@ -25,7 +25,7 @@ good none | awk '/^## static-dominant/{skip=1} /^## late-mover/{skip=0} !skip' >
 good two-class +0.0150 +0.0000 95.0 > "$dir/small-gain.md"
 good inversion -0.0200 -0.0100 95.0 > "$dir/worse.md"
 good inversion +0.0500 -0.0400 95.0 > "$dir/far-from-oracle.md"
-good two-class +0.1000 -0.0010 85.0 > "$dir/low-agreement.md"
+good late-mover-near +0.1000 -0.0010 85.0 > "$dir/low-agreement.md"
 good none | sed '/^label agrees/d' > "$dir/no-agreement.md"
 fail=0
 for ok in good beats-oracle; do
