@@ -183,8 +183,9 @@ void ScenarioOptions::Check() const {
 }
 
 const std::vector<std::string>& ScenarioNames() {
-  static const std::vector<std::string> names = {"inversion", "static-dominant", "late-mover",
-                                                 "late-mover-near", "two-class", "static-start", "static"};
+  static const std::vector<std::string> names = {"inversion",       "static-dominant", "late-mover",
+                                                 "late-mover-near", "two-class",       "static-start",
+                                                 "static"};
   return names;
 }
 
