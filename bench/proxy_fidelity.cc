@@ -8,7 +8,7 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--th-depth N] [maskfarm binary] [scores.jsonl].
+// [--th-depth N] [--init N] (orbvo) [--pool N] [--levels N] (its feature cache) [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -133,8 +133,14 @@ int main(int argc, char** argv) {
   OrbvoOptions options;
   bool print_masks = false;
   if (!args.empty() && args[0] == "--masks") print_masks = true, args.erase(args.begin());
-  while (args.size() >= 2 && (args[0] == "--lost" || args[0] == "--keyframes" || args[0] == "--th-depth")) {
+  FeatureCacheOptions cache_options;
+  cache_options.mode = SensorMode::kRgbd;
+  const std::vector<std::string> flags = {"--lost", "--keyframes", "--th-depth", "--init", "--pool", "--levels"};
+  while (args.size() >= 2 && std::find(flags.begin(), flags.end(), args[0]) != flags.end()) {
     if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
+    if (args[0] == "--init") options.min_init_features = std::stoi(args[1]);
+    if (args[0] == "--pool") cache_options.pool_per_cell = std::stoi(args[1]);
+    if (args[0] == "--levels") cache_options.levels = std::stoi(args[1]);
     if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
     if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
     args.erase(args.begin(), args.begin() + 2);
@@ -186,8 +192,6 @@ int main(int argc, char** argv) {
       return 1;
     }
     const Sequence sequence = ReadSequence(path.string());
-    FeatureCacheOptions cache_options;
-    cache_options.mode = SensorMode::kRgbd;
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
     std::map<std::string, const MaskScores*> named;
