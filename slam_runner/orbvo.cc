@@ -333,16 +333,13 @@ class Tracker {
   // observes (40 % while there is one keyframe), or when fewer than 100 close points are tracked
   // and more than 70 close features are not; never on 15 inliers or fewer. A static camera makes
   // none, so a map that is lost early is reset, as ORB-SLAM2's is.
-  bool NeedKeyframeLikeOrbSlam2(const PnpResult& estimate) const {
+  bool NeedKeyframeLikeOrbSlam2(const PnpResult& estimate) {
     const double ref = map_.Newest().observed;
     const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
     bool need_close = false;
     if (options_.th_depth > 0) {
       const double close = options_.th_depth * bf_ / camera_.fx;
-      std::vector<uint8_t> matched(features_->count, 0);
-      for (size_t k = 0; k < matches_.size(); ++k) {
-        if (estimate.inlier[k]) matched[matches_[k].feature] = 1;
-      }
+      const std::vector<uint8_t>& matched = InlierFeatures(estimate);
       int tracked_close = 0, untracked_close = 0;
       for (uint32_t i : selected_) {
         const float z = features_->depth[i];
@@ -353,12 +350,20 @@ class Tracker {
     return (estimate.inliers < ratio * ref || need_close) && estimate.inliers > 15;
   }
 
-  void InsertKeyframe(const PnpResult& estimate) {
-    std::vector<uint8_t> matched(features_->count, 0);
+  // Per feature of the frame's pool: 1 if it is an inlier match of the estimate. One buffer for
+  // the run: this is on every tracked frame's path.
+  const std::vector<uint8_t>& InlierFeatures(const PnpResult& estimate) {
+    inlier_features_.assign(features_->count, 0);
     for (size_t k = 0; k < matches_.size(); ++k) {
-      if (!estimate.inlier[k]) continue;
-      matched[matches_[k].feature] = 1;
-      matches_[k].point->last_seen = next_keyframe_id_;
+      if (estimate.inlier[k]) inlier_features_[matches_[k].feature] = 1;
+    }
+    return inlier_features_;
+  }
+
+  void InsertKeyframe(const PnpResult& estimate) {
+    const std::vector<uint8_t>& matched = InlierFeatures(estimate);
+    for (size_t k = 0; k < matches_.size(); ++k) {
+      if (estimate.inlier[k]) matches_[k].point->last_seen = next_keyframe_id_;
     }
     Keyframe keyframe;
     keyframe.id = next_keyframe_id_++;
@@ -593,6 +598,7 @@ class Tracker {
   std::vector<uint8_t> best_newest_;
   PnpCorrespondences correspondences_;
   std::vector<Match> matches_;
+  std::vector<uint8_t> inlier_features_;
 
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // world to camera, last tracked
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();
