@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace maskfarm {
@@ -97,6 +98,8 @@ class Tracker {
     bf_ = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0
                                 ? calibration.baseline
                                 : 0.08);
+    close_depth_ = options.th_depth > 0 ? options.th_depth * bf_ / camera_.fx
+                                        : std::numeric_limits<double>::infinity();
   }
 
   RunResult Run(const TemporalMask& mask) {
@@ -338,12 +341,11 @@ class Tracker {
     const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
     bool need_close = false;
     if (options_.th_depth > 0) {
-      const double close = options_.th_depth * bf_ / camera_.fx;
       const std::vector<uint8_t>& matched = InlierFeatures(estimate);
       int tracked_close = 0, untracked_close = 0;
       for (uint32_t i : selected_) {
         const float z = features_->depth[i];
-        if (z > 0 && z < close) (matched[i] ? tracked_close : untracked_close)++;
+        if (z > 0 && z < close_depth_) (matched[i] ? tracked_close : untracked_close)++;
       }
       need_close = tracked_close < 100 && untracked_close > 70;
     }
@@ -381,25 +383,18 @@ class Tracker {
     frames_since_keyframe_ = 0;
   }
 
-  // An RGB-D/stereo keyframe's new points: of every unmatched feature with depth or, with th_depth
-  // (ORB-SLAM2's rule), of those closer than th_depth baselines, or the 100 closest when fewer are
-  // close.
+  // An RGB-D/stereo keyframe's new points: of its unmatched features with depth, nearest first,
+  // until they are farther than close_depth_ and more than 100 (ORB-SLAM2's rule; every one of
+  // them without th_depth).
   void AddClosePoints(const std::vector<uint8_t>& matched, Keyframe& keyframe) const {
-    const Eigen::Isometry3d camera_to_world = pose_.inverse();
-    if (options_.th_depth <= 0) {
-      for (uint32_t i : selected_) {
-        if (!matched[i] && features_->depth[i] > 0) keyframe.points.push_back(MakePoint(i, camera_to_world * Backproject(i)));
-      }
-      return;
-    }
     std::vector<std::pair<float, uint32_t>> by_depth;
     for (uint32_t i : selected_) {
       if (!matched[i] && features_->depth[i] > 0) by_depth.emplace_back(features_->depth[i], i);
     }
-    std::sort(by_depth.begin(), by_depth.end());
-    const double close = options_.th_depth * bf_ / camera_.fx;
+    if (options_.th_depth > 0) std::sort(by_depth.begin(), by_depth.end());
+    const Eigen::Isometry3d camera_to_world = pose_.inverse();
     for (size_t k = 0; k < by_depth.size(); ++k) {
-      if (by_depth[k].first > close && k >= 100) break;
+      if (by_depth[k].first > close_depth_ && k >= 100) break;
       keyframe.points.push_back(MakePoint(by_depth[k].second, camera_to_world * Backproject(by_depth[k].second)));
     }
   }
@@ -587,6 +582,7 @@ class Tracker {
   cv::RNG rng_;
   double scale2_[16];
   double bf_ = 0.0;
+  double close_depth_ = 0.0;  // metres: ORB-SLAM2's ThDepth (infinite without th_depth)
   LocalMap map_;
 
   int frame_ = 0;
