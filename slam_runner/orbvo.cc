@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace maskfarm {
@@ -29,6 +30,7 @@ std::string LostRuleName(OrbvoOptions::LostRule rule) { return NameOf(kLostRuleN
 
 void OrbvoOptions::Check() const {
   if (reset_max_keyframes < 0) throw std::invalid_argument("orbvo reset_max_keyframes must be >= 0");
+  if (reset_restart_frames < -1) throw std::invalid_argument("orbvo reset_restart_frames must be >= -1");
   if (features < 50) throw std::invalid_argument("orbvo features must be >= 50");
   if (min_tracking_inliers < 6) throw std::invalid_argument("orbvo min_tracking_inliers must be >= 6");
   if (local_keyframes < 1) throw std::invalid_argument("orbvo local_keyframes must be >= 1");
@@ -112,7 +114,9 @@ class Tracker {
       SelectFeatures(*features_, cache_.Cells(), mask.ClassBits(f),
                      options_.features, selected_);
       Track(result);
+      if (failed_) break;
     }
+    if (failed_) result.frames.assign(result.frames.size(), FrameResult{});
     result.map_resets = map_resets_;
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
@@ -131,6 +135,8 @@ class Tracker {
     if (map_.Empty()) {
       if (Mono() ? InitializeMono(result) : InitializeWithDepth()) {
         MarkTracked(result, frame_, pose_);
+        failed_ = RestartTooLate();
+        reset_frame_ = -1;
       }
       return;
     }
@@ -169,9 +175,19 @@ class Tracker {
     }
   }
 
+  // ORB-SLAM2 on the shared sequences: a reset followed at once (within a frame) by a new map
+  // leaves the frames from there on; one followed by 9 or more frames without a map leaves no
+  // trajectory (every run, every such mask). The cause is not known (raulmur/ORB_SLAM2#123 is a
+  // crash soon after a reset); a run that restarts later than reset_restart_frames fails.
+  bool RestartTooLate() const {
+    return reset_frame_ >= 0 && options_.reset_restart_frames >= 0 &&
+           frame_ - reset_frame_ - 1 > options_.reset_restart_frames;
+  }
+
   // kRelocalize with a young map: ORB-SLAM2's Reset(). The map and the trajectory so far go; the
   // next frame starts a new map at the origin.
   void Reset(RunResult& result) {
+    reset_frame_ = frame_;
     map_.Clear();
     mono_reference_.clear();
     ++map_resets_;
@@ -375,7 +391,12 @@ class Tracker {
       TriangulateWithPrevious(matched, keyframe);
       keyframe.features = CurrentView(matched);
     } else {
-      AddClosePoints(matched, keyframe);
+      std::vector<uint8_t> mapped = matched;
+      AddClosePoints(mapped, keyframe);
+      if (options_.far_points && options_.th_depth > 0) {
+        AddFarPoints(mapped, keyframe);
+        keyframe.features = UnmappedWithDepth(mapped);
+      }
     }
     keyframe.observed = estimate.inliers + static_cast<int>(keyframe.points.size());
     map_.Add(std::move(keyframe));
@@ -386,17 +407,87 @@ class Tracker {
   // An RGB-D/stereo keyframe's new points: of its unmatched features with depth, nearest first,
   // until they are farther than close_depth_ and more than 100 (ORB-SLAM2's rule; every one of
   // them without th_depth).
-  void AddClosePoints(const std::vector<uint8_t>& matched, Keyframe& keyframe) const {
+  void AddClosePoints(std::vector<uint8_t>& mapped, Keyframe& keyframe) const {
     std::vector<std::pair<float, uint32_t>> by_depth;
     for (uint32_t i : selected_) {
-      if (!matched[i] && features_->depth[i] > 0) by_depth.emplace_back(features_->depth[i], i);
+      if (!mapped[i] && features_->depth[i] > 0) by_depth.emplace_back(features_->depth[i], i);
     }
     if (options_.th_depth > 0) std::sort(by_depth.begin(), by_depth.end());
     const Eigen::Isometry3d camera_to_world = pose_.inverse();
     for (size_t k = 0; k < by_depth.size(); ++k) {
       if (by_depth[k].first > close_depth_ && k >= 100) break;
       keyframe.points.push_back(MakePoint(by_depth[k].second, camera_to_world * Backproject(by_depth[k].second)));
+      mapped[by_depth[k].second] = 1;
     }
+  }
+
+  // ORB-SLAM2's local mapping (CreateNewMapPoints) for RGB-D/stereo: a feature the keyframe left
+  // unmapped (a far one) becomes a point, from its depth, when one of the 10 newest local keyframes
+  // at least a baseline away saw it too: an unmapped feature with depth there that projects onto it,
+  // and onto which it projects back, within ORB-SLAM2's 95 % reprojection bound, with the same
+  // descriptor. Far points thus enter the map once the camera has moved, not on every keyframe.
+  void AddFarPoints(std::vector<uint8_t>& mapped, Keyframe& keyframe) {
+    index_.Build(*features_, selected_, calibration_.width, calibration_.height);
+    const Eigen::Isometry3d camera_to_world = pose_.inverse();
+    const double baseline = bf_ / camera_.fx;
+    int neighbours = 0;
+    auto& keyframes = map_.Keyframes();
+    for (auto it = keyframes.rbegin(); it != keyframes.rend() && neighbours < 10; ++it) {
+      if (it->features.empty() || Baseline(*it) < baseline) continue;
+      ++neighbours;
+      const Eigen::Isometry3d neighbour_to_camera = pose_ * it->world_to_camera.inverse();
+      for (KeyframeFeature& seen : it->features) {
+        if (seen.mapped || seen.depth <= 0) continue;
+        const std::optional<uint32_t> i = FindUnmapped(seen, neighbour_to_camera, mapped);
+        if (!i) continue;
+        const Eigen::Vector3d world = camera_to_world * Backproject(*i);
+        const Eigen::Vector3d back = it->world_to_camera * world;
+        if (back.z() < 0.05 || (camera_.Project(back) - seen.pixel).squaredNorm() > ReprojectionBound2(seen.octave)) {
+          continue;
+        }
+        seen.mapped = true;
+        mapped[*i] = 1;
+        keyframe.points.push_back(MakePoint(*i, world));
+      }
+    }
+  }
+
+  // What later keyframes may make far points of: the features left unmapped that have depth.
+  std::vector<KeyframeFeature> UnmappedWithDepth(const std::vector<uint8_t>& mapped) const {
+    std::vector<KeyframeFeature> view;
+    for (uint32_t i : selected_) {
+      if (mapped[i] || features_->depth[i] <= 0) continue;
+      KeyframeFeature v;
+      v.pixel = {features_->x[i], features_->y[i]};
+      std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
+      v.octave = features_->octave[i];
+      v.depth = features_->depth[i];
+      view.push_back(v);
+    }
+    return view;
+  }
+
+  double ReprojectionBound2(int octave) const { return 5.991 * scale2_[octave]; }  // chi2, 2 dof, 95 %
+
+  // The frame's unmapped feature with depth that matches a neighbour keyframe's feature `seen`,
+  // projected from its depth.
+  std::optional<uint32_t> FindUnmapped(const KeyframeFeature& seen, const Eigen::Isometry3d& neighbour_to_camera,
+                                       const std::vector<uint8_t>& mapped) const {
+    const Eigen::Vector3d in_neighbour((seen.pixel.x() - camera_.cx) / camera_.fx * seen.depth,
+                                       (seen.pixel.y() - camera_.cy) / camera_.fy * seen.depth, seen.depth);
+    const Eigen::Vector3d p = neighbour_to_camera * in_neighbour;
+    if (p.z() < 0.05) return std::nullopt;
+    const Eigen::Vector2d uv = camera_.Project(p);
+    const double radius2 = ReprojectionBound2(seen.octave);
+    BestTwoMatches match;
+    index_.ForEachNear(uv.x(), uv.y(), std::sqrt(radius2), [&](uint32_t i) {
+      if (mapped[i] || features_->depth[i] <= 0 || std::abs(static_cast<int>(features_->octave[i]) - seen.octave) > 1) return;
+      const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
+      if (dx * dx + dy * dy > radius2) return;
+      match.Offer(HammingDistance(seen.descriptor.data(), features_->Descriptor(i)), i);
+    });
+    if (!match.Accept(50, 0.6)) return std::nullopt;
+    return match.index;
   }
 
   // --- Monocular ---------------------------------------------------------------------------
@@ -408,6 +499,7 @@ class Tracker {
       v.pixel = {features_->x[i], features_->y[i]};
       std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
       v.octave = features_->octave[i];
+      v.depth = features_->depth[i];
       v.mapped = matched[i] != 0;
       view.push_back(v);
     }
@@ -606,6 +698,8 @@ class Tracker {
   int frames_since_keyframe_ = 0;
   int map_resets_ = 0;
   int next_keyframe_id_ = 0;
+  int reset_frame_ = -1;  // the frame of the last reset, until a new map starts
+  bool failed_ = false;   // the run gives no trajectory
 
   std::vector<KeyframeFeature> mono_reference_;
   int mono_reference_frame_ = 0;

@@ -45,10 +45,17 @@ struct OrbvoOptions {
   enum class LostRule { kRelocalize, kReinit };
   LostRule lost = LostRule::kRelocalize;
   int reset_max_keyframes = 5;        // ORB-SLAM2: a map of <= 5 keyframes is reset when lost
+  // kRelocalize: a reset whose new map starts more than this many frames later ends the run with
+  // no trajectory at all, as ORB-SLAM2's runs on the shared sequences do (docs/orbvo.md,
+  // "Tracking loss"). -1: a reset never ends the run.
+  int reset_restart_frames = 4;
   // > 0: RGB-D/stereo keyframes make points only of features closer than this many baselines, or
   // of the 100 closest, and a keyframe is also made when few close points are tracked (ORB-SLAM2's
   // ThDepth, 40 in its TUM settings). 0: points of every feature with depth.
   double th_depth = 40;
+  // With th_depth: a keyframe also maps a far feature that a local keyframe at least a baseline
+  // away saw too (ORB-SLAM2's local mapping, CreateNewMapPoints, for RGB-D and stereo).
+  bool far_points = true;
   int frames_before_new_map = 3;      // kReinit: lost frames with enough features before a new map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
   double mono_init_parallax_px = 12.0;

@@ -22,6 +22,7 @@ struct KeyframeFeature {
   Eigen::Vector2d pixel;
   std::array<uint8_t, 32> descriptor;
   uint8_t octave = 0;
+  float depth = 0;      // metres, 0 without (monocular)
   bool mapped = false;  // already observes a map point
 };
 
@@ -30,7 +31,9 @@ struct Keyframe {
   int frame = 0;
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
   std::vector<MapPoint> points;
-  std::vector<KeyframeFeature> features;  // monocular only
+  // Its selected features: monocular, for triangulation with later keyframes; RGB-D/stereo with
+  // far_points, for later keyframes' far points.
+  std::vector<KeyframeFeature> features;
   int observed = 0;  // map points it observes: those tracked when it was made, and its own
 };
 

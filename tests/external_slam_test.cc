@@ -89,8 +89,10 @@ TEST_CASE("the server backend: one server for many runs, the same runs as one pr
   CommandBackend each(Options("each", binary + " slam --sequence {sequence} --out {output} --seed {seed} --mode rgbd"));
   // Chatter on stdout before its answers is no protocol line, and is ignored.
   ServerBackend server(Options("server", "echo starting; exec " + binary + " slam --serve --mode rgbd"));
+  // Masked long enough to lose the young map, short enough for a new one to start at once (a late
+  // one would leave orbvo no trajectory to compare).
   TemporalMask some(sequence.Frames(), sequence.Classes(), 0);
-  for (int f = 20; f < 50; ++f) some.Set(f, 0, 1);
+  for (int f = 20; f < 24; ++f) some.Set(f, 0, 1);
   for (uint64_t seed : {1, 2}) {
     for (const TemporalMask& mask : {TemporalMask(sequence.Frames(), sequence.Classes(), 0), some}) {
       const RunResult a = each.Run(sequence, mask, seed), b = server.Run(sequence, mask, seed);

@@ -417,11 +417,15 @@ TEST_CASE("odd paths reach an external SLAM as one word each, and nothing in the
     const Database db((root / "labels db.sqlite").string(), Database::Mode::kReadOnly);
     const auto runs = db.Runs("late mover");
     REQUIRE(runs.size() >= 6);
+    int tracking_runs = 0;
     for (const auto& run : runs) {
       INFO(run.item << ": " << run.stderr_tail);
       REQUIRE(run.status == RunStatus::kOk);
-      REQUIRE(run.tracked > 0);
+      tracking_runs += run.tracked > 0;
     }
+    // The SLAM's trajectories came back through the odd paths. (A sampled mask may leave orbvo no
+    // trajectory: a reset whose new map starts late, as ORB-SLAM2's.)
+    REQUIRE(tracking_runs > 0);
   }
   for (const auto& entry : fs::recursive_directory_iterator(base)) REQUIRE(entry.path().filename() != "PWNED");
   REQUIRE_FALSE(fs::exists("PWNED"));

@@ -104,16 +104,34 @@ TEST_CASE("late-mover-near: masking only while the object moves beats both, for 
 
 // ORB-SLAM2 keeps a keyframe in its local map while the current frame shares points with it.
 // inversion's oracle masks the object from the moment it starts to walk: the room behind it is far,
-// so of the keyframes only the first (which maps every feature with depth) has it in the map.
+// so of the keyframes only the first (which maps every feature with depth) has it in the map. The
+// far points later keyframes make (far_points) would bring the room back into the window, so they
+// are off here: this isolates the memory.
 TEST_CASE("orbvo remembers keyframes whose points are still tracked, beyond its window", "[orbvo]") {
   const Fixture f("inversion", "rgbd");
-  OrbvoOptions forgetful;
+  OrbvoOptions remembering;
+  remembering.far_points = false;
+  OrbvoOptions forgetful = remembering;
   forgetful.remember_keyframes = 0;
-  const RunResult remembers = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, OrbvoOptions{});
+  const RunResult remembers = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, remembering);
   const RunResult forgets = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, forgetful);
   INFO("tracked: remembering " << remembers.TrackedFrames() << ", newest keyframes only " << forgets.TrackedFrames());
   REQUIRE(remembers.TrackedFrames() > 0.95 * f.sequence.Frames());
   REQUIRE(forgets.TrackedFrames() < 0.8 * f.sequence.Frames());
+}
+
+// ORB-SLAM2's local mapping makes points of far features too, between keyframes a baseline apart.
+// On the same oracle, with the memory off, those bring the far room back into the window.
+TEST_CASE("orbvo maps far features seen from keyframes a baseline apart", "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  OrbvoOptions far, close_only;
+  far.remember_keyframes = close_only.remember_keyframes = 0;
+  close_only.far_points = false;
+  const RunResult with_far = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, far);
+  const RunResult without = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, close_only);
+  INFO("tracked: with far points " << with_far.TrackedFrames() << ", close points only " << without.TrackedFrames());
+  REQUIRE(with_far.TrackedFrames() > 0.95 * f.sequence.Frames());
+  REQUIRE(without.TrackedFrames() < 0.8 * f.sequence.Frames());
 }
 
 TEST_CASE("two-class: masking the moving person, not the parked car, beats both", "[orbvo][scenario]") {
@@ -222,7 +240,7 @@ int TrackedIn(const RunResult& run, int first, int last) {
 
 }  // namespace
 
-TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset, reinit kept", "[orbvo]") {
+TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset (nothing left if it restarts late), reinit kept", "[orbvo]") {
   const Fixture f("static-dominant", "rgbd");
   OrbvoOptions relocalize, reinit, mature;
   reinit.lost = OrbvoOptions::LostRule::kReinit;
@@ -242,10 +260,23 @@ TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset
   REQUIRE(b.map_resets >= 1);              // the earlier rule starts a new map instead ...
   REQUIRE(TrackedIn(b, 60, 150) > 0);      // ... and reports the masked frames as tracked
   // Lost with a map of one keyframe: ORB-SLAM2 resets, and the frames tracked on it are dropped.
-  const RunResult young = RunOrbvo(f.cache, f.sequence.calibration, MaskedBetween(f, 3, 120), 1, relocalize);
+  OrbvoOptions restart_any_time;
+  restart_any_time.reset_restart_frames = -1;
+  const TemporalMask long_gap = MaskedBetween(f, 3, 120);
+  const RunResult young = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, restart_any_time);
   REQUIRE(young.map_resets >= 1);
   REQUIRE(TrackedIn(young, 0, 3) == 0);
   REQUIRE(TrackedIn(young, 130, 300) == 170);
+  // As ORB-SLAM2's runs on the shared sequences: a new map at once keeps the frames from there on;
+  // one that can start only many frames later (the object masked until frame 120) leaves none.
+  const RunResult at_once = RunOrbvo(f.cache, f.sequence.calibration, MaskedBetween(f, 3, 4), 1, relocalize);
+  INFO("reset at once: " << at_once.map_resets << " resets, " << at_once.TrackedFrames() << " tracked");
+  REQUIRE(at_once.map_resets == 1);
+  REQUIRE(TrackedIn(at_once, 0, 4) == 0);
+  REQUIRE(TrackedIn(at_once, 4, 300) == 296);
+  const RunResult too_late = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, relocalize);
+  REQUIRE(too_late.map_resets >= 1);
+  REQUIRE(too_late.TrackedFrames() == 0);
   REQUIRE(OrbvoOptions::LostRule::kReinit == ParseLostRule("reinit"));
   REQUIRE_THROWS_WITH(ParseLostRule("never"), "unknown lost rule 'never' (relocalize or reinit)");
 }
