@@ -7,8 +7,9 @@
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
-// sequence. Arguments: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--th-depth N] [--init N] (orbvo) [--pool N] [--levels N] (its feature cache) [maskfarm binary] [scores.jsonl].
+// sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
+// [--th-depth N] [--init N] [--restart N] [--far 0|1] (orbvo) [--pool N] [--levels N] (its feature
+// cache), then [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -132,17 +133,25 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   OrbvoOptions options;
   bool print_masks = false;
-  if (!args.empty() && args[0] == "--masks") print_masks = true, args.erase(args.begin());
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
-  const std::vector<std::string> flags = {"--lost", "--keyframes", "--th-depth", "--init", "--pool", "--levels"};
-  while (args.size() >= 2 && std::find(flags.begin(), flags.end(), args[0]) != flags.end()) {
+  const std::vector<std::string> flags = {"--lost", "--keyframes", "--th-depth", "--init", "--pool",
+                                          "--levels", "--restart", "--far"};
+  while (!args.empty()) {
+    if (args[0] == "--masks") {
+      print_masks = true;
+      args.erase(args.begin());
+      continue;
+    }
+    if (args.size() < 2 || std::find(flags.begin(), flags.end(), args[0]) == flags.end()) break;
     if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
     if (args[0] == "--init") options.min_init_features = std::stoi(args[1]);
     if (args[0] == "--pool") cache_options.pool_per_cell = std::stoi(args[1]);
     if (args[0] == "--levels") cache_options.levels = std::stoi(args[1]);
     if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
     if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
+    if (args[0] == "--restart") options.reset_restart_frames = std::stoi(args[1]);
+    if (args[0] == "--far") options.far_points = std::stoi(args[1]) != 0;
     args.erase(args.begin(), args.begin() + 2);
   }
   const std::string binary = args.size() > 0 ? args[0] : MASKFARM_BINARY;
