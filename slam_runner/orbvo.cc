@@ -499,7 +499,6 @@ class Tracker {
       v.pixel = {features_->x[i], features_->y[i]};
       std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
       v.octave = features_->octave[i];
-      v.depth = features_->depth[i];
       v.mapped = matched[i] != 0;
       view.push_back(v);
     }

@@ -31,8 +31,8 @@ struct Keyframe {
   int frame = 0;
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
   std::vector<MapPoint> points;
-  // Its selected features: monocular, for triangulation with later keyframes; RGB-D/stereo with
-  // far_points, for later keyframes' far points.
+  // Monocular: its selected features, for triangulation with later keyframes. RGB-D/stereo with
+  // far_points: those it left unmapped that have depth, for later keyframes' far points.
   std::vector<KeyframeFeature> features;
   int observed = 0;  // map points it observes: those tracked when it was made, and its own
 };
