@@ -8,8 +8,8 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--th-depth N] [--init N] [--restart N] [--far 0|1] (orbvo) [--pool N] [--levels N] (its feature
-// cache), then [maskfarm binary] [scores.jsonl].
+// [--th-depth N] [--init N] [--restart N] [--far 0|1] (orbvo) [--pool N] [--levels N]
+// [--margin N] (its feature cache), then [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
   const std::vector<std::string> flags = {"--lost", "--keyframes", "--th-depth", "--init", "--pool",
-                                          "--levels", "--restart", "--far"};
+                                          "--levels", "--margin", "--restart", "--far"};
   while (!args.empty()) {
     if (args[0] == "--masks") {
       print_masks = true;
@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
     if (args[0] == "--init") options.min_init_features = std::stoi(args[1]);
     if (args[0] == "--pool") cache_options.pool_per_cell = std::stoi(args[1]);
     if (args[0] == "--levels") cache_options.levels = std::stoi(args[1]);
+    if (args[0] == "--margin") cache_options.mask_margin = std::stoi(args[1]);
     if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
     if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
     if (args[0] == "--restart") options.reset_restart_frames = std::stoi(args[1]);
