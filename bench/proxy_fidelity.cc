@@ -217,11 +217,11 @@ int main(int argc, char** argv) {
       std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2, named.at(key)->orbvo);
       return std::string(text);
     };
-    std::printf("  %-20s rho %.2f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
+    std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
                 rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
     if (print_masks) PrintMasks(masks);
   }
-  std::printf("proxy_fidelity: median rho %.2f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
+  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
               worst_regret);
   return 0;
 }
