@@ -205,9 +205,27 @@ class Tracker {
     return with_depth >= options_.min_map_features;
   }
 
+  Eigen::Vector3d Unproject(double x, double y, double z) const {
+    return {(x - camera_.cx) / camera_.fx * z, (y - camera_.cy) / camera_.fy * z, z};
+  }
+
   Eigen::Vector3d Backproject(uint32_t i) const {
-    const double z = features_->depth[i];
-    return {(features_->x[i] - camera_.cx) / camera_.fx * z, (features_->y[i] - camera_.cy) / camera_.fy * z, z};
+    return Unproject(features_->x[i], features_->y[i], features_->depth[i]);
+  }
+
+  // The best two descriptor matches among the frame's selected features within `radius` pixels of
+  // `uv` and at most a pyramid level from `octave`, leaving out those `skip` rejects.
+  template <typename Skip>
+  BestTwoMatches MatchNear(const Eigen::Vector2d& uv, double radius, int octave, const uint8_t* descriptor,
+                           Skip skip) const {
+    BestTwoMatches match;
+    index_.ForEachNear(uv.x(), uv.y(), radius, [&](uint32_t i) {
+      if (skip(i) || std::abs(static_cast<int>(features_->octave[i]) - octave) > 1) return;
+      const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
+      if (dx * dx + dy * dy > radius * radius) return;
+      match.Offer(HammingDistance(descriptor, features_->Descriptor(i)), i);
+    });
+    return match;
   }
 
   MapPoint MakePoint(uint32_t i, const Eigen::Vector3d& world) const {
@@ -261,13 +279,8 @@ class Tracker {
         const Eigen::Vector2d uv = camera_.Project(p);
         if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
         const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
-        BestTwoMatches match;
-        index_.ForEachNear(uv.x(), uv.y(), radius, [&](uint32_t i) {
-          if (std::abs(static_cast<int>(features_->octave[i]) - point.octave) > 1) return;
-          const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
-          if (dx * dx + dy * dy > radius * radius) return;
-          match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
-        });
+        const BestTwoMatches match =
+            MatchNear(uv, radius, point.octave, point.descriptor.data(), [](uint32_t) { return false; });
         if (!match.Accept(options_.max_descriptor_distance, options_.match_ratio)) continue;
         Claim(match, point, &keyframe == newest);
       }
@@ -456,15 +469,19 @@ class Tracker {
   std::vector<KeyframeFeature> UnmappedWithDepth(const std::vector<uint8_t>& mapped) const {
     std::vector<KeyframeFeature> view;
     for (uint32_t i : selected_) {
-      if (mapped[i] || features_->depth[i] <= 0) continue;
-      KeyframeFeature v;
-      v.pixel = {features_->x[i], features_->y[i]};
-      std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
-      v.octave = features_->octave[i];
-      v.depth = features_->depth[i];
-      view.push_back(v);
+      if (!mapped[i] && features_->depth[i] > 0) view.push_back(ViewOf(i, false));
     }
     return view;
+  }
+
+  KeyframeFeature ViewOf(uint32_t i, bool mapped) const {
+    KeyframeFeature v;
+    v.pixel = {features_->x[i], features_->y[i]};
+    std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
+    v.octave = features_->octave[i];
+    v.depth = features_->depth[i];
+    v.mapped = mapped;
+    return v;
   }
 
   double ReprojectionBound2(int octave) const { return 5.991 * scale2_[octave]; }  // chi2, 2 dof, 95 %
@@ -473,19 +490,11 @@ class Tracker {
   // projected from its depth.
   std::optional<uint32_t> FindUnmapped(const KeyframeFeature& seen, const Eigen::Isometry3d& neighbour_to_camera,
                                        const std::vector<uint8_t>& mapped) const {
-    const Eigen::Vector3d in_neighbour((seen.pixel.x() - camera_.cx) / camera_.fx * seen.depth,
-                                       (seen.pixel.y() - camera_.cy) / camera_.fy * seen.depth, seen.depth);
-    const Eigen::Vector3d p = neighbour_to_camera * in_neighbour;
+    const Eigen::Vector3d p = neighbour_to_camera * Unproject(seen.pixel.x(), seen.pixel.y(), seen.depth);
     if (p.z() < 0.05) return std::nullopt;
-    const Eigen::Vector2d uv = camera_.Project(p);
-    const double radius2 = ReprojectionBound2(seen.octave);
-    BestTwoMatches match;
-    index_.ForEachNear(uv.x(), uv.y(), std::sqrt(radius2), [&](uint32_t i) {
-      if (mapped[i] || features_->depth[i] <= 0 || std::abs(static_cast<int>(features_->octave[i]) - seen.octave) > 1) return;
-      const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
-      if (dx * dx + dy * dy > radius2) return;
-      match.Offer(HammingDistance(seen.descriptor.data(), features_->Descriptor(i)), i);
-    });
+    const BestTwoMatches match =
+        MatchNear(camera_.Project(p), std::sqrt(ReprojectionBound2(seen.octave)), seen.octave, seen.descriptor.data(),
+                  [&](uint32_t i) { return mapped[i] || features_->depth[i] <= 0; });
     if (!match.Accept(50, 0.6)) return std::nullopt;
     return match.index;
   }
@@ -494,14 +503,7 @@ class Tracker {
 
   std::vector<KeyframeFeature> CurrentView(const std::vector<uint8_t>& matched) const {
     std::vector<KeyframeFeature> view;
-    for (uint32_t i : selected_) {
-      KeyframeFeature v;
-      v.pixel = {features_->x[i], features_->y[i]};
-      std::memcpy(v.descriptor.data(), features_->Descriptor(i), 32);
-      v.octave = features_->octave[i];
-      v.mapped = matched[i] != 0;
-      view.push_back(v);
-    }
+    for (uint32_t i : selected_) view.push_back(ViewOf(i, matched[i] != 0));
     return view;
   }
 

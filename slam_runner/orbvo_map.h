@@ -22,7 +22,7 @@ struct KeyframeFeature {
   Eigen::Vector2d pixel;
   std::array<uint8_t, 32> descriptor;
   uint8_t octave = 0;
-  float depth = 0;      // metres, 0 without (monocular)
+  float depth = 0;      // metres, 0 without
   bool mapped = false;  // already observes a map point
 };
 
