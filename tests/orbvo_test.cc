@@ -102,36 +102,26 @@ TEST_CASE("late-mover-near: masking only while the object moves beats both, for 
   REQUIRE(oracle.tracking_rate > 0.95);  // the wall mapped while the object stood still carries it
 }
 
-// ORB-SLAM2 keeps a keyframe in its local map while the current frame shares points with it.
-// inversion's oracle masks the object from the moment it starts to walk: the room behind it is far,
-// so of the keyframes only the first (which maps every feature with depth) has it in the map. The
-// far points later keyframes make (far_points) would bring the room back into the window, so they
-// are off here: this isolates the memory.
-TEST_CASE("orbvo remembers keyframes whose points are still tracked, beyond its window", "[orbvo]") {
+// inversion's oracle masks the object from the moment it starts to walk, and the room behind it is
+// far: of the keyframes only the first (which maps every feature with depth) has it in the map,
+// unless the map keeps it there. Two ORB-SLAM2 mechanisms do, each enough on its own: the memory
+// (an older keyframe stays in the local map while the current frame shares points with it) and
+// the far points its local mapping makes between keyframes a baseline apart.
+TEST_CASE("orbvo keeps the far room in its map by memory or by far points, each on its own", "[orbvo]") {
   const Fixture f("inversion", "rgbd");
-  OrbvoOptions remembering;
-  remembering.far_points = false;
-  OrbvoOptions forgetful = remembering;
-  forgetful.remember_keyframes = 0;
-  const RunResult remembers = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, remembering);
-  const RunResult forgets = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, forgetful);
-  INFO("tracked: remembering " << remembers.TrackedFrames() << ", newest keyframes only " << forgets.TrackedFrames());
-  REQUIRE(remembers.TrackedFrames() > 0.95 * f.sequence.Frames());
-  REQUIRE(forgets.TrackedFrames() < 0.8 * f.sequence.Frames());
-}
-
-// ORB-SLAM2's local mapping makes points of far features too, between keyframes a baseline apart.
-// On the same oracle, with the memory off, those bring the far room back into the window.
-TEST_CASE("orbvo maps far features seen from keyframes a baseline apart", "[orbvo]") {
-  const Fixture f("inversion", "rgbd");
-  OrbvoOptions far, close_only;
-  far.remember_keyframes = close_only.remember_keyframes = 0;
-  close_only.far_points = false;
-  const RunResult with_far = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, far);
-  const RunResult without = RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, close_only);
-  INFO("tracked: with far points " << with_far.TrackedFrames() << ", close points only " << without.TrackedFrames());
-  REQUIRE(with_far.TrackedFrames() > 0.95 * f.sequence.Frames());
-  REQUIRE(without.TrackedFrames() < 0.8 * f.sequence.Frames());
+  OrbvoOptions memory_only, far_only, neither;
+  memory_only.far_points = false;
+  far_only.remember_keyframes = 0;
+  neither.far_points = false;
+  neither.remember_keyframes = 0;
+  const auto tracked = [&](const OrbvoOptions& options) {
+    return RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, options).TrackedFrames();
+  };
+  const int remembers = tracked(memory_only), with_far = tracked(far_only), without = tracked(neither);
+  INFO("tracked: memory only " << remembers << ", far points only " << with_far << ", neither " << without);
+  REQUIRE(remembers > 0.95 * f.sequence.Frames());
+  REQUIRE(with_far > 0.95 * f.sequence.Frames());
+  REQUIRE(without < 0.8 * f.sequence.Frames());
 }
 
 TEST_CASE("two-class: masking the moving person, not the parked car, beats both", "[orbvo][scenario]") {
