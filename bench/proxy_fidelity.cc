@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <string>
@@ -32,10 +33,26 @@ using namespace maskfarm;
 
 namespace {
 
+// One SLAM's runs of a mask, each figure the median over the runs (ATE -1 when nothing was tracked).
+struct RunMedians {
+  double usm = 0, tracking_rate = 0, ate = 0;
+};
+
+// Medians of the runs' figures, collected run by run.
+class RunFigures {
+ public:
+  void Add(double usm, double tracking_rate, double ate) {
+    usm_.push_back(usm), tracking_rate_.push_back(tracking_rate), ate_.push_back(ate);
+  }
+  RunMedians Medians() const { return {Median(usm_), Median(tracking_rate_), Median(ate_)}; }
+
+ private:
+  std::vector<double> usm_, tracking_rate_, ate_;
+};
+
 struct MaskScores {
   std::string name, mask;
-  double orbslam2 = 0, orbvo = 0;  // median USM over runs
-  double orbslam2_tr = 0, orbslam2_ate = 0, orbvo_tr = 0, orbvo_ate = 0;  // medians, for --masks
+  RunMedians orbslam2, orbvo;
 };
 
 // The first 16 hex digits of the SHA-256 of rgb/*.png concatenated in name order.
@@ -68,7 +85,7 @@ std::vector<double> Ranks(const std::vector<double>& values) {
 
 double Spearman(const std::vector<MaskScores>& masks) {
   std::vector<double> a, b;
-  for (const auto& m : masks) a.push_back(m.orbslam2), b.push_back(m.orbvo);
+  for (const auto& m : masks) a.push_back(m.orbslam2.usm), b.push_back(m.orbvo.usm);
   const std::vector<double> ra = Ranks(a), rb = Ranks(b);
   const double n = static_cast<double>(ra.size()), mean = (n - 1) / 2;
   double sab = 0, saa = 0, sbb = 0;
@@ -82,12 +99,13 @@ long Masked(const std::string& mask) { return std::count(mask.begin(), mask.end(
 
 double Regret(const std::vector<MaskScores>& masks) {
   const MaskScores* chosen = &masks.front();
-  double best = masks.front().orbslam2;
+  double best = masks.front().orbslam2.usm;
   for (const auto& m : masks) {
-    best = std::max(best, m.orbslam2);
-    if (m.orbvo > chosen->orbvo || (m.orbvo == chosen->orbvo && Masked(m.mask) > Masked(chosen->mask))) chosen = &m;
+    best = std::max(best, m.orbslam2.usm);
+    const double usm = m.orbvo.usm, chosen_usm = chosen->orbvo.usm;
+    if (usm > chosen_usm || (usm == chosen_usm && Masked(m.mask) > Masked(chosen->mask))) chosen = &m;
   }
-  return best - chosen->orbslam2;
+  return best - chosen->orbslam2.usm;
 }
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
@@ -95,16 +113,12 @@ void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Traje
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, std::nullopt);
-  std::vector<double> usm, tr, ate;
+  RunFigures runs;
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const RunScore score = ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring);
-    usm.push_back(score.Value());
-    tr.push_back(score.tracking_rate);
-    ate.push_back(score.ate_rmse.value_or(-1));
+    runs.Add(score.Value(), score.tracking_rate, score.ate_rmse.value_or(-1));
   }
-  scores.orbvo = Median(usm);
-  scores.orbvo_tr = Median(tr);
-  scores.orbvo_ate = Median(ate);
+  scores.orbvo = runs.Medians();
 }
 
 // The mask as runs of equal bits: "0x40 1x50 0x30".
@@ -122,8 +136,9 @@ std::string Runs(const std::string& mask) {
 void PrintMasks(const std::vector<MaskScores>& masks) {
   std::printf("    %-7s %-27s %-27s %s\n", "mask", "ORB-SLAM2 usm / tr / ate", "orbvo usm / tr / ate", "bits");
   for (const auto& m : masks) {
-    std::printf("    %-7s %.3f / %.2f / %.3f        %.3f / %.2f / %.3f        %s\n", m.name.c_str(), m.orbslam2,
-                m.orbslam2_tr, m.orbslam2_ate, m.orbvo, m.orbvo_tr, m.orbvo_ate, Runs(m.mask).c_str());
+    std::printf("    %-7s %.3f / %.2f / %.3f        %.3f / %.2f / %.3f        %s\n", m.name.c_str(), m.orbslam2.usm,
+                m.orbslam2.tracking_rate, m.orbslam2.ate, m.orbvo.usm, m.orbvo.tracking_rate, m.orbvo.ate,
+                Runs(m.mask).c_str());
   }
 }
 
@@ -135,24 +150,30 @@ int main(int argc, char** argv) {
   bool print_masks = false;
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
-  const std::vector<std::string> flags = {"--lost", "--keyframes", "--th-depth", "--init", "--pool",
-                                          "--levels", "--margin", "--restart", "--far"};
+  using Setter = std::function<void(const std::string&)>;
+  const std::map<std::string, Setter> flags = {
+      {"--lost", [&](const std::string& v) { options.lost = ParseLostRule(v); }},
+      {"--keyframes", [&](const std::string& v) { options.local_keyframes = std::stoi(v); }},
+      {"--th-depth", [&](const std::string& v) { options.th_depth = std::stod(v); }},
+      {"--init", [&](const std::string& v) { options.min_init_features = std::stoi(v); }},
+      {"--restart", [&](const std::string& v) { options.reset_restart_frames = std::stoi(v); }},
+      {"--far", [&](const std::string& v) { options.far_points = std::stoi(v) != 0; }},
+      {"--pool", [&](const std::string& v) { cache_options.pool_per_cell = std::stoi(v); }},
+      {"--levels", [&](const std::string& v) { cache_options.levels = std::stoi(v); }},
+      {"--margin", [&](const std::string& v) { cache_options.mask_margin = std::stoi(v); }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {
       print_masks = true;
       args.erase(args.begin());
       continue;
     }
-    if (args.size() < 2 || std::find(flags.begin(), flags.end(), args[0]) == flags.end()) break;
-    if (args[0] == "--lost") options.lost = ParseLostRule(args[1]);
-    if (args[0] == "--init") options.min_init_features = std::stoi(args[1]);
-    if (args[0] == "--pool") cache_options.pool_per_cell = std::stoi(args[1]);
-    if (args[0] == "--levels") cache_options.levels = std::stoi(args[1]);
-    if (args[0] == "--margin") cache_options.mask_margin = std::stoi(args[1]);
-    if (args[0] == "--th-depth") options.th_depth = std::stod(args[1]);
-    if (args[0] == "--keyframes") options.local_keyframes = std::stoi(args[1]);
-    if (args[0] == "--restart") options.reset_restart_frames = std::stoi(args[1]);
-    if (args[0] == "--far") options.far_points = std::stoi(args[1]) != 0;
+    if (args[0].rfind("--", 0) != 0) break;  // the positional arguments
+    const auto flag = flags.find(args[0]);
+    if (args.size() < 2 || flag == flags.end()) {
+      std::fprintf(stderr, "proxy_fidelity: %s: unknown flag or missing value\n", args[0].c_str());
+      return 2;
+    }
+    flag->second(args[1]);
     args.erase(args.begin(), args.begin() + 2);
   }
   const std::string binary = args.size() > 0 ? args[0] : MASKFARM_BINARY;
@@ -167,17 +188,12 @@ int main(int argc, char** argv) {
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
     const auto j = nlohmann::json::parse(line);
-    std::vector<double> usm, tr, ate;
+    RunFigures runs;
     for (const auto& run : j.at("runs")) {
-      usm.push_back(run.at("usm").get<double>());
-      tr.push_back(run.at("tracking_rate").get<double>());
-      ate.push_back(run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
+      runs.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
+               run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
     }
-    MaskScores scores{j.at("mask_name"), j.at("mask")};
-    scores.orbslam2 = Median(usm);
-    scores.orbslam2_tr = Median(tr);
-    scores.orbslam2_ate = Median(ate);
-    sequences[j.at("sequence")].push_back(scores);
+    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}});
   }
   const std::map<std::string, std::string> checksums = {{"inversion-101", "acb4ecec1aa7e98a"},
                                                         {"late-mover-102", "22fab63ae613cb28"},
@@ -214,7 +230,7 @@ int main(int argc, char** argv) {
     worst_regret = std::max(worst_regret, regret);
     auto both = [&](const char* key) {
       char text[64];
-      std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2, named.at(key)->orbvo);
+      std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
       return std::string(text);
     };
     std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
