@@ -440,6 +440,7 @@ class Tracker {
   // and onto which it projects back, within ORB-SLAM2's 95 % reprojection bound, with the same
   // descriptor. Far points thus enter the map once the camera has moved, not on every keyframe.
   void AddFarPoints(std::vector<uint8_t>& mapped, Keyframe& keyframe) {
+    // Indexed again: a frame tracked by relocalisation was never indexed.
     index_.Build(*features_, selected_, calibration_.width, calibration_.height);
     const Eigen::Isometry3d camera_to_world = pose_.inverse();
     const double baseline = bf_ / camera_.fx;
