@@ -1,15 +1,17 @@
 // Does orbvo rank temporal masks as real ORB-SLAM2 does? On the sequences of
 // ../shared/refdata/orbslam2_scores (rendered here with `maskfarm synth`, checked against the
 // frames ORB-SLAM2 ran on), orbvo runs every mask ORB-SLAM2 ran (never, always, the oracle and 16
-// samples) with seeds 1-3, and this prints per sequence:
+// samples) with seeds 1-3 (or N to N+2 with --seed N: the spread of rho between seed triples
+// is the benchmark's own noise), and this prints per sequence:
 //   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties);
 //   - the regret of orbvo's best mask: ORB-SLAM2's median USM of its own best mask minus that of
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--th-depth N] [--init N] [--restart N] [--far 0|1] (orbvo) [--pool N] [--levels N]
-// [--margin N] (its feature cache), then [maskfarm binary] [scores.jsonl].
+// [--th-depth N] [--init N] [--restart N] [--far 0|1] [--hamming N] [--ratio X] [--radius X]
+// (orbvo) [--pool N] [--levels N] [--margin N] (its feature cache) [--seed N], then
+// [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -109,12 +111,12 @@ double Regret(const std::vector<MaskScores>& masks) {
 }
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
-                const OrbvoOptions& options, MaskScores& scores) {
+                const OrbvoOptions& options, uint64_t first_seed, MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, std::nullopt);
   RunFigures runs;
-  for (uint64_t seed = 1; seed <= 3; ++seed) {
+  for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
     const RunScore score = ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring);
     runs.Add(score.Value(), score.tracking_rate, score.ate_rmse.value_or(-1));
   }
@@ -148,6 +150,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   OrbvoOptions options;
   bool print_masks = false;
+  uint64_t first_seed = 1;
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
   using Setter = std::function<void(const std::string&)>;
@@ -160,7 +163,11 @@ int main(int argc, char** argv) {
       {"--far", [&](const std::string& v) { options.far_points = std::stoi(v) != 0; }},
       {"--pool", [&](const std::string& v) { cache_options.pool_per_cell = std::stoi(v); }},
       {"--levels", [&](const std::string& v) { cache_options.levels = std::stoi(v); }},
-      {"--margin", [&](const std::string& v) { cache_options.mask_margin = std::stoi(v); }}};
+      {"--margin", [&](const std::string& v) { cache_options.mask_margin = std::stoi(v); }},
+      {"--hamming", [&](const std::string& v) { options.max_descriptor_distance = std::stoi(v); }},
+      {"--ratio", [&](const std::string& v) { options.match_ratio = std::stod(v); }},
+      {"--radius", [&](const std::string& v) { options.match_radius = std::stod(v); }},
+      {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {
       print_masks = true;
@@ -201,8 +208,9 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity";
   std::vector<double> rhos;
   double worst_regret = 0;
-  std::printf("proxy_fidelity, orbvo lost rule %s, local map of %d keyframes, 3 seeds per mask:\n",
-              LostRuleName(options.lost).c_str(), options.local_keyframes);
+  std::printf("proxy_fidelity, orbvo lost rule %s, local map of %d keyframes, seeds %llu-%llu per mask:\n",
+              LostRuleName(options.lost).c_str(), options.local_keyframes,
+              static_cast<unsigned long long>(first_seed), static_cast<unsigned long long>(first_seed + 2));
   for (auto& [name, masks] : sequences) {
     const fs::path path = dir / name;
     const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
@@ -222,7 +230,7 @@ int main(int argc, char** argv) {
     const Trajectory groundtruth = ReadGroundTruth(sequence);
     std::map<std::string, const MaskScores*> named;
     for (auto& m : masks) {
-      ScoreOrbvo(sequence, cache, groundtruth, options, m);
+      ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
       named[m.name] = &m;
     }
     const double rho = Spearman(masks), regret = Regret(masks);
