@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
               "frames/s (ratio %.1fx); %d/%d frames tracked per run; cache %.1f MB -> %s\n",
               sequence.Frames(), fps_cached, fps_uncached, fps_cached / fps_uncached,
               tracked / runs, sequence.Frames(), fresh.Bytes() / 1e6,
-              fps_cached >= 150 ? "within target" : "MISSES target");
+              fps_cached >= 2000 ? "within target" : "MISSES target");
   (void)first;
   return 0;
 }
