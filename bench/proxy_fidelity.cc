@@ -9,8 +9,8 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--th-depth N] [--init N] [--restart N] [--far 0|1] [--hamming N] [--ratio X] [--radius X]
-// (orbvo) [--pool N] [--levels N] [--margin N] (its feature cache) [--seed N], then
+// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--two-stage 0|1] [--hamming N] [--ratio X]
+// [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--levels N] [--margin N] (its feature cache) [--seed N], then
 // [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, Setter> flags = {
       {"--lost", [&](const std::string& v) { options.lost = ParseLostRule(v); }},
       {"--keyframes", [&](const std::string& v) { options.local_keyframes = std::stoi(v); }},
+      {"--remember", [&](const std::string& v) { options.remember_keyframes = std::stoi(v); }},
       {"--th-depth", [&](const std::string& v) { options.th_depth = std::stod(v); }},
       {"--init", [&](const std::string& v) { options.min_init_features = std::stoi(v); }},
       {"--restart", [&](const std::string& v) { options.reset_restart_frames = std::stoi(v); }},
@@ -167,6 +168,8 @@ int main(int argc, char** argv) {
       {"--hamming", [&](const std::string& v) { options.max_descriptor_distance = std::stoi(v); }},
       {"--ratio", [&](const std::string& v) { options.match_ratio = std::stod(v); }},
       {"--radius", [&](const std::string& v) { options.match_radius = std::stod(v); }},
+      {"--two-stage", [&](const std::string& v) { options.two_stage_tracking = std::stoi(v) != 0; }},
+      {"--same-level", [&](const std::string& v) { options.ratio_same_level = std::stoi(v) != 0; }},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {

@@ -151,6 +151,9 @@ class Tracker {
       pose_ = estimate.world_to_camera;
       last_tracked_ = frame_;
       MarkTracked(result, frame_, pose_);
+      for (size_t k = 0; k < matches_.size(); ++k) {
+        if (estimate.inlier[k]) matches_[k].point->tracked_frame = frame_;
+      }
       if (NeedKeyframe(estimate)) InsertKeyframe(estimate);
       return;
     }
@@ -223,7 +226,7 @@ class Tracker {
       if (skip(i) || std::abs(static_cast<int>(features_->octave[i]) - octave) > 1) return;
       const double dx = features_->x[i] - uv.x(), dy = features_->y[i] - uv.y();
       if (dx * dx + dy * dy > radius * radius) return;
-      match.Offer(HammingDistance(descriptor, features_->Descriptor(i)), i);
+      match.Offer(HammingDistance(descriptor, features_->Descriptor(i)), i, features_->octave[i]);
     });
     return match;
   }
@@ -231,6 +234,7 @@ class Tracker {
   MapPoint MakePoint(uint32_t i, const Eigen::Vector3d& world) const {
     MapPoint p;
     p.last_seen = next_keyframe_id_ - 1;
+    p.tracked_frame = frame_;
     p.position = world;
     std::memcpy(p.descriptor.data(), features_->Descriptor(i), 32);
     p.octave = features_->octave[i];
@@ -265,34 +269,45 @@ class Tracker {
     best_newest_[match.index] = in_newest;
   }
 
-  // Projects the local map with `guess` and matches each point to the closest descriptor nearby.
-  void SearchByProjection(const Eigen::Isometry3d& guess, double radius_factor, std::vector<Match>& matches) {
-    index_.Build(*features_, selected_, calibration_.width, calibration_.height);
+  void ClearClaims() {
     best_distance_.assign(features_->count, 256);
     best_point_.assign(features_->count, nullptr);
     best_newest_.assign(features_->count, 0);
-    const Keyframe* newest = &map_.Newest();
-    for (Keyframe& keyframe : map_.Keyframes()) {
-      for (MapPoint& point : keyframe.points) {
-        const Eigen::Vector3d p = guess * point.position;
-        if (p.z() < 0.05) continue;
-        const Eigen::Vector2d uv = camera_.Project(p);
-        if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
-        const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
-        const BestTwoMatches match =
-            MatchNear(uv, radius, point.octave, point.descriptor.data(), [](uint32_t) { return false; });
-        if (!match.Accept(options_.max_descriptor_distance, options_.match_ratio)) continue;
-        Claim(match, point, &keyframe == newest);
-      }
-    }
-    matches.clear();
+  }
+
+  // Appends the claimed (feature, point) pairs to `matches`.
+  void CollectClaims(std::vector<Match>& matches) const {
     for (uint32_t i : selected_) {
       if (best_point_[i]) matches.push_back({best_point_[i], i, best_newest_[i] != 0});
     }
   }
 
-  bool EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, int iterations) {
-    if (static_cast<int>(matches.size()) < options_.min_tracking_inliers) return false;
+  // Projects the local map with `guess` and matches each point to the closest descriptor nearby,
+  // leaving out the points and features the first tracking stage matched this frame.
+  void SearchByProjection(const Eigen::Isometry3d& guess, double radius_factor, std::vector<Match>& matches) {
+    ClearClaims();
+    const Keyframe* newest = &map_.Newest();
+    const auto taken = [&](uint32_t i) { return first_stage_feature_[i] == frame_; };
+    for (Keyframe& keyframe : map_.Keyframes()) {
+      for (MapPoint& point : keyframe.points) {
+        if (point.matched_frame == frame_) continue;
+        const Eigen::Vector3d p = guess * point.position;
+        if (p.z() < 0.05) continue;
+        const Eigen::Vector2d uv = camera_.Project(p);
+        if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
+        const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
+        const BestTwoMatches match = MatchNear(uv, radius, point.octave, point.descriptor.data(), taken);
+        const bool accepted =
+            options_.ratio_same_level
+                ? match.AcceptAgainstSameLevel(options_.max_descriptor_distance, options_.match_ratio)
+                : match.Accept(options_.max_descriptor_distance, options_.match_ratio);
+        if (accepted) Claim(match, point, &keyframe == newest);
+      }
+    }
+    CollectClaims(matches);
+  }
+
+  void Correspond(const std::vector<Match>& matches) {
     correspondences_.Clear();
     correspondences_.bf = bf_;
     for (const Match& m : matches) {
@@ -302,25 +317,145 @@ class Tracker {
       correspondences_.disparity.push_back(!Mono() && z > 0 ? bf_ / z : -1.0);
       correspondences_.scale2.push_back(scale2_[features_->octave[m.feature]]);
     }
+  }
+
+  bool EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, int iterations) {
     PnpOptions pnp = options_.pnp;
     pnp.max_iterations = iterations;
+    return EstimateFromMatches(matches, estimate, pnp, options_.min_tracking_inliers);
+  }
+
+  bool EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, const PnpOptions& pnp,
+                           int min_inliers) {
+    if (static_cast<int>(matches.size()) < min_inliers) return false;
+    Correspond(matches);
     estimate = SolvePnpRansac(correspondences_, camera_, pnp, rng_);
-    if (!estimate.ok || estimate.inliers < options_.min_tracking_inliers) return false;
+    if (!estimate.ok || estimate.inliers < min_inliers) return false;
     matches_ = matches;
     return true;
   }
 
   bool TrackLocalMap(PnpResult& estimate) {
+    index_.Build(*features_, selected_, calibration_.width, calibration_.height);
+    first_stage_feature_.resize(features_->count, -1);
     const Eigen::Isometry3d predicted = has_velocity_ ? velocity_ * pose_ : pose_;
+    if (options_.two_stage_tracking) return TrackInTwoStages(predicted, estimate);
     std::vector<Match> matches;
     SearchByProjection(predicted, 1.0, matches);
     if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers) {
+      matches.clear();
       SearchByProjection(predicted, 3.0, matches);
     }
     if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers && has_velocity_) {
+      matches.clear();
       SearchByProjection(pose_, 3.0, matches);
     }
     return EstimateFromMatches(matches, estimate, options_.pnp.max_iterations);
+  }
+
+  // ORB-SLAM2's Track(): a first pose, then the rest of the local map from it. A frame whose first
+  // stage fails is lost even where the whole local map would have placed it: that is what loses
+  // ORB-SLAM2 at a mask switch once the last frames tracked only the object (docs/orbvo.md).
+  bool TrackInTwoStages(const Eigen::Isometry3d& predicted, PnpResult& estimate) {
+    std::vector<Match> first;
+    PnpResult first_pose;
+    if (!FirstPose(predicted, first, first_pose)) return false;
+    std::vector<Match> matches;
+    for (size_t k = 0; k < first.size(); ++k) {
+      if (!first_pose.inlier[k]) continue;
+      matches.push_back(first[k]);
+      first[k].point->matched_frame = frame_;
+      first_stage_feature_[first[k].feature] = frame_;
+    }
+    SearchByProjection(first_pose.world_to_camera, 1.0, matches);
+    return RefineFromFirstPose(matches, first_pose.world_to_camera, estimate);
+  }
+
+  // ORB-SLAM2's PoseOptimization: the pose refined over every match from the first stage's, without
+  // a second RANSAC. A RANSAC over the whole local map can settle on a smaller, wrong consensus: on
+  // inversion's oracle with seed 8 it kept 221 of 878 matches where the first stage had 497 of
+  // 547, and the pose jumped 11 cm.
+  bool RefineFromFirstPose(const std::vector<Match>& matches, const Eigen::Isometry3d& first_pose,
+                           PnpResult& estimate) {
+    if (static_cast<int>(matches.size()) < options_.min_tracking_inliers) return false;
+    Correspond(matches);
+    estimate = PnpResult{};
+    estimate.world_to_camera = first_pose;
+    estimate.inlier.assign(matches.size(), 1);
+    RefinePose(correspondences_, camera_, options_.pnp, estimate);
+    estimate.ok = estimate.inliers >= options_.min_tracking_inliers;
+    if (estimate.ok) matches_ = matches;
+    return estimate.ok;
+  }
+
+  // ORB-SLAM2's TrackWithMotionModel (a window of 15 pixels, 30 if fewer than 20 points match; 10
+  // inliers), or, without a motion or when that fails, TrackReferenceKeyFrame (15 matches, 10
+  // inliers). ORB-SLAM2 has no RANSAC; orbvo keeps one here, on these few consistent points.
+  bool FirstPose(const Eigen::Isometry3d& predicted, std::vector<Match>& matches, PnpResult& pose) {
+    constexpr int kMinMatches = 20, kMinKeyframeMatches = 15, kMinInliers = 10;
+    const PnpOptions& pnp = options_.pnp;
+    if (has_velocity_) {
+      const std::vector<MapPoint*> last = LastFramePoints();
+      for (const double radius : {15.0, 30.0}) {
+        matches.clear();
+        MatchLastFrame(last, predicted, radius, matches);
+        if (static_cast<int>(matches.size()) >= kMinMatches) break;
+      }
+      if (static_cast<int>(matches.size()) >= kMinMatches &&
+          EstimateFromMatches(matches, pose, pnp, kMinInliers)) {
+        return true;
+      }
+    }
+    matches.clear();
+    MatchNewestKeyframe(matches);
+    return static_cast<int>(matches.size()) >= kMinKeyframeMatches &&
+           EstimateFromMatches(matches, pose, pnp, kMinInliers);
+  }
+
+  // The points the last tracked frame had: its inliers and those its keyframe made.
+  std::vector<MapPoint*> LastFramePoints() {
+    std::vector<MapPoint*> points;
+    for (Keyframe& keyframe : map_.Keyframes()) {
+      for (MapPoint& point : keyframe.points) {
+        if (point.tracked_frame == last_tracked_) points.push_back(&point);
+      }
+    }
+    return points;
+  }
+
+  // ORB-SLAM2's SearchByProjection from the last frame: the best descriptor within the window, at
+  // most a level away, Hamming <= 100, no ratio test.
+  void MatchLastFrame(const std::vector<MapPoint*>& points, const Eigen::Isometry3d& guess, double radius0,
+                      std::vector<Match>& matches) {
+    ClearClaims();
+    for (MapPoint* point : points) {
+      const Eigen::Vector3d p = guess * point->position;
+      if (p.z() < 0.05) continue;
+      const Eigen::Vector2d uv = camera_.Project(p);
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
+      const double radius = radius0 * std::sqrt(scale2_[point->octave]);
+      const BestTwoMatches match =
+          MatchNear(uv, radius, point->octave, point->descriptor.data(), [](uint32_t) { return false; });
+      if (match.best <= kOrbThHigh) Claim(match, *point, false);
+    }
+    CollectClaims(matches);
+  }
+
+  // ORB-SLAM2's TrackReferenceKeyFrame matches the reference keyframe's points by their
+  // bag-of-words node; here by descriptor against the whole frame (Hamming <= 50, ratio 0.7), the
+  // points the newest keyframe observes.
+  void MatchNewestKeyframe(std::vector<Match>& matches) {
+    ClearClaims();
+    const int newest = map_.Newest().id;
+    for (Keyframe& keyframe : map_.Keyframes()) {
+      for (MapPoint& point : keyframe.points) {
+        if (point.last_seen < newest) continue;
+        BestTwoMatches match;
+        for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
+        if (match.Accept(kOrbThLow, 0.7)) Claim(match, point, &keyframe == &map_.Newest());
+      }
+    }
+    CollectClaims(matches);
   }
 
   // Lost: match by descriptor alone against every local map point, then a longer RANSAC.
@@ -328,19 +463,15 @@ class Tracker {
     if (static_cast<int>(selected_.size()) < 2 * options_.min_tracking_inliers) return false;
     std::vector<Match> matches;
     const Keyframe* newest = &map_.Newest();
-    best_distance_.assign(features_->count, 256);
-    best_point_.assign(features_->count, nullptr);
-    best_newest_.assign(features_->count, 0);
+    ClearClaims();
     for (Keyframe& keyframe : map_.Keyframes()) {
       for (MapPoint& point : keyframe.points) {
         BestTwoMatches match;
         for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
-        if (match.Accept(50, 0.75)) Claim(match, point, &keyframe == newest);
+        if (match.Accept(kOrbThLow, 0.75)) Claim(match, point, &keyframe == newest);
       }
     }
-    for (uint32_t i : selected_) {
-      if (best_point_[i]) matches.push_back({best_point_[i], i, best_newest_[i] != 0});
-    }
+    CollectClaims(matches);
     if (!EstimateFromMatches(matches, estimate, 3 * options_.pnp.max_iterations)) return false;
     return estimate.inliers >= 2 * options_.min_tracking_inliers;
   }
@@ -462,6 +593,7 @@ class Tracker {
         seen.mapped = true;
         mapped[*i] = 1;
         keyframe.points.push_back(MakePoint(*i, world));
+        keyframe.points.back().tracked_frame = -1;  // made by local mapping: not the frame's
       }
     }
   }
@@ -668,6 +800,7 @@ class Tracker {
   }
 
   static constexpr double kMonoMinBaseline = 0.03;
+  static constexpr int kOrbThHigh = 100, kOrbThLow = 50;  // ORB-SLAM2's ORBmatcher bounds
 
   const FeatureCache& cache_;
   const Calibration& calibration_;
@@ -686,6 +819,7 @@ class Tracker {
   std::vector<int> best_distance_;
   std::vector<MapPoint*> best_point_;
   std::vector<uint8_t> best_newest_;
+  std::vector<int> first_stage_feature_;  // per pool feature: the frame whose first stage matched it
   PnpCorrespondences correspondences_;
   std::vector<Match> matches_;
   std::vector<uint8_t> inlier_features_;

@@ -32,9 +32,18 @@ struct OrbvoOptions {
   // RGB-D/stereo keyframes follow ORB-SLAM2's rule (docs/orbvo.md).
   double keyframe_match_ratio = 0.7;
   int max_frames_between_keyframes = 15;
-  double match_radius = 10.0;         // projection search window, pixels at level 0
-  int max_descriptor_distance = 64;   // Hamming, of 256 bits
-  double match_ratio = 0.85;          // best / second-best distance
+  // ORB-SLAM2's tracking in two stages: a first pose from the last frame's points projected with
+  // the motion prediction (TrackWithMotionModel) or, failing that, from the newest keyframe's points
+  // matched by descriptor (TrackReferenceKeyFrame); only from that pose the local map. false: the
+  // local map straight from the prediction (orbvo before 2026-12-15; docs/orbvo.md).
+  bool two_stage_tracking = true;
+  // The local-map search: window in pixels at level 0, Hamming bound (of 256 bits; ORB-SLAM2's
+  // TH_HIGH) and best / second-best ratio (ORB-SLAM2's 0.8), the ratio applied only against a
+  // runner-up on the same pyramid level, as ORB-SLAM2's (false: against any runner-up).
+  double match_radius = 10.0;
+  int max_descriptor_distance = 100;
+  double match_ratio = 0.8;
+  bool ratio_same_level = true;
   // What a run does once tracking is lost (docs/orbvo.md, "Tracking loss").
   //   kRelocalize, as ORB-SLAM2: the frames stay lost (untracked, not in the trajectory) until one
   //   relocalises against the map. A map that is still young (reset_max_keyframes keyframes or

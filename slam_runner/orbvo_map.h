@@ -14,7 +14,9 @@ struct MapPoint {
   Eigen::Vector3d position;           // world
   std::array<uint8_t, 32> descriptor;  // from the keyframe that created it
   uint8_t octave = 0;
-  int last_seen = 0;  // id of the newest keyframe that made or tracked it
+  int last_seen = 0;       // id of the newest keyframe that made or tracked it
+  int tracked_frame = -1;  // the last frame it was an inlier of, or made on (the motion model's points)
+  int matched_frame = -1;  // the frame whose first tracking stage matched it
 };
 
 // A keyframe's own observations, kept for monocular triangulation with later keyframes.

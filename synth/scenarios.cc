@@ -241,7 +241,7 @@ Scene BuildScenario(const ScenarioOptions& options) {
     // in late-mover while the object stands still (a map lost young is reset), and the object
     // covers less of the view (a thinner strip leaves too few features to track on).
     const double start = Uniform(rng, 0.4, 0.5);
-    scene.camera_pose = CameraPath(n, {{start, Uniform(rng, 0.25, 0.35)},
+    scene.camera_pose = CameraPath(n, {{start, Uniform(rng, 0.5, 0.6)},
                                        {1.0, Uniform(rng, 0.8, 1.1)}}, rng);
     TextureRoom(scene, rng, kMedium, kMedium);
     scene.room_max.z() = 3.0;

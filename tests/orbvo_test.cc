@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <sstream>
 
 using namespace maskfarm;
 
@@ -17,8 +18,9 @@ struct Fixture {
   FeatureCache cache;
   Trajectory groundtruth;
 
-  Fixture(const std::string& scenario, const std::string& mode)
-      : sequence(ReadSequence(SyntheticSequence(scenario, mode))) {
+  Fixture(const std::string& scenario, const std::string& mode) : Fixture(SyntheticSequence(scenario, mode)) {}
+
+  explicit Fixture(const std::string& dir) : sequence(ReadSequence(dir)) {
     FeatureCacheOptions options;
     options.mode = sequence.default_mode;
     cache = FeatureCache::Build(sequence, options);
@@ -33,6 +35,17 @@ struct Fixture {
   }
 
   TemporalMask Oracle() const { return ReadOracle(sequence); }
+  // One class, as runs of equal bits: "0x40 1x50 0x30" (proxy_fidelity prints masks so).
+  TemporalMask FromRuns(const std::string& runs) const {
+    TemporalMask mask(sequence.Frames(), 1);
+    int frame = 0;
+    std::istringstream in(runs);
+    for (std::string run; in >> run;) {
+      for (int n = std::stoi(run.substr(2)); n > 0; --n) mask.Set(frame++, 0, run[0] == '1');
+    }
+    REQUIRE(frame == sequence.Frames());
+    return mask;
+  }
   TemporalMask None() const { return TemporalMask(sequence.Frames(), sequence.Classes(), 0); }
   TemporalMask All() const { return TemporalMask(sequence.Frames(), sequence.Classes(), 1); }
 };
@@ -78,12 +91,14 @@ TEST_CASE("static-dominant: never masking beats always masking", "[orbvo][scenar
   REQUIRE(always.tracking_rate < 0.9);  // masking left too few features
 }
 
-// Until 2026-12 orbvo scored switching best here (mask only while the object moves). ORB-SLAM2 does
-// not (../shared/refdata/orbslam2_scores: always 0.784, oracle 0.514): it maps only close points,
-// so the far room behind the object is barely in its map, and once the object is masked it is lost
-// for good. orbvo now maps as ORB-SLAM2 does and ranks the three as it does (docs/orbvo.md).
-TEST_CASE("late-mover: always masking beats switching, as for ORB-SLAM2: the far room is not in the map", "[orbvo][scenario]") {
-  const Fixture f("late-mover", "rgbd");
+// On the late-mover sequence real ORB-SLAM2 ran (../shared/refdata/orbslam2_scores: never 0.336,
+// always 0.784, oracle 0.514 with 54 % of the frames tracked), masking only while the object moves
+// is worse than masking always: the room behind the object is beyond ThDepth, barely in the map,
+// and once the object is masked the run is lost for good. Until 2026-12 orbvo scored that oracle
+// 0.94. (On the 300-frame render of seed 1 orbvo now tracks the oracle through; on seeds 2-4 it
+// loses it as here: docs/dataset.md.)
+TEST_CASE("late-mover, as ORB-SLAM2 ran it: always masking beats switching, the far room is not in the map", "[orbvo][scenario]") {
+  const Fixture f(OrbSlam2ScoredSequence("late-mover", 102));
   const RunScore never = f.Score(f.None()), always = f.Score(f.All()), oracle = f.Score(f.Oracle());
   INFO("never " << Describe(never) << " / always " << Describe(always) << " / oracle " << Describe(oracle));
   REQUIRE(always.Value() > oracle.Value() + 0.05);
@@ -102,26 +117,29 @@ TEST_CASE("late-mover-near: masking only while the object moves beats both, for 
   REQUIRE(oracle.tracking_rate > 0.95);  // the wall mapped while the object stood still carries it
 }
 
-// inversion's oracle masks the object from the moment it starts to walk, and the room behind it is
-// far: of the keyframes only the first (which maps every feature with depth) has it in the map,
-// unless the map keeps it there. Two ORB-SLAM2 mechanisms do, each enough on its own: the memory
-// (an older keyframe stays in the local map while the current frame shares points with it) and
-// the far points its local mapping makes between keyframes a baseline apart.
-TEST_CASE("orbvo keeps the far room in its map by memory or by far points, each on its own", "[orbvo]") {
-  const Fixture f("inversion", "rgbd");
-  OrbvoOptions memory_only, far_only, neither;
+// On the inversion sequence real ORB-SLAM2 ran, it tracks every frame of every mask; two that switch
+// four times (its samples s8 and s13) keep orbvo tracking to the end only with both of ORB-SLAM2's
+// ways of keeping the room behind the object in the map: the memory (an older keyframe stays in
+// the local map while the current frame shares points with it) and the far points its local
+// mapping makes between keyframes a baseline apart. Until 2026-12-15 each was enough on its own on
+// the 300-frame render's oracle; with ORB-SLAM2's two-stage tracking a window of six keyframes is
+// enough there.
+TEST_CASE("orbvo keeps the far room in its map through its memory and its far points, as ORB-SLAM2 does", "[orbvo]") {
+  const Fixture f(OrbSlam2ScoredSequence("inversion", 101));
+  OrbvoOptions memory_only, far_only;
   memory_only.far_points = false;
   far_only.remember_keyframes = 0;
-  neither.far_points = false;
-  neither.remember_keyframes = 0;
-  const auto tracked = [&](const OrbvoOptions& options) {
-    return RunOrbvo(f.cache, f.sequence.calibration, f.Oracle(), 1, options).TrackedFrames();
-  };
-  const int remembers = tracked(memory_only), with_far = tracked(far_only), without = tracked(neither);
-  INFO("tracked: memory only " << remembers << ", far points only " << with_far << ", neither " << without);
-  REQUIRE(remembers > 0.95 * f.sequence.Frames());
-  REQUIRE(with_far > 0.95 * f.sequence.Frames());
-  REQUIRE(without < 0.8 * f.sequence.Frames());
+  for (const std::string runs : {"0x20 1x42 0x34 1x24", "1x22 0x22 1x25 0x27 1x24"}) {
+    const TemporalMask mask = f.FromRuns(runs);
+    const auto tracked = [&](const OrbvoOptions& options) {
+      return RunOrbvo(f.cache, f.sequence.calibration, mask, 1, options).TrackedFrames();
+    };
+    const int both = tracked(OrbvoOptions{}), remembers = tracked(memory_only), with_far = tracked(far_only);
+    INFO(runs << ": tracked with both " << both << ", memory only " << remembers << ", far points only " << with_far);
+    REQUIRE(both == f.sequence.Frames());
+    REQUIRE(remembers < 0.92 * f.sequence.Frames());
+    REQUIRE(with_far < 0.92 * f.sequence.Frames());
+  }
 }
 
 TEST_CASE("two-class: masking the moving person, not the parked car, beats both", "[orbvo][scenario]") {

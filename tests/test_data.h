@@ -74,3 +74,16 @@ inline std::string SmallEurocSequence() {
   return dir.string();
 }
 
+
+// A sequence of ../shared/refdata/orbslam2_scores, rendered as there (120 frames, RGB-D 640x480):
+// the scenes real ORB-SLAM2 was run on, where what orbvo does can be held against what it did.
+inline std::string OrbSlam2ScoredSequence(const std::string& scenario, int seed) {
+  const std::filesystem::path dir =
+      std::filesystem::path(MASKFARM_TEST_DATA_DIR) / "orbslam2-scored" / (scenario + "-" + std::to_string(seed));
+  maskfarm::synth::ScenarioOptions options;
+  options.name = scenario;
+  options.seed = static_cast<uint64_t>(seed);
+  options.frames = 120;
+  RenderOnce(options, dir);
+  return dir.string();
+}
