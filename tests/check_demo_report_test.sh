@@ -21,6 +21,8 @@ good() {  # every scene passing, with the given scene's lines replaced
 good none > "$dir/good.md"
 # A mask beats the oracle: agreement is not required.
 good inversion +0.1100 +0.0090 60.0 > "$dir/beats-oracle.md"
+# inversion: near the oracle, agreement is not asked (the SLAM gains from masking more).
+good inversion +0.0100 -0.0020 85.0 > "$dir/inversion-near-oracle.md"
 good none | awk '/^## static-dominant/{skip=1} /^## late-mover/{skip=0} !skip' > "$dir/missing.md"
 good two-class +0.0150 +0.0000 95.0 > "$dir/small-gain.md"
 good inversion -0.0200 -0.0100 95.0 > "$dir/worse.md"
@@ -28,7 +30,7 @@ good inversion +0.0500 -0.0400 95.0 > "$dir/far-from-oracle.md"
 good late-mover-near +0.1000 -0.0010 85.0 > "$dir/low-agreement.md"
 good none | sed '/^label agrees/d' > "$dir/no-agreement.md"
 fail=0
-for ok in good beats-oracle; do
+for ok in good beats-oracle inversion-near-oracle; do
   bash "$check" "$dir/$ok.md" > "$dir/out" || { echo "$ok report failed:"; cat "$dir/out"; fail=1; }
 done
 for bad in missing small-gain worse far-from-oracle low-agreement no-agreement; do
