@@ -9,9 +9,9 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--two-stage 0|1] [--hamming N] [--ratio X]
-// [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--levels N] [--margin N] (its feature cache) [--seed N], then
-// [maskfarm binary] [scores.jsonl].
+// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--two-stage 0|1]
+// [--hamming N] [--ratio X] [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--levels N]
+// [--margin N] (its feature cache) [--seed N], then [maskfarm binary] [scores.jsonl].
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"

@@ -373,8 +373,8 @@ class Tracker {
 
   // ORB-SLAM2's PoseOptimization: the pose refined over every match from the first stage's, without
   // a second RANSAC. A RANSAC over the whole local map can settle on a smaller, wrong consensus: on
-  // inversion's oracle with seed 8 it kept 221 of 878 matches where the first stage had 497 of
-  // 547, and the pose jumped 11 cm.
+  // the 300-frame inversion render's oracle with seed 8 it kept 221 of 878 matches where the first
+  // stage had 497 of 547, and the pose jumped 11 cm.
   bool RefineFromFirstPose(const std::vector<Match>& matches, const Eigen::Isometry3d& first_pose,
                            PnpResult& estimate) {
     if (static_cast<int>(matches.size()) < options_.min_tracking_inliers) return false;
