@@ -238,8 +238,10 @@ Scene BuildScenario(const ScenarioOptions& options) {
     // away (within ThDepth), the strip of wall the object leaves in view is mapped while it stands
     // still, so masking the object once it moves keeps tracking; masked from the start, too few
     // features are left to start a map until the camera has moved on. The camera moves more than
-    // in late-mover while the object stands still (a map lost young is reset), and the object
-    // covers less of the view (a thinner strip leaves too few features to track on).
+    // in late-mover while the object stands still, so that the map has made enough keyframes by
+    // the switch not to be reset there (0.25-0.35 left it one keyframe old with ORB-SLAM2's
+    // two-stage tracking), and the object covers less of the view (a thinner strip leaves too
+    // few features to track on).
     const double start = Uniform(rng, 0.4, 0.5);
     scene.camera_pose = CameraPath(n, {{start, Uniform(rng, 0.5, 0.6)},
                                        {1.0, Uniform(rng, 0.8, 1.1)}}, rng);
