@@ -154,22 +154,25 @@ int main(int argc, char** argv) {
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
   using Setter = std::function<void(const std::string&)>;
+  const auto integer = [](int& field) { return Setter([&field](const std::string& v) { field = std::stoi(v); }); };
+  const auto real = [](double& field) { return Setter([&field](const std::string& v) { field = std::stod(v); }); };
+  const auto on_off = [](bool& field) { return Setter([&field](const std::string& v) { field = std::stoi(v) != 0; }); };
   const std::map<std::string, Setter> flags = {
       {"--lost", [&](const std::string& v) { options.lost = ParseLostRule(v); }},
-      {"--keyframes", [&](const std::string& v) { options.local_keyframes = std::stoi(v); }},
-      {"--remember", [&](const std::string& v) { options.remember_keyframes = std::stoi(v); }},
-      {"--th-depth", [&](const std::string& v) { options.th_depth = std::stod(v); }},
-      {"--init", [&](const std::string& v) { options.min_init_features = std::stoi(v); }},
-      {"--restart", [&](const std::string& v) { options.reset_restart_frames = std::stoi(v); }},
-      {"--far", [&](const std::string& v) { options.far_points = std::stoi(v) != 0; }},
-      {"--pool", [&](const std::string& v) { cache_options.pool_per_cell = std::stoi(v); }},
-      {"--levels", [&](const std::string& v) { cache_options.levels = std::stoi(v); }},
-      {"--margin", [&](const std::string& v) { cache_options.mask_margin = std::stoi(v); }},
-      {"--hamming", [&](const std::string& v) { options.max_descriptor_distance = std::stoi(v); }},
-      {"--ratio", [&](const std::string& v) { options.match_ratio = std::stod(v); }},
-      {"--radius", [&](const std::string& v) { options.match_radius = std::stod(v); }},
-      {"--two-stage", [&](const std::string& v) { options.two_stage_tracking = std::stoi(v) != 0; }},
-      {"--same-level", [&](const std::string& v) { options.ratio_same_level = std::stoi(v) != 0; }},
+      {"--keyframes", integer(options.local_keyframes)},
+      {"--remember", integer(options.remember_keyframes)},
+      {"--th-depth", real(options.th_depth)},
+      {"--init", integer(options.min_init_features)},
+      {"--restart", integer(options.reset_restart_frames)},
+      {"--far", on_off(options.far_points)},
+      {"--two-stage", on_off(options.two_stage_tracking)},
+      {"--hamming", integer(options.max_descriptor_distance)},
+      {"--ratio", real(options.match_ratio)},
+      {"--same-level", on_off(options.ratio_same_level)},
+      {"--radius", real(options.match_radius)},
+      {"--pool", integer(cache_options.pool_per_cell)},
+      {"--levels", integer(cache_options.levels)},
+      {"--margin", integer(cache_options.mask_margin)},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {

@@ -36,19 +36,18 @@ for sequence in inversion static-dominant late-mover late-mover-near two-class; 
     late-mover-near|two-class) floor=0.02 ;;
     *) floor=-$sigma_a ;;
   esac
+  case "$sequence" in
+    inversion) min_agreement=0 asked="not asked here" ;;
+    *) min_agreement=90 asked="needs >= 90" ;;
+  esac
   line="$sequence: label - best baseline = $margin (needs >= $floor)"
   ok=1
   holds "$margin >= $floor" || ok=0
   # oracle - best baseline = margin - to_oracle.
   if holds "$to_oracle <= $sigma_a && $margin - $to_oracle >= -$sigma_a"; then
     line+=", oracle is the best mask: label - oracle = $to_oracle (needs >= -0.03),"
-    if [ "$sequence" = inversion ]; then
-      line+=" agreement $agreement % (not asked here)"
-      holds "$to_oracle >= -0.03" || ok=0
-    else
-      line+=" agreement $agreement % (needs >= 90)"
-      holds "$to_oracle >= -0.03 && $agreement >= 90" || ok=0
-    fi
+    line+=" agreement $agreement % ($asked)"
+    holds "$to_oracle >= -0.03 && $agreement >= $min_agreement" || ok=0
   else
     line+=", a mask beats the oracle (label - oracle = $to_oracle, agreement $agreement %)"
   fi

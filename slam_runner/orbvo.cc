@@ -269,6 +269,25 @@ class Tracker {
     best_newest_[match.index] = in_newest;
   }
 
+  // Where a map point falls in the image from `world_to_camera`, if in front of the camera and
+  // inside the image.
+  std::optional<Eigen::Vector2d> ProjectIntoImage(const Eigen::Isometry3d& world_to_camera,
+                                                  const Eigen::Vector3d& world) const {
+    const Eigen::Vector3d p = world_to_camera * world;
+    if (p.z() < 0.05) return std::nullopt;
+    const Eigen::Vector2d uv = camera_.Project(p);
+    if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) return std::nullopt;
+    return uv;
+  }
+
+  // Claims for `point` the frame's selected feature with the closest descriptor, compared with
+  // every one (relocalisation, the reference keyframe's stand-in for bag-of-words matching).
+  void ClaimByDescriptor(MapPoint& point, double ratio, bool in_newest) {
+    BestTwoMatches match;
+    for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
+    if (match.Accept(kOrbThLow, ratio)) Claim(match, point, in_newest);
+  }
+
   void ClearClaims() {
     best_distance_.assign(features_->count, 256);
     best_point_.assign(features_->count, nullptr);
@@ -291,12 +310,10 @@ class Tracker {
     for (Keyframe& keyframe : map_.Keyframes()) {
       for (MapPoint& point : keyframe.points) {
         if (point.matched_frame == frame_) continue;
-        const Eigen::Vector3d p = guess * point.position;
-        if (p.z() < 0.05) continue;
-        const Eigen::Vector2d uv = camera_.Project(p);
-        if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
+        const std::optional<Eigen::Vector2d> uv = ProjectIntoImage(guess, point.position);
+        if (!uv) continue;
         const double radius = options_.match_radius * radius_factor * std::sqrt(scale2_[point.octave]);
-        const BestTwoMatches match = MatchNear(uv, radius, point.octave, point.descriptor.data(), taken);
+        const BestTwoMatches match = MatchNear(*uv, radius, point.octave, point.descriptor.data(), taken);
         const bool accepted =
             options_.ratio_same_level
                 ? match.AcceptAgainstSameLevel(options_.max_descriptor_distance, options_.match_ratio)
@@ -429,13 +446,11 @@ class Tracker {
                       std::vector<Match>& matches) {
     ClearClaims();
     for (MapPoint* point : points) {
-      const Eigen::Vector3d p = guess * point->position;
-      if (p.z() < 0.05) continue;
-      const Eigen::Vector2d uv = camera_.Project(p);
-      if (uv.x() < 0 || uv.y() < 0 || uv.x() >= calibration_.width || uv.y() >= calibration_.height) continue;
+      const std::optional<Eigen::Vector2d> uv = ProjectIntoImage(guess, point->position);
+      if (!uv) continue;
       const double radius = radius0 * std::sqrt(scale2_[point->octave]);
       const BestTwoMatches match =
-          MatchNear(uv, radius, point->octave, point->descriptor.data(), [](uint32_t) { return false; });
+          MatchNear(*uv, radius, point->octave, point->descriptor.data(), [](uint32_t) { return false; });
       if (match.best <= kOrbThHigh) Claim(match, *point, false);
     }
     CollectClaims(matches);
@@ -449,10 +464,7 @@ class Tracker {
     const int newest = map_.Newest().id;
     for (Keyframe& keyframe : map_.Keyframes()) {
       for (MapPoint& point : keyframe.points) {
-        if (point.last_seen < newest) continue;
-        BestTwoMatches match;
-        for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
-        if (match.Accept(kOrbThLow, 0.7)) Claim(match, point, &keyframe == &map_.Newest());
+        if (point.last_seen >= newest) ClaimByDescriptor(point, 0.7, &keyframe == &map_.Newest());
       }
     }
     CollectClaims(matches);
@@ -465,11 +477,7 @@ class Tracker {
     const Keyframe* newest = &map_.Newest();
     ClearClaims();
     for (Keyframe& keyframe : map_.Keyframes()) {
-      for (MapPoint& point : keyframe.points) {
-        BestTwoMatches match;
-        for (uint32_t i : selected_) match.Offer(HammingDistance(point.descriptor.data(), features_->Descriptor(i)), i);
-        if (match.Accept(kOrbThLow, 0.75)) Claim(match, point, &keyframe == newest);
-      }
+      for (MapPoint& point : keyframe.points) ClaimByDescriptor(point, 0.75, &keyframe == newest);
     }
     CollectClaims(matches);
     if (!EstimateFromMatches(matches, estimate, 3 * options_.pnp.max_iterations)) return false;
@@ -628,7 +636,7 @@ class Tracker {
     const BestTwoMatches match =
         MatchNear(camera_.Project(p), std::sqrt(ReprojectionBound2(seen.octave)), seen.octave, seen.descriptor.data(),
                   [&](uint32_t i) { return mapped[i] || features_->depth[i] <= 0; });
-    if (!match.Accept(50, 0.6)) return std::nullopt;
+    if (!match.Accept(kOrbThLow, 0.6)) return std::nullopt;
     return match.index;
   }
 
