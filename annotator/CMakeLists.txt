@@ -22,5 +22,5 @@ maskfarm_library(maskfarm_annotator
   slurm_job.cc
   annotation_job.cc)
 target_link_libraries(maskfarm_annotator
-  PUBLIC maskfarm_core maskfarm_db maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json
+  PUBLIC maskfarm_core maskfarm_db maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner nlohmann_json::nlohmann_json
   PRIVATE maskfarm_sampler maskfarm_aggregator maskfarm_evaluation TBB::tbb)

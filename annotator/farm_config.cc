@@ -2,7 +2,7 @@
 
 #include "aggregator/aggregation_options.h"
 #include "sampler/random.h"
-#include "slam_runner/orbvo.h"
+#include "orbvo/options.h"
 
 #include <cmath>
 #include <cstdio>

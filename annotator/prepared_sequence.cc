@@ -7,7 +7,7 @@
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
 #include "dataset/stereo_rectification.h"
-#include "slam_runner/feature_cache.h"
+#include "orbvo/feature_cache.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_for.h>

@@ -7,8 +7,8 @@
 #include "dataset/sequence_reader.h"
 #include "dataset/stereo_rectification.h"
 #include "slam_runner/command_backend.h"
+#include "slam_runner/orbvo_backend.h"
 #include "slam_runner/server_backend.h"
-#include "slam_runner/orbvo.h"
 
 #include <filesystem>
 #include <iostream>

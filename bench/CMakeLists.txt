@@ -8,7 +8,7 @@ add_executable(synth_bench synth_bench.cc)
 target_link_libraries(synth_bench PRIVATE maskfarm_synth TBB::tbb)
 
 add_executable(orbvo_bench orbvo_bench.cc)
-target_link_libraries(orbvo_bench PRIVATE maskfarm_synth maskfarm_dataset maskfarm_slam_runner TBB::tbb)
+target_link_libraries(orbvo_bench PRIVATE maskfarm_synth maskfarm_dataset maskfarm_orbvo TBB::tbb)
 
 add_executable(farm_bench farm_bench.cc)
 target_link_libraries(farm_bench PRIVATE maskfarm_db)
@@ -16,7 +16,7 @@ target_compile_definitions(farm_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE:mas
 add_dependencies(farm_bench maskfarm)
 
 add_executable(data_hash_bench data_hash_bench.cc)
-target_link_libraries(data_hash_bench PRIVATE maskfarm_annotator maskfarm_synth maskfarm_dataset maskfarm_slam_runner)
+target_link_libraries(data_hash_bench PRIVATE maskfarm_annotator maskfarm_synth maskfarm_dataset maskfarm_orbvo)
 
 add_executable(shard_bench shard_bench.cc)
 target_link_libraries(shard_bench PRIVATE maskfarm_db)
@@ -30,7 +30,7 @@ target_compile_definitions(external_bench PRIVATE MASKFARM_BINARY="$<TARGET_FILE
 add_dependencies(external_bench maskfarm)
 
 add_executable(proxy_fidelity proxy_fidelity.cc)
-target_link_libraries(proxy_fidelity PRIVATE maskfarm_annotator maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json)
+target_link_libraries(proxy_fidelity PRIVATE maskfarm_annotator maskfarm_dataset maskfarm_orbvo nlohmann_json::nlohmann_json)
 target_compile_definitions(proxy_fidelity PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
                                                   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(proxy_fidelity maskfarm)

@@ -4,7 +4,7 @@
 // those instead (e.g. build/demo/dataset/*).
 #include "annotator/prepared_sequence.h"
 #include "dataset/sequence_reader.h"
-#include "slam_runner/feature_cache.h"
+#include "orbvo/feature_cache.h"
 #include "synth/scenarios.h"
 #include "synth/sequence_writer.h"
 

@@ -3,7 +3,7 @@
 // detects and describes every frame, as a SLAM that owns its front end does). Target: >= 150
 // frames/s with the cache.
 #include "dataset/sequence_reader.h"
-#include "slam_runner/orbvo.h"
+#include "orbvo/orbvo.h"
 #include "synth/scenarios.h"
 #include "synth/sequence_writer.h"
 

@@ -16,7 +16,7 @@
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
-#include "slam_runner/orbvo.h"
+#include "orbvo/orbvo.h"
 
 #include <nlohmann/json.hpp>
 

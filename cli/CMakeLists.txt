@@ -15,7 +15,7 @@ maskfarm_library(maskfarm_cli
 target_link_libraries(maskfarm_cli
   PUBLIC Boost::program_options
   PRIVATE maskfarm_core maskfarm_sampler maskfarm_evaluation maskfarm_synth maskfarm_dataset
-          maskfarm_slam_runner maskfarm_annotator maskfarm_results nlohmann_json::nlohmann_json)
+          maskfarm_orbvo maskfarm_slam_runner maskfarm_annotator maskfarm_results nlohmann_json::nlohmann_json)
 target_compile_definitions(maskfarm_cli PRIVATE MASKFARM_VERSION="${PROJECT_VERSION}")
 
 add_executable(maskfarm main.cc)

@@ -5,7 +5,8 @@
 #include "dataset/sequence_reader.h"
 #include "dataset/stereo_rectification.h"
 #include "evaluation/trajectory_io.h"
-#include "slam_runner/orbvo.h"
+#include "orbvo/orbvo.h"
+#include "slam_runner/slam_backend.h"
 
 #include <nlohmann/json.hpp>
 

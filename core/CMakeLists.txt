@@ -7,7 +7,7 @@ maskfarm_library(maskfarm_core
   content_hash.cc
   usable_cpus.cc
   image_file.cc)
-target_link_libraries(maskfarm_core PUBLIC opencv_core PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(maskfarm_core PUBLIC opencv_core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(maskfarm_core PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # OpenCV's image codecs, loaded by core/image_file.cc on first use (its header says why).

@@ -1,6 +1,6 @@
 #include "dataset/semantic_masks.h"
 #include "dataset/sequence_reader.h"
-#include "slam_runner/feature_cache.h"
+#include "orbvo/feature_cache.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -7,8 +7,8 @@
 #include "dataset/sequence_reader.h"
 #include "dataset/stereo_rectification.h"
 #include "farm_fixture.h"
+#include "orbvo/orbvo.h"
 #include "run_command.h"
-#include "slam_runner/orbvo.h"
 #include "synth/euroc_layout.h"
 #include "test_data.h"
 

@@ -23,10 +23,11 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"evaluation", {"core"}},
       {"synth", {"core"}},
       {"dataset", {"core", "evaluation"}},
-      {"slam_runner", {"core", "evaluation", "dataset"}},
-      {"annotator", {"core", "sampler", "aggregator", "db", "evaluation", "dataset", "slam_runner"}},
+      {"orbvo", {"core", "dataset"}},
+      {"slam_runner", {"core", "evaluation", "dataset", "orbvo"}},
+      {"annotator", {"core", "sampler", "aggregator", "db", "evaluation", "dataset", "orbvo", "slam_runner"}},
       {"results", {"core", "db", "dataset", "sampler", "annotator"}},
-      {"cli", {"core", "sampler", "evaluation", "synth", "dataset", "slam_runner", "annotator", "results"}},
+      {"cli", {"core", "sampler", "evaluation", "synth", "dataset", "orbvo", "slam_runner", "annotator", "results"}},
   };
   return allowed;
 }
@@ -63,7 +64,8 @@ TEST_CASE("layout: each module includes only the modules the README allows", "[l
   }
 }
 
-TEST_CASE("layout: every module folder is in the table, and no annotator file exceeds 400 lines", "[layout]") {
+TEST_CASE("layout: every module folder is in the table, and no annotator or orbvo file exceeds 400 lines",
+          "[layout]") {
   for (const auto& entry : fs::directory_iterator(MASKFARM_SOURCE_DIR)) {
     if (!entry.is_directory() || !fs::exists(entry.path() / "CMakeLists.txt")) continue;
     const std::string name = entry.path().filename().string();
@@ -71,11 +73,13 @@ TEST_CASE("layout: every module folder is in the table, and no annotator file ex
     INFO("module folder " << name);
     CHECK(AllowedIncludes().count(name) == 1);
   }
-  for (const fs::path& file : Sources("annotator")) {
-    std::ifstream in(file);
-    long lines = 0;
-    for (std::string line; std::getline(in, line);) ++lines;
-    INFO(file.string() << ": " << lines << " lines");
-    CHECK(lines <= 400);
+  for (const std::string module : {"annotator", "orbvo"}) {
+    for (const fs::path& file : Sources(module)) {
+      std::ifstream in(file);
+      long lines = 0;
+      for (std::string line; std::getline(in, line);) ++lines;
+      INFO(file.string() << ": " << lines << " lines");
+      CHECK(lines <= 400);
+    }
   }
 }

@@ -1,6 +1,6 @@
 #include "dataset/sequence_reader.h"
-#include "slam_runner/feature_selection.h"
-#include "slam_runner/orbvo.h"
+#include "orbvo/feature_selection.h"
+#include "orbvo/orbvo.h"
 #include "annotator/run_scoring.h"
 #include "test_data.h"
 

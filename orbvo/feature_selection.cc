@@ -1,4 +1,4 @@
-#include "slam_runner/feature_selection.h"
+#include "orbvo/feature_selection.h"
 
 #include <algorithm>
 

@@ -1,16 +1,9 @@
 #pragma once
-// orbvo: the embedded SLAM. ORB features from the shared feature cache, a local map of keyframes,
-// projection matching, P3P-RANSAC and motion-only refinement; RGB-D, stereo and monocular. It
-// behaves like ORB-SLAM2 where the annotation depends on it: it follows the majority of the
-// features (so a dominant moving object drags it), it loses tracking when too few features are
-// left, and its RANSAC draws come from the run's seed.
+// orbvo's settings (what ORB-SLAM2 reads from its settings file, and the switches between ORB-SLAM2's
+// behaviour and orbvo's earlier one, each measured in docs/orbvo.md).
 
-#include "slam_runner/feature_cache.h"
-#include "slam_runner/pnp_ransac.h"
-#include "slam_runner/slam_backend.h"
+#include "orbvo/pnp_ransac.h"
 
-#include <map>
-#include <memory>
 #include <string>
 
 namespace maskfarm {
@@ -77,29 +70,5 @@ struct OrbvoOptions {
 // "relocalize" / "reinit"; throws std::invalid_argument naming the value.
 OrbvoOptions::LostRule ParseLostRule(const std::string& name);
 std::string LostRuleName(OrbvoOptions::LostRule rule);
-
-// Runs orbvo over a feature cache.
-RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration,
-                   const TemporalMask& mask, uint64_t seed, const OrbvoOptions& options);
-
-// The backend the farm uses: builds (or loads) a sequence's feature cache once, then every run
-// only selects, matches and estimates.
-class OrbvoBackend : public SlamBackend {
- public:
-  OrbvoBackend(OrbvoOptions options, FeatureCacheOptions cache_options)
-      : options_(options), cache_options_(cache_options) {}
-
-  std::string Name() const override { return "orbvo"; }
-  RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) override;
-
-  // Uses an existing cache for `sequence` (e.g. a file mapped by every worker).
-  void SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache);
-  std::shared_ptr<const FeatureCache> Cache(const Sequence& sequence);
-
- private:
-  OrbvoOptions options_;
-  FeatureCacheOptions cache_options_;
-  std::map<std::string, std::shared_ptr<const FeatureCache>> caches_;  // by sequence root
-};
 
 }  // namespace maskfarm

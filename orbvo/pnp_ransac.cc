@@ -1,4 +1,4 @@
-#include "slam_runner/pnp_ransac.h"
+#include "orbvo/pnp_ransac.h"
 
 #include <opencv2/calib3d.hpp>
 
@@ -41,12 +41,7 @@ int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera
 Eigen::Isometry3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
   cv::Mat r;
   cv::Rodrigues(rvec, r);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = r.at<double>(i, j);
-    pose.translation()(i) = tvec.at<double>(i);
-  }
-  return pose;
+  return PoseFromRotationTranslation(r, tvec);
 }
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
@@ -65,6 +60,15 @@ Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {
 }
 
 }  // namespace
+
+Eigen::Isometry3d PoseFromRotationTranslation(const cv::Mat& r, const cv::Mat& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = r.at<double>(i, j);
+    pose.translation()(i) = t.at<double>(i);
+  }
+  return pose;
+}
 
 PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                          const PnpOptions& options, cv::RNG& rng) {

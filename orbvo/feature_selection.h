@@ -1,6 +1,6 @@
 #pragma once
 
-#include "slam_runner/feature_cache.h"
+#include "orbvo/feature_cache.h"
 
 #include <cstdint>
 #include <vector>

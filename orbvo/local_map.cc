@@ -1,4 +1,4 @@
-#include "slam_runner/orbvo_map.h"
+#include "orbvo/local_map.h"
 
 #include <algorithm>
 

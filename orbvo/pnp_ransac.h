@@ -1,6 +1,11 @@
 #pragma once
-// Camera pose from 3-D map points and their 2-D observations: P3P inside RANSAC, then
-// motion-only refinement (Gauss-Newton on the reprojection error with a Huber kernel).
+// Camera pose from 3-D map points and their 2-D observations: P3P inside RANSAC (ORB-SLAM2 uses
+// EPnP inside RANSAC, PnPsolver, only to relocalise; orbvo also gives its first tracking stage
+// one), then motion-only refinement (ORB-SLAM2's Optimizer::PoseOptimization: g2o's
+// Levenberg-Marquardt with a Huber kernel, four rounds that drop outliers; here Gauss-Newton, two
+// rounds).
+
+#include "orbvo/camera.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -8,13 +13,6 @@
 #include <vector>
 
 namespace maskfarm {
-
-struct PinholeIntrinsics {
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  Eigen::Vector2d Project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
-};
 
 // Observations may carry a measured depth (RGB-D, stereo). As ORB-SLAM2 does, it enters as a
 // third pixel-unit coordinate, the disparity bf / z of a virtual right camera (bf = fx * baseline):
@@ -48,6 +46,9 @@ struct PnpResult {
   std::vector<uint8_t> inlier;
   int inliers = 0;
 };
+
+// The pose of OpenCV's 3x3 rotation matrix and 3x1 translation (both CV_64F).
+Eigen::Isometry3d PoseFromRotationTranslation(const cv::Mat& r, const cv::Mat& t);
 
 // RANSAC over minimal P3P samples drawn with `rng` (so the seed of a run sets the draws).
 PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics& camera,

@@ -1,0 +1,35 @@
+#include "orbvo/camera.h"
+
+#include "dataset/sequence.h"
+#include "orbvo/feature_cache.h"
+
+#include <cmath>
+#include <limits>
+
+namespace maskfarm {
+
+CameraModel CameraModel::Of(const Calibration& calibration, const FeatureCache& cache, double th_depth) {
+  CameraModel camera;
+  camera.pinhole = {calibration.fx, calibration.fy, calibration.cx, calibration.cy};
+  camera.width = calibration.width;
+  camera.height = calibration.height;
+  for (int l = 0; l < 16; ++l) camera.scale2[l] = std::pow(cache.ScaleFactor(), 2 * l);
+  // A real stereo rig's baseline; for RGB-D a virtual one of 8 cm, as ORB-SLAM2's Kinect settings.
+  camera.bf = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0
+                                    ? calibration.baseline
+                                    : 0.08);
+  camera.close_depth = th_depth > 0 ? th_depth * camera.bf / camera.pinhole.fx
+                                    : std::numeric_limits<double>::infinity();
+  return camera;
+}
+
+std::optional<Eigen::Vector2d> CameraModel::ProjectIntoImage(const Eigen::Isometry3d& world_to_camera,
+                                                             const Eigen::Vector3d& world) const {
+  const Eigen::Vector3d p = world_to_camera * world;
+  if (p.z() < 0.05) return std::nullopt;
+  const Eigen::Vector2d uv = pinhole.Project(p);
+  if (uv.x() < 0 || uv.y() < 0 || uv.x() >= width || uv.y() >= height) return std::nullopt;
+  return uv;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,41 @@
+#pragma once
+// A keyframe of orbvo's map (ORB-SLAM2's KeyFrame): its pose, the points it made and, for later
+// point creation, the features it left unmapped. Departs: a keyframe owns its points (ORB-SLAM2's
+// map owns them and keyframes observe them), so a keyframe dropped from the window takes its
+// points along; no covisibility graph, no bag of words.
+
+#include "orbvo/map_point.h"
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace maskfarm {
+
+// A keyframe's own observations, kept for monocular triangulation with later keyframes.
+struct KeyframeFeature {
+  Eigen::Vector2d pixel;
+  std::array<uint8_t, 32> descriptor;
+  uint8_t octave = 0;
+  float depth = 0;      // metres, 0 without
+  bool mapped = false;  // already observes a map point
+};
+
+struct Keyframe {
+  int id = 0;  // keyframes made since the run started
+  int frame = 0;
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
+  std::vector<MapPoint> points;
+  // Monocular: its selected features, for triangulation with later keyframes. RGB-D/stereo with
+  // far_points: those it left unmapped that have depth, for later keyframes' far points.
+  std::vector<KeyframeFeature> features;
+  int observed = 0;  // map points it observes: those tracked when it was made, and its own
+};
+
+// Distance between a keyframe's camera centre and that of the pose `world_to_camera`, in map
+// units (monocular maps start with a median depth of 1, so this is also a parallax measure).
+double Baseline(const Keyframe& keyframe, const Eigen::Isometry3d& world_to_camera);
+
+}  // namespace maskfarm

@@ -1,0 +1,250 @@
+#include "orbvo/tracking.h"
+
+#include "dataset/sequence.h"
+#include "orbvo/feature_selection.h"
+
+#include <chrono>
+#include <utility>
+#include <limits>
+#include <optional>
+
+namespace maskfarm {
+
+Tracking::Tracking(const FeatureCache& cache, const Calibration& calibration, uint64_t seed,
+                   const OrbvoOptions& options)
+    : cache_(cache),
+      options_(options),
+      camera_(CameraModel::Of(calibration, cache, options.th_depth)),
+      matcher_(camera_, options),
+      pose_estimator_(camera_, cache.Mode() == SensorMode::kMono, seed),
+      local_mapping_(camera_, options, cache.Mode() == SensorMode::kMono),
+      mono_initializer_(camera_, options) {}
+
+RunResult Tracking::Run(const TemporalMask& mask) {
+  const auto start = std::chrono::steady_clock::now();
+  result_.frames.resize(static_cast<size_t>(cache_.Frames()));
+  for (int f = 0; f < cache_.Frames(); ++f) {
+    frame_.id = f;
+    frame_.features = &cache_.Frame(f);
+    SelectFeatures(*frame_.features, cache_.Cells(), mask.ClassBits(f), options_.features, frame_.selected);
+    Track();
+    if (failed_) break;
+  }
+  if (failed_) result_.frames.assign(result_.frames.size(), FrameResult{});
+  result_.map_resets = map_resets_;
+  result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::move(result_);
+}
+
+void Tracking::MarkTracked(int frame, const Eigen::Isometry3d& world_to_camera) {
+  auto& r = result_.frames[static_cast<size_t>(frame)];
+  r.tracked = true;
+  r.camera_to_world = world_to_camera.inverse();
+}
+
+void Tracking::Track() {
+  if (local_mapping_.Map().Empty()) {
+    if (Mono() ? MonocularInitialization() : StereoInitialization()) {
+      MarkTracked(frame_.id, pose_);
+      failed_ = RestartTooLate();
+      reset_frame_ = -1;
+    }
+    return;
+  }
+  PnpResult estimate;
+  // Lost, as ORB-SLAM2: only relocalisation brings the run back.
+  const bool tracked = lost_ ? Relocalization(estimate) : TrackWithMap(estimate) || Relocalization(estimate);
+  if (tracked) {
+    lost_ = false;
+    lost_streak_ = 0;
+    velocity_ = estimate.world_to_camera * pose_.inverse();
+    has_velocity_ = frame_.id == last_tracked_ + 1;
+    pose_ = estimate.world_to_camera;
+    last_tracked_ = frame_.id;
+    MarkTracked(frame_.id, pose_);
+    for (size_t k = 0; k < matches_.size(); ++k) {
+      if (estimate.inlier[k]) matches_[k].point->tracked_frame = frame_.id;
+    }
+    if (local_mapping_.NeedNewKeyFrame(frame_, pose_, estimate, matches_)) {
+      local_mapping_.InsertKeyFrame(frame_, pose_, estimate, matches_);
+    }
+    return;
+  }
+  has_velocity_ = false;
+  if (options_.lost == OrbvoOptions::LostRule::kReinit) {
+    Reinitialize();
+  } else if (local_mapping_.KeyframesMade() <= options_.reset_max_keyframes) {
+    Reset();
+  } else {
+    lost_ = true;
+  }
+}
+
+bool Tracking::StereoInitialization() {
+  if (!CreateInitialMapWithDepth(frame_, camera_, options_, pose_, local_mapping_)) return false;
+  has_velocity_ = false;
+  last_tracked_ = frame_.id;
+  return true;
+}
+
+bool Tracking::MonocularInitialization() {
+  const std::optional<MonocularMap> map = mono_initializer_.Initialize(frame_, pose_, local_mapping_);
+  if (!map) return false;
+  pose_ = map->current_pose;
+  MarkTracked(map->reference_frame, map->reference_pose);
+  has_velocity_ = false;
+  last_tracked_ = frame_.id;
+  return true;
+}
+
+bool Tracking::EstimateFromMatches(const std::vector<Match>& matches, PnpResult& estimate, const PnpOptions& pnp,
+                                   int min_inliers) {
+  if (!pose_estimator_.Ransac(frame_, matches, pnp, min_inliers, estimate)) return false;
+  matches_ = matches;
+  return true;
+}
+
+bool Tracking::TrackWithMap(PnpResult& estimate) {
+  frame_.AssignFeaturesToGrid(camera_);
+  first_stage_feature_.resize(frame_.features->count, -1);
+  const Eigen::Isometry3d predicted = has_velocity_ ? velocity_ * pose_ : pose_;
+  if (options_.two_stage_tracking) return TrackInTwoStages(predicted, estimate);
+  return TrackLocalMapFromPrediction(predicted, estimate);
+}
+
+// orbvo before the two stages: the local map from the prediction (a window three times wider, then
+// from the last pose, where too few match), then one RANSAC over every match.
+bool Tracking::TrackLocalMapFromPrediction(const Eigen::Isometry3d& predicted, PnpResult& estimate) {
+  LocalMap& map = local_mapping_.Map();
+  std::vector<Match> matches;
+  matcher_.SearchLocalPoints(frame_, map, predicted, 1.0, first_stage_feature_, matches);
+  if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers) {
+    matches.clear();
+    matcher_.SearchLocalPoints(frame_, map, predicted, 3.0, first_stage_feature_, matches);
+  }
+  if (static_cast<int>(matches.size()) < 2 * options_.min_tracking_inliers && has_velocity_) {
+    matches.clear();
+    matcher_.SearchLocalPoints(frame_, map, pose_, 3.0, first_stage_feature_, matches);
+  }
+  return EstimateFromMatches(matches, estimate, options_.pnp, options_.min_tracking_inliers);
+}
+
+// ORB-SLAM2's Track(): a first pose, then the rest of the local map from it. A frame whose first
+// stage fails is lost even where the whole local map would have placed it: that is what loses
+// ORB-SLAM2 at a mask switch once the last frames tracked only the object (docs/orbvo.md).
+bool Tracking::TrackInTwoStages(const Eigen::Isometry3d& predicted, PnpResult& estimate) {
+  std::vector<Match> first;
+  PnpResult first_pose;
+  if (!TrackWithMotionModel(predicted, first, first_pose) && !TrackReferenceKeyFrame(first, first_pose)) {
+    return false;
+  }
+  return TrackLocalMap(first, first_pose, estimate);
+}
+
+// ORB-SLAM2's TrackWithMotionModel: a window of 15 pixels, 30 if fewer than 20 points match; 10
+// inliers. ORB-SLAM2 has no RANSAC; orbvo keeps one here, on these few consistent points.
+bool Tracking::TrackWithMotionModel(const Eigen::Isometry3d& predicted, std::vector<Match>& matches,
+                                    PnpResult& pose) {
+  constexpr int kMinMatches = 20, kMinInliers = 10;
+  if (!has_velocity_) return false;
+  const std::vector<MapPoint*> last = LastFramePoints();
+  for (const double radius : {15.0, 30.0}) {
+    matches.clear();
+    matcher_.SearchByProjection(frame_, last, predicted, radius, matches);
+    if (static_cast<int>(matches.size()) >= kMinMatches) break;
+  }
+  return static_cast<int>(matches.size()) >= kMinMatches &&
+         EstimateFromMatches(matches, pose, options_.pnp, kMinInliers);
+}
+
+// ORB-SLAM2's TrackReferenceKeyFrame (15 matches, 10 inliers), which matches the reference
+// keyframe's points by their bag-of-words node; here by descriptor against the whole frame
+// (Hamming <= 50, ratio 0.7), the points the newest keyframe observes.
+bool Tracking::TrackReferenceKeyFrame(std::vector<Match>& matches, PnpResult& pose) {
+  constexpr int kMinMatches = 15, kMinInliers = 10;
+  LocalMap& map = local_mapping_.Map();
+  matches.clear();
+  matcher_.SearchByDescriptor(frame_, map, map.Newest().id, 0.7, matches);
+  return static_cast<int>(matches.size()) >= kMinMatches &&
+         EstimateFromMatches(matches, pose, options_.pnp, kMinInliers);
+}
+
+// ORB-SLAM2's TrackLocalMap: the first stage's inliers, and the local map's other points searched
+// from its pose (SearchLocalPoints), then PoseOptimization over every match from the first stage's
+// pose, without a second RANSAC. A RANSAC over the whole local map can settle on a smaller, wrong
+// consensus: on the 300-frame inversion render's oracle with seed 8 it kept 221 of 878 matches
+// where the first stage had 497 of 547, and the pose jumped 11 cm.
+bool Tracking::TrackLocalMap(std::vector<Match>& first, const PnpResult& first_pose, PnpResult& estimate) {
+  std::vector<Match> matches;
+  for (size_t k = 0; k < first.size(); ++k) {
+    if (!first_pose.inlier[k]) continue;
+    matches.push_back(first[k]);
+    first[k].point->matched_frame = frame_.id;
+    first_stage_feature_[first[k].feature] = frame_.id;
+  }
+  matcher_.SearchLocalPoints(frame_, local_mapping_.Map(), first_pose.world_to_camera, 1.0, first_stage_feature_,
+                             matches);
+  if (!pose_estimator_.PoseOptimization(frame_, matches, first_pose.world_to_camera, options_.pnp,
+                                        options_.min_tracking_inliers, estimate)) {
+    return false;
+  }
+  matches_ = matches;
+  return true;
+}
+
+// The points the last tracked frame had: its inliers and those its keyframe made (ORB-SLAM2's
+// mLastFrame.mvpMapPoints).
+std::vector<MapPoint*> Tracking::LastFramePoints() {
+  std::vector<MapPoint*> points;
+  for (Keyframe& keyframe : local_mapping_.Map().Keyframes()) {
+    for (MapPoint& point : keyframe.points) {
+      if (point.tracked_frame == last_tracked_) points.push_back(&point);
+    }
+  }
+  return points;
+}
+
+// Lost: match by descriptor alone against every local map point, then a longer RANSAC.
+bool Tracking::Relocalization(PnpResult& estimate) {
+  if (static_cast<int>(frame_.selected.size()) < 2 * options_.min_tracking_inliers) return false;
+  std::vector<Match> matches;
+  matcher_.SearchByDescriptor(frame_, local_mapping_.Map(), std::numeric_limits<int>::min(), 0.75, matches);
+  PnpOptions pnp = options_.pnp;
+  pnp.max_iterations = 3 * options_.pnp.max_iterations;
+  if (!EstimateFromMatches(matches, estimate, pnp, options_.min_tracking_inliers)) return false;
+  return estimate.inliers >= 2 * options_.min_tracking_inliers;
+}
+
+// kReinit: keep trying to relocalise; once enough features have been seen for a few frames
+// without success, give the map up and start a new one from the last known pose.
+void Tracking::Reinitialize() {
+  if (++lost_streak_ >= options_.frames_before_new_map && HasEnoughForMap(frame_, options_, Mono())) {
+    local_mapping_.Clear();
+    mono_initializer_.Clear();
+    ++map_resets_;
+    if (!Mono() && StereoInitialization()) MarkTracked(frame_.id, pose_);
+  }
+}
+
+// kRelocalize with a young map: ORB-SLAM2's Reset(). The map and the trajectory so far go; the
+// next frame starts a new map at the origin.
+void Tracking::Reset() {
+  reset_frame_ = frame_.id;
+  local_mapping_.Reset();
+  mono_initializer_.Clear();
+  ++map_resets_;
+  for (int f = 0; f < frame_.id; ++f) result_.frames[static_cast<size_t>(f)] = FrameResult{};
+  pose_ = Eigen::Isometry3d::Identity();
+  last_tracked_ = -1;
+}
+
+// ORB-SLAM2 on the shared sequences: a reset followed at once (within a frame) by a new map
+// leaves the frames from there on; one followed by 9 or more frames without a map leaves no
+// trajectory (every run, every such mask). The cause is not known (raulmur/ORB_SLAM2#123 is a
+// crash soon after a reset); a run that restarts later than reset_restart_frames fails.
+bool Tracking::RestartTooLate() const {
+  return reset_frame_ >= 0 && options_.reset_restart_frames >= 0 &&
+         frame_.id - reset_frame_ - 1 > options_.reset_restart_frames;
+}
+
+}  // namespace maskfarm

@@ -1,0 +1,34 @@
+#pragma once
+// The embedded backend: orbvo (orbvo/orbvo.h) in the farm's worker process.
+
+#include "orbvo/feature_cache.h"
+#include "orbvo/options.h"
+#include "slam_runner/slam_backend.h"
+
+#include <map>
+#include <memory>
+#include <string>
+
+namespace maskfarm {
+
+// Builds (or loads) a sequence's feature cache once, then every run only selects, matches and
+// estimates.
+class OrbvoBackend : public SlamBackend {
+ public:
+  OrbvoBackend(OrbvoOptions options, FeatureCacheOptions cache_options)
+      : options_(options), cache_options_(cache_options) {}
+
+  std::string Name() const override { return "orbvo"; }
+  RunResult Run(const Sequence& sequence, const TemporalMask& mask, uint64_t seed) override;
+
+  // Uses an existing cache for `sequence` (e.g. a file mapped by every worker).
+  void SetCache(const Sequence& sequence, std::shared_ptr<const FeatureCache> cache);
+  std::shared_ptr<const FeatureCache> Cache(const Sequence& sequence);
+
+ private:
+  OrbvoOptions options_;
+  FeatureCacheOptions cache_options_;
+  std::map<std::string, std::shared_ptr<const FeatureCache>> caches_;  // by sequence root
+};
+
+}  // namespace maskfarm
