@@ -20,6 +20,7 @@ maskfarm_library(maskfarm_annotator
   job_input.cc
   shard_job.cc
   slurm_job.cc
+  interrupt_notice.cc
   annotation_job.cc)
 target_link_libraries(maskfarm_annotator
   PUBLIC maskfarm_core maskfarm_db maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner nlohmann_json::nlohmann_json

@@ -1,10 +1,12 @@
 #include "annotator/annotation_job.h"
 
+#include "annotator/interrupt_notice.h"
 #include "annotator/job_input.h"
 
 #include "core/statistics.h"
 #include "core/usable_cpus.h"
 #include "db/database.h"
+#include "db/job_lock.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -121,7 +123,7 @@ std::optional<std::string> AdvanceSequence(Database& db, const StageContext& con
       db.SetFailure(context.Name(), *failure);
       return failure;
     }
-    RecordDerived(db, context.Name(), stage.derive(context, state), stage.moves_to);
+    RecordDerived(db, context.Name(), stage.derive(context, state), stage.recorded_as, stage.moves_to);
   }
   return std::nullopt;
 }
@@ -141,6 +143,9 @@ TakesRound ShortRounds(double step_seconds, int jobs) {
 
 void Annotate(const AnnotateOptions& options) {
   options.config.Check();
+  const JobLock lock(options.database, "annotate");
+  const InterruptNotice notice("annotate", "every run recorded so far stays in " + options.database +
+                                               ": run the same command again to resume");
   const std::string cache_dir =
       options.cache_dir.empty() ? DefaultCacheDir(options.database) : options.cache_dir;
   // Everything that can fail on the input fails here, before the database is opened for writing.
@@ -150,7 +155,7 @@ void Annotate(const AnnotateOptions& options) {
     prepared.push_back(Prepare(std::move(s), options.config, cache_dir, options.progress));
     prepared.back().dataset_root = DatasetRoot(options.dataset);
   }
-  if (std::filesystem::exists(options.database)) {
+  if (!Database::IsNew(options.database)) {
     const Database existing(options.database, Database::Mode::kReadOnly);
     for (const auto& p : prepared) CheckRecorded(existing, p, options.config, options.redo);
   }

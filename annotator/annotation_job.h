@@ -19,6 +19,7 @@ struct AnnotateOptions {
   std::string dataset;
   std::string database;
   FarmConfig config;
+  bool config_given = false;           // from --config (a shard without it takes the main database's)
   int jobs = 0;                        // worker processes; 0 = UsableCpus()
   std::vector<std::string> sequences;  // only these (all when empty)
   std::set<std::string> redo;          // start these again even when recorded with another config

@@ -2,6 +2,8 @@
 
 #include "core/statistics.h"
 
+#include <stdexcept>
+
 namespace maskfarm {
 
 std::set<Database::RunKey> SequenceState::RunKeys() const {
@@ -48,8 +50,16 @@ SequenceState LoadState(const Database& db, const std::string& sequence) {
 }
 
 void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived,
-                   SequenceStage next) {
+                   std::optional<SequenceStage> from, SequenceStage next) {
   db.Transaction([&] {
+    const std::optional<SequenceRecord> now = db.FindSequence(sequence);
+    const std::optional<SequenceStage> stage = now ? std::optional<SequenceStage>(now->stage) : std::nullopt;
+    if (stage != from) {
+      throw std::runtime_error(db.Path() + ": " + sequence + " is at stage " +
+                               (stage ? SequenceStageName(*stage) : std::string("(none)")) + ", not " +
+                               (from ? SequenceStageName(*from) : std::string("(none)")) +
+                               ": another job changed it meanwhile; nothing of this stage was recorded");
+    }
     if (derived.sequence) {
       SequenceRecord record = *derived.sequence;
       record.stage = next;

@@ -41,8 +41,11 @@ struct DerivedRecords {
   std::optional<LabelRecord> label;
 };
 
-// Writes `derived` for `sequence` and moves the sequence to stage `next`, in one transaction.
+// Writes `derived` for `sequence` and moves the sequence from stage `from` (none: not recorded yet)
+// to `next`, in one transaction. Throws, writing nothing, when the sequence is no longer at
+// `from`: what was derived came from a state another writer has changed since (the job lock
+// keeps a second job out; this is the second line of defence).
 void RecordDerived(Database& db, const std::string& sequence, const DerivedRecords& derived,
-                   SequenceStage next);
+                   std::optional<SequenceStage> from, SequenceStage next);
 
 }  // namespace maskfarm

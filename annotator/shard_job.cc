@@ -1,7 +1,11 @@
 #include "annotator/shard_job.h"
 
+#include "annotator/interrupt_notice.h"
 #include "annotator/job_input.h"
 #include "db/database.h"
+#include "db/job_lock.h"
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <map>
@@ -102,10 +106,27 @@ ShardSpec ShardSpec::Parse(const std::string& text) {
   return spec;
 }
 
+namespace {
+
+// The config a shard runs with: --config's, or else the one the main database recorded (a shard
+// does what the main job planned; CheckRecorded still checks every sequence against it).
+FarmConfig ShardConfig(const Database& main, const AnnotateOptions& a) {
+  if (a.config_given) return a.config;
+  const std::vector<SequenceRecord> recorded = main.Sequences();
+  if (recorded.empty()) return a.config;
+  return FarmConfig::FromJson(nlohmann::json::parse(recorded.front().config_json), main.Path());
+}
+
+}  // namespace
+
 long AnnotateShard(const ShardOptions& options) {
-  const AnnotateOptions& a = options.annotate;
-  a.config.Check();
+  const JobLock lock(options.annotate.database, "annotate --shard");
+  const InterruptNotice notice("annotate --shard", "the runs it did stay in " + options.annotate.database +
+                                                       ": run the same command again to resume");
   const Database main(options.main, MainMode(options.main));
+  AnnotateOptions a = options.annotate;
+  a.config = ShardConfig(main, options.annotate);
+  a.config.Check();
   const std::string cache_dir = a.cache_dir.empty() ? DefaultCacheDir(options.main) : a.cache_dir;
   std::vector<PreparedSequence> prepared;
   for (Sequence& s : ChosenSequences(a.dataset, a.sequences)) {
@@ -141,6 +162,12 @@ long AnnotateShard(const ShardOptions& options) {
 }
 
 MergeSummary MergeShards(const std::string& main_path, const std::vector<std::string>& shard_paths) {
+  // A merge adds to an annotation: it never starts one (a missing MAIN is a wrong path).
+  if (Database::IsNew(main_path)) {
+    throw std::runtime_error(main_path + ": no such database (or an empty file): merge adds shards to a main database "
+                             "that annotate made");
+  }
+  const JobLock lock(main_path, "merge");
   std::vector<std::unique_ptr<Database>> shards;
   for (const std::string& path : shard_paths) {
     shards.push_back(std::make_unique<Database>(path, Database::Mode::kReadOnly));

@@ -3,6 +3,7 @@
 #include "core/atomic_file.h"
 #include "dataset/sequence_reader.h"
 #include "db/database.h"
+#include "db/job_lock.h"
 #include "slam_runner/command_backend.h"
 
 #include <nlohmann/json.hpp>
@@ -107,8 +108,13 @@ std::string StepScript(const SlurmOptions& o) {
   return ScriptHead(o, "maskfarm-step",
                     "# maskfarm: the step after a cycle's shards: merge them into a copy of the main\n"
                     "# database on scratch and advance the stages (one process), put the copy back\n"
-                    "# whole (a rename), start the next cycle.\n",
+                    "# whole (a rename), start the next cycle. It holds the main database's job\n"
+                    "# lock (db/job_lock.h) from the copy to the rename.\n",
                     "maskfarm-step-$SLURM_JOB_ID") +
+         "lock=" + ShellQuote(JobLock::LockPath(o.database)) + "\n"
+         "exec 9>>\"$lock\"\n"
+         "flock -n 9 || { echo \"maskfarm-step: \"" + main + "\": another maskfarm job is using this database ($(cat \"$lock\"))\" >&2; exit 1; }\n"
+         "printf 'host %s, pid %s, since %s, slurm step\\n' \"$(hostname)\" \"$$\" \"$(date -u +%Y-%m-%dT%H:%M:%SZ)\" > \"$lock\"\n"
          "work=\"$scratch/main.sqlite\"\njobs=\"${SLURM_CPUS_PER_TASK:-1}\"\n"
          "if [ -f " + main + " ]; then cp " + main + " \"$work\"; fi\n"
          "shards=(" + ShellQuote((dir / "shards").string()) + "/\"$cycle\"-*.sqlite)\n" +
@@ -126,6 +132,7 @@ std::string StepScript(const SlurmOptions& o) {
          "  cp \"$work\" " + main + ".partial-$SLURM_JOB_ID\n"
          "  mv -f " + main + ".partial-$SLURM_JOB_ID " + main + "\n"
          "fi\n"
+         "exec 9>&-  # the lock: the next cycle's planner takes it\n"
          "[ \"${status:-0}\" = 0 ] || exit \"$status\"  # the shards stay, for a look\n"
          "rm -f \"${shards[@]}\"\n" +
          Words(SlurmWords(o)) + " --cycle $((cycle + 1))\n";
@@ -188,7 +195,9 @@ ChainState ReadChainState(const SlurmOptions& o) {
   if (!fs::exists(o.database)) return state;
   state.exists = true;
   // Opened for writing, though only read: closing the last connection folds any WAL into the
-  // file, which the step copies and the shards read as a snapshot.
+  // file, which the step copies and the shards read as a snapshot. So it waits for no job: one
+  // that holds the database is refused here.
+  const JobLock lock(o.database, "slurm");
   const Database db(o.database);
   long runs = 0;
   std::string stages;

@@ -1,6 +1,7 @@
 #include "annotator/annotation_job.h"
 #include "annotator/shard_job.h"
 #include "cli/command_line.h"
+#include "core/usable_cpus.h"
 
 #include <iostream>
 #include <sstream>
@@ -81,8 +82,13 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                       a.dataset = v["dataset"].as<std::string>();
                       a.database = v["db"].as<std::string>();
                       if (v.count("config")) a.config = FarmConfig::FromFile(v["config"].as<std::string>());
+                      a.config_given = v.count("config") > 0;
                       a.jobs = v["jobs"].as<int>();
                       if (a.jobs < 0) throw std::invalid_argument("--jobs must be >= 0");
+                      if (a.jobs > UsableCpus() && !v.count("quiet")) {
+                        std::cerr << "annotate: --jobs " << a.jobs << " on " << UsableCpus()
+                                  << " usable CPU(s): the workers will share them (the same results, each run slower)\n";
+                      }
                       if (v.count("sequences")) a.sequences = SplitCommas(v["sequences"].as<std::string>());
                       if (v.count("redo")) {
                         for (const auto& s : SplitCommas(v["redo"].as<std::string>())) a.redo.insert(s);

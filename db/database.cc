@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <unistd.h>
+
 namespace maskfarm {
 
 namespace {
@@ -154,18 +156,50 @@ std::string ImmutableUri(const std::string& path) {
   return uri + "?immutable=1";
 }
 
+// How a read-only command opens a database, so that it works on a read-only file system and
+// leaves no -wal/-shm file behind (a connection opened with SQLITE_OPEN_READONLY cannot remove
+// them when it closes):
+//   - file and folder writable: read-write with query_only, so that SQLite refuses any change and
+//     the last connection to close removes the -wal and -shm files as usual;
+//   - otherwise, with a -wal file present (a job wrote it and did not fold it): read-only, which
+//     reads the -wal without creating anything;
+//   - otherwise, nothing can change the file through this folder: immutable, no locks, no files.
+enum class ReadAccess { kQueryOnly, kReadOnly, kImmutable };
+
+ReadAccess ReadAccessOf(const std::string& path) {
+  const std::filesystem::path file = std::filesystem::absolute(path);
+  if (::access(file.c_str(), W_OK) == 0 && ::access(file.parent_path().c_str(), W_OK) == 0) {
+    return ReadAccess::kQueryOnly;
+  }
+  return std::filesystem::exists(path + "-wal") ? ReadAccess::kReadOnly : ReadAccess::kImmutable;
+}
+
 const char* kTables[] = {"sequences", "samples", "runs", "r_columns", "candidates", "labels"};
 
 }  // namespace
 
+bool Database::IsNew(const std::string& path) {
+  std::error_code error;
+  const auto size = std::filesystem::file_size(path, error);
+  return error || size == 0;
+}
+
 Database::Database(const std::string& path, Mode mode) : path_(path) {
+  if (std::filesystem::is_directory(path)) throw std::runtime_error(path + ": is a folder, not a database file");
   if (mode != Mode::kReadWrite && !std::filesystem::exists(path)) {
     throw std::runtime_error(path + ": no such database");
   }
-  const int flags = mode == Mode::kReadWrite ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
-                    : mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY
-                                              : SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
-  const std::string name = mode == Mode::kSnapshot ? ImmutableUri(path) : path;
+  if (mode != Mode::kReadWrite && IsNew(path)) {
+    throw std::runtime_error(path + ": empty database (nothing recorded yet)");
+  }
+  const ReadAccess access = mode == Mode::kReadOnly    ? ReadAccessOf(path)
+                            : mode == Mode::kSnapshot ? ReadAccess::kImmutable
+                                                      : ReadAccess::kQueryOnly;
+  const int flags = mode == Mode::kReadWrite               ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                    : access == ReadAccess::kQueryOnly      ? SQLITE_OPEN_READWRITE
+                    : access == ReadAccess::kReadOnly       ? SQLITE_OPEN_READONLY
+                                                            : SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+  const std::string name = access == ReadAccess::kImmutable ? ImmutableUri(path) : path;
   if (sqlite3_open_v2(name.c_str(), &handle_, flags, nullptr) != SQLITE_OK) {
     const std::string message = handle_ ? ErrorText(handle_) : "out of memory";
     sqlite3_close(handle_);
@@ -194,6 +228,8 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
     if (mode == Mode::kReadWrite) {
       Execute("PRAGMA journal_mode=WAL");
       Execute("PRAGMA synchronous=NORMAL");
+    } else if (access == ReadAccess::kQueryOnly) {
+      Execute("PRAGMA query_only=1");
     }
     Execute("PRAGMA foreign_keys=ON");
   } catch (...) {

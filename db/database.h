@@ -20,16 +20,23 @@ class Database {
   // Version 1 files are upgraded when opened for writing.
   static constexpr int kSchemaVersion = 2;
 
-  // kSnapshot: read-only, of a file nothing writes meanwhile (SQLite's immutable=1): no locks
-  // and no -shm file, so that many nodes can read one database on a shared file system.
+  // kReadOnly: no change is possible, the file may be on a read-only file system, and no -wal or
+  // -shm file is left behind (database.cc says how). kSnapshot: read-only, of a file nothing
+  // writes meanwhile (SQLite's immutable=1): no locks and no -shm file, so that many nodes can
+  // read one database on a shared file system.
   enum class Mode { kReadWrite, kReadOnly, kSnapshot };
 
-  // Opens or creates `path` (WAL, synchronous=NORMAL). Read-only refuses a missing file. Throws
-  // std::runtime_error naming the file: unreadable, not a database, or another schema version.
+  // Opens or creates `path` (WAL, synchronous=NORMAL); an empty file is a new database (what a
+  // job that died at creation, or a full disk, leaves). Read-only refuses a missing or empty
+  // file. Throws std::runtime_error naming the file: a folder, unreadable, not a database, or
+  // another schema version.
   explicit Database(const std::string& path, Mode mode = Mode::kReadWrite);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
+
+  // True for a missing or empty file: nothing recorded there.
+  static bool IsNew(const std::string& path);
 
   const std::string& Path() const { return path_; }
   int SchemaVersion() const;
