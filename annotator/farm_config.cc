@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <limits>
+#include <vector>
 #include <set>
 #include <stdexcept>
 
@@ -33,6 +36,35 @@ T Get(const nlohmann::json& json, const std::string& key, const std::string& sou
   }
 }
 
+// A whole number within [lowest, highest], as JSON gives it: 8 or 8.0, never 8.5, and never a
+// value that would wrap (nlohmann converts 4294967298 to an int as 2).
+long long GetWhole(const nlohmann::json& json, const std::string& key, const std::string& source,
+                   long long lowest, long long highest) {
+  const nlohmann::json& value = json.at(key);
+  const std::string name = "'" + key + "'";
+  if (value.is_number_unsigned() && value.get<unsigned long long>() > static_cast<unsigned long long>(highest)) {
+    Bad(source, name + " is " + value.dump() + ", more than " + std::to_string(highest));
+  }
+  if (value.is_number_float()) {
+    const double number = value.get<double>();
+    if (!std::isfinite(number) || std::floor(number) != number) Bad(source, name + " must be a whole number, got " + value.dump());
+    if (number < static_cast<double>(lowest) || number > static_cast<double>(highest)) {
+      Bad(source, name + " is " + value.dump() + ", outside " + std::to_string(lowest) + ".." + std::to_string(highest));
+    }
+    return static_cast<long long>(number);
+  }
+  if (!value.is_number_integer()) Bad(source, name + " has the wrong type (a whole number)");
+  const long long number = value.get<long long>();
+  if (number < lowest || number > highest) {
+    Bad(source, name + " is " + value.dump() + ", outside " + std::to_string(lowest) + ".." + std::to_string(highest));
+  }
+  return number;
+}
+
+int GetInt(const nlohmann::json& json, const std::string& key, const std::string& source) {
+  return static_cast<int>(GetWhole(json, key, source, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+}
+
 // "backend": "orbvo", or an object for an external SLAM.
 void ReadBackend(const nlohmann::json& b, const std::string& source, FarmConfig& c) {
   if (b.is_string()) {
@@ -48,7 +80,7 @@ void ReadBackend(const nlohmann::json& b, const std::string& source, FarmConfig&
   c.backend = b.value("type", std::string("command"));
   c.command.command = Get<std::string>(b, "command", source);
   if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
-  if (b.contains("mask_margin")) c.command.mask_margin = Get<int>(b, "mask_margin", source);
+  if (b.contains("mask_margin")) c.command.mask_margin = GetInt(b, "mask_margin", source);
   if (b.contains("time_scale")) c.command.time_scale = Get<double>(b, "time_scale", source);
 }
 
@@ -60,32 +92,40 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
                                               "mode", "run_timeout", "retries", "features", "lost",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
-                                              "method", "refine_budget"};
+                                              "method", "refine_budget", "max_planned_runs"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
   FarmConfig c;
-  if (json.contains("samples")) c.samples = Get<int>(json, "samples", source);
-  if (json.contains("runs")) c.runs = Get<int>(json, "runs", source);
-  if (json.contains("k0")) c.k0 = Get<int>(json, "k0", source);
-  if (json.contains("k1")) c.k1 = Get<int>(json, "k1", source);
+  if (json.contains("samples")) c.samples = GetInt(json, "samples", source);
+  if (json.contains("runs")) c.runs = GetInt(json, "runs", source);
+  if (json.contains("k0")) c.k0 = GetInt(json, "k0", source);
+  if (json.contains("k1")) c.k1 = GetInt(json, "k1", source);
   if (json.contains("thresholds")) c.thresholds = Get<std::vector<double>>(json, "thresholds", source);
   if (json.contains("sigma_a")) c.sigma_a = Get<double>(json, "sigma_a", source);
   if (json.contains("sigma_r")) c.sigma_r = Get<double>(json, "sigma_r", source);
   if (json.contains("lambda") && !json.at("lambda").is_null()) c.lambda = Get<double>(json, "lambda", source);
-  if (json.contains("seed")) c.seed = Get<uint64_t>(json, "seed", source);
+  if (json.contains("seed")) {
+    const nlohmann::json& seed = json.at("seed");
+    // Any 64-bit seed; the signed path of GetWhole covers the rest of the range and refuses -1.
+    c.seed = seed.is_number_unsigned() ? seed.get<uint64_t>()
+                                       : static_cast<uint64_t>(GetWhole(json, "seed", source, 0, std::numeric_limits<long long>::max()));
+  }
   if (json.contains("mode")) c.mode = Get<std::string>(json, "mode", source);
   if (json.contains("run_timeout")) c.run_timeout = Get<double>(json, "run_timeout", source);
-  if (json.contains("retries")) c.retries = Get<int>(json, "retries", source);
-  if (json.contains("features")) c.features = Get<int>(json, "features", source);
+  if (json.contains("retries")) c.retries = GetInt(json, "retries", source);
+  if (json.contains("features")) c.features = GetInt(json, "features", source);
   if (json.contains("lost")) c.lost = Get<std::string>(json, "lost", source);
   if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
   if (json.contains("method")) c.method = Get<std::string>(json, "method", source);
   if (json.contains("refine_budget") && !json.at("refine_budget").is_null()) {
-    c.refine_budget = Get<int>(json, "refine_budget", source);
+    c.refine_budget = GetInt(json, "refine_budget", source);
   }
   if (json.contains("eval_runs") && !json.at("eval_runs").is_null()) {
-    c.eval_runs = Get<int>(json, "eval_runs", source);
+    c.eval_runs = GetInt(json, "eval_runs", source);
+  }
+  if (json.contains("max_planned_runs")) {
+    c.max_planned_runs = GetWhole(json, "max_planned_runs", source, 1, std::numeric_limits<long long>::max());
   }
   if (json.contains("max_failure_rate")) {
     c.max_failure_rate = Get<double>(json, "max_failure_rate", source);
@@ -102,9 +142,21 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
 FarmConfig FarmConfig::FromFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot open config");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Strict: one JSON value and nothing after it, and no key twice in an object (nlohmann would
+  // keep the last one without a word).
+  std::vector<std::set<std::string>> keys;  // of each open object
+  const auto refuse_duplicates = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys.emplace_back();
+    if (event == nlohmann::json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == nlohmann::json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second) {
+      throw std::invalid_argument(path + ": the key '" + parsed.get<std::string>() + "' appears twice");
+    }
+    return true;
+  };
   nlohmann::json json;
   try {
-    in >> json;
+    json = nlohmann::json::parse(text, refuse_duplicates);
   } catch (const nlohmann::json::parse_error& e) {
     throw std::invalid_argument(path + ": not valid JSON: " + e.what());
   }
@@ -122,6 +174,8 @@ nlohmann::json FarmConfig::ToJson() const {
   j["method"] = method;
   j["refine_budget"] = refine_budget ? nlohmann::json(*refine_budget) : nlohmann::json(nullptr);
   j["eval_runs"] = eval_runs ? nlohmann::json(*eval_runs) : nlohmann::json(nullptr);
+  // Only when set: it changes no result, so it is not in the hash either (Hash).
+  if (max_planned_runs != kDefaultMaxPlannedRuns) j["max_planned_runs"] = max_planned_runs;
   if (backend == "orbvo") {
     j["backend"] = "orbvo";
   } else {
@@ -136,10 +190,22 @@ nlohmann::json FarmConfig::ToJson() const {
   return j;
 }
 
+// At least the runs a sequence of one class plans with this config: samples, baselines, a
+// candidate per threshold, the refinement budget, the held-out evaluation.
+long long FarmConfig::PlannedRunsAtLeast() const {
+  const long long per_mask = runs;
+  return static_cast<long long>(samples) * per_mask + 2 * per_mask +
+         static_cast<long long>(thresholds.size()) * per_mask + (method == "refined" ? RefineBudget() : 0) +
+         4LL * EvalRuns();
+}
+
 void FarmConfig::Check() const {
   if (samples < 2) throw std::invalid_argument("samples must be at least 2");
+  if (samples > 1000000) throw std::invalid_argument("samples must be at most 1000000");
   if (runs < 1) throw std::invalid_argument("runs must be at least 1");
+  if (runs > 1000) throw std::invalid_argument("runs must be at most 1000");
   if (k0 < 1 || k1 < 1) throw std::invalid_argument("k0 and k1 must be at least 1");
+  if (k0 > 1000000 || k1 > 1000000) throw std::invalid_argument("k0 and k1 must be at most 1000000 (frames)");
   AggregationOptions aggregation;
   aggregation.noise = {sigma_a, sigma_r};
   aggregation.thresholds = thresholds;
@@ -161,15 +227,26 @@ void FarmConfig::Check() const {
     throw std::invalid_argument("mode must be rgbd, stereo or mono");
   }
   if (!(run_timeout > 0)) throw std::invalid_argument("run_timeout must be > 0 seconds");
-  if (retries < 0) throw std::invalid_argument("retries must be >= 0");
-  if (features < 50) throw std::invalid_argument("features must be >= 50");
+  if (retries < 0 || retries > 100) throw std::invalid_argument("retries must be in 0..100");
+  if (features < 50 || features > 100000) throw std::invalid_argument("features must be in 50..100000");
+  if (command.mask_margin < 0 || command.mask_margin > 1000) {
+    throw std::invalid_argument("backend.mask_margin must be in 0..1000 pixels");
+  }
   ParseLostRule(lost);  // throws for a rule orbvo does not have
   if (method != "paper" && method != "joint" && method != "refined") {
     throw std::invalid_argument("method must be \"paper\", \"joint\" or \"refined\", got '" +
                                 method + "'");
   }
   if (refine_budget && *refine_budget < 0) throw std::invalid_argument("refine_budget must be >= 0");
-  if (eval_runs && *eval_runs < 1) throw std::invalid_argument("eval_runs must be at least 1");
+  if (refine_budget && *refine_budget > 100000000) throw std::invalid_argument("refine_budget must be at most 100000000");
+  if (eval_runs && (*eval_runs < 1 || *eval_runs > 1000)) throw std::invalid_argument("eval_runs must be in 1..1000");
+  if (max_planned_runs < 1) throw std::invalid_argument("max_planned_runs must be at least 1");
+  if (PlannedRunsAtLeast() > max_planned_runs) {
+    throw std::invalid_argument("this config plans at least " + std::to_string(PlannedRunsAtLeast()) +
+                                " SLAM runs per sequence, more than max_planned_runs " +
+                                std::to_string(max_planned_runs) +
+                                " (the paper's scale is ~4,300); set max_planned_runs to at least that to go ahead");
+  }
   if (!(max_failure_rate >= 0 && max_failure_rate <= 1)) {
     throw std::invalid_argument("max_failure_rate must be in [0, 1]");
   }
@@ -178,7 +255,11 @@ void FarmConfig::Check() const {
 std::string FarmConfig::Hash() const {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx",
-                static_cast<unsigned long long>(StableHash(kConfigFormat + ToJson().dump())));
+                static_cast<unsigned long long>(StableHash(kConfigFormat + [&] {
+                  nlohmann::json j = ToJson();
+                  j.erase("max_planned_runs");
+                  return j.dump();
+                }())));
   return text;
 }
 

@@ -52,6 +52,16 @@ void CheckImages(const Sequence& s) {
   });
 }
 
+// A sequence's name as the start of a derived file's name: as it is when short, else its first 64
+// bytes and a digest of the whole (a file name holds at most 255 bytes, and the name is followed
+// by keys and hashes).
+std::string FileStem(const std::string& sequence) {
+  if (sequence.size() <= 80) return sequence;
+  ContentHash digest;
+  digest.Add(sequence);
+  return sequence.substr(0, 64) + "~" + digest.Hex().substr(0, 12);
+}
+
 // The feature cache is derived data, keyed by the content it was built from.
 std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const std::string& hash,
                               const std::string& cache_dir, bool show_progress) {
@@ -60,7 +70,7 @@ std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, const s
   FeatureCacheOptions options;
   options.mode = mode;
   const std::string path =
-      (dir / (sequence.name + "-" + options.Key() + "-" + hash + ".features")).string();
+      (dir / (FileStem(sequence.name) + "-" + options.Key() + "-" + hash + ".features")).string();
   if (fs::exists(path)) return path;
   Progress progress("features " + sequence.name, sequence.Frames(), show_progress);
   FeatureCache::Build(sequence, options, [&](int done, int) { progress.Update(done); }).Save(path);
@@ -78,7 +88,7 @@ void RemoveDerivedFiles(const std::string& database, const std::string& sequence
   for (const auto& entry : fs::directory_iterator(work / "cache")) {
     const std::string name = entry.path().filename().string();
     for (const auto& [mode, mode_name] : kSensorModeNames) {
-      if (name.rfind(sequence + "-" + mode_name + "-", 0) == 0) fs::remove(entry.path(), ignored);
+      if (name.rfind(FileStem(sequence) + "-" + mode_name + "-", 0) == 0) fs::remove(entry.path(), ignored);
     }
   }
 }
@@ -96,7 +106,7 @@ std::string DefaultCacheDir(const std::string& database) {
 std::string DigestMemoPath(const std::string& memo_dir, const Sequence& s) {
   ContentHash root;
   root.Add(fs::absolute(s.root).lexically_normal().string());
-  return (fs::path(memo_dir) / ("digests-" + s.name + "-" + root.Hex().substr(0, 8) + ".txt")).string();
+  return (fs::path(memo_dir) / ("digests-" + FileStem(s.name) + "-" + root.Hex().substr(0, 8) + ".txt")).string();
 }
 
 std::string DataHash(const Sequence& s) { return DataHash(s, ""); }
@@ -150,7 +160,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
   for (const auto& f : sequence.frames) p.recorded_images.push_back(f.image);
   if (p.mode == SensorMode::kStereo && sequence.rig) {
     p.data_hash = DataHash(sequence, cache_dir);  // the recording's identity, not its rectified copy's
-    p.rectified_dir = (fs::absolute(cache_dir) / ("rectified-" + sequence.name + "-" + p.data_hash)).lexically_normal().string();
+    p.rectified_dir = (fs::absolute(cache_dir) / ("rectified-" + FileStem(sequence.name) + "-" + p.data_hash)).lexically_normal().string();
     sequence = RectifyStereo(sequence, p.rectified_dir);
   }
   CheckSequence(sequence, config, p.mode);

@@ -70,15 +70,24 @@ std::string Npy(const TemporalMask& label) {
   return out;
 }
 
+// One CSV field as RFC 4180 writes it: quoted, with its quotes doubled, when it holds a comma, a
+// quote or a line break (a path may hold any of them).
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
 std::string Csv(const SequenceResults& r, const TemporalMask& label) {
   const SequenceRecord& s = r.sequence;
   std::string csv = "frame,stamp,image";
-  for (const auto& c : s.classes) csv += "," + c;
+  for (const auto& c : s.classes) csv += "," + CsvField(c);
   csv += "\n";
   for (int f = 0; f < s.frames; ++f) {
     char stamp[32];
     std::snprintf(stamp, sizeof stamp, "%.6f", s.stamps[static_cast<size_t>(f)]);
-    csv += std::to_string(f) + "," + stamp + "," + r.images[static_cast<size_t>(f)];
+    csv += std::to_string(f) + "," + stamp + "," + CsvField(r.images[static_cast<size_t>(f)]);
     for (int c = 0; c < label.classes; ++c) csv += "," + std::to_string(label.At(f, c));
     csv += "\n";
   }

@@ -102,9 +102,13 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
   if (r.label && r.oracle_mask) r.oracle_agreement = FrameAgreement(ParseMaskLine(r.label->mask), *r.oracle_mask);
   const FarmConfig config = FarmConfig::FromJson(nlohmann::json::parse(sequence.config_json), "database");
   r.total_known = !r.candidates.empty();
+  // The refinement's budget is what it may use at most, so the total is an upper bound until the
+  // sequence is labelled (then it is what was done).
   r.runs_total = static_cast<long>(config.runs) *
                      (config.samples + 3 + static_cast<long>(r.candidates.size())) +
+                 (config.method == "refined" ? static_cast<long>(config.RefineBudget()) : 0L) +
                  static_cast<long>(config.EvalRuns()) * (r.oracle_mask ? 4 : 3);
+  r.runs_total = std::max(r.runs_total, r.runs_done);
   return r;
 }
 

@@ -1,5 +1,6 @@
 #include "slam_runner/guarded_process.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -8,6 +9,8 @@
 
 #include <cctype>
 #include <cerrno>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 namespace maskfarm {
@@ -37,10 +40,59 @@ std::string EnvironmentName(const std::string& placeholder) {
   return name;
 }
 
-void KillGroup(int) { ::kill(0, SIGKILL); }
+// The guardian's children: the shell, and every process of the run whose parent ended, which
+// comes to the guardian as the subreaper (PR_SET_CHILD_SUBREAPER), wherever it went (a daemon of
+// setsid leaves the group, not the tree).
+std::vector<pid_t> LivingChildren() {
+  std::vector<pid_t> children;
+  const std::string self = std::to_string(::getpid());
+  DIR* proc = ::opendir("/proc");
+  if (!proc) return children;
+  while (const dirent* entry = ::readdir(proc)) {
+    if (!std::isdigit(static_cast<unsigned char>(entry->d_name[0]))) continue;
+    std::ifstream stat(std::string("/proc/") + entry->d_name + "/stat");
+    std::string line;
+    if (!std::getline(stat, line) || line.rfind(')') == std::string::npos) continue;
+    std::istringstream fields(line.substr(line.rfind(')') + 2));
+    std::string state, ppid;
+    fields >> state >> ppid;
+    if (ppid == self && state != "Z") children.push_back(static_cast<pid_t>(std::stol(entry->d_name)));
+  }
+  ::closedir(proc);
+  return children;
+}
+
+// Kills every descendant: the children, then those that come to the guardian as the children
+// die, until none is left.
+void KillDescendants() {
+  for (;;) {
+    while (::waitpid(-1, nullptr, WNOHANG) > 0) {
+    }
+    const std::vector<pid_t> children = LivingChildren();
+    if (children.empty()) return;
+    for (pid_t child : children) {
+      const pid_t group = ::getpgid(child);
+      if (group > 1 && group != ::getpgrp()) ::kill(-group, SIGKILL);  // a group of its own goes whole
+      ::kill(child, SIGKILL);
+    }
+    ::waitpid(-1, nullptr, 0);  // one of them has died (or was reaped just now)
+  }
+}
+
+// What the guardian waits for: a child ended (SIGCHLD), or the run is stopped (SIGTERM: the
+// worker died, or KillGuarded). Blocked and taken by sigwaitinfo, so none is missed.
+sigset_t GuardianSignals() {
+  sigset_t signals;
+  ::sigemptyset(&signals);
+  ::sigaddset(&signals, SIGCHLD);
+  ::sigaddset(&signals, SIGTERM);
+  return signals;
+}
 
 // The shell, in the guardian's child: stdin/stdout from `in`/`out` (-1: the log file / as is).
 [[noreturn]] void ExecShell(const ProcessSpec& spec, int in, int out) {
+  const sigset_t signals = GuardianSignals();
+  ::sigprocmask(SIG_UNBLOCK, &signals, nullptr);
   ::signal(SIGTERM, SIG_DFL);
   ::signal(SIGPIPE, SIG_DFL);
   if (out < 0) out = ::open(spec.stdout_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -55,22 +107,34 @@ void KillGroup(int) { ::kill(0, SIGKILL); }
   ::_exit(127);
 }
 
-// The guardian (in the child of fork): starts the shell and waits for it, and dies with the
-// worker, taking the whole group along, so no process a run starts outlives the worker. It ends
-// as the shell ended.
+// The guardian (in the child of fork): starts the shell and waits for it; once it ends, or the
+// run is stopped, or the worker dies, kills every process the run started (its subreaper, it
+// inherits those that escaped the group), so none outlives the run. It ends as the shell ended.
 [[noreturn]] void Guard(pid_t worker, const ProcessSpec& spec, int in, int out) {
   ::setpgid(0, 0);
-  ::signal(SIGTERM, KillGroup);
+  ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+  const sigset_t signals = GuardianSignals();
+  ::sigprocmask(SIG_BLOCK, &signals, nullptr);
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-  if (::getppid() != worker) KillGroup(0);
+  if (::getppid() != worker) ::_exit(126);  // the worker is gone already: start nothing
   const pid_t shell = ::fork();
   if (shell == 0) ExecShell(spec, in, out);
   if (in >= 0) ::close(in);
   if (out >= 0) ::close(out);
+  if (shell < 0) ::_exit(126);
   int status = 0;
-  while (shell > 0 && ::waitpid(shell, &status, 0) < 0 && errno == EINTR) {
+  bool stopped = false;
+  while (::waitpid(shell, &status, WNOHANG) != shell) {
+    siginfo_t info;
+    if (::sigwaitinfo(&signals, &info) == SIGTERM) {
+      stopped = true;
+      break;
+    }
   }
-  if (shell < 0 || WIFEXITED(status)) ::_exit(shell < 0 ? 126 : WEXITSTATUS(status));
+  KillDescendants();
+  ::sigprocmask(SIG_UNBLOCK, &signals, nullptr);
+  if (stopped) ::raise(SIGKILL);
+  if (WIFEXITED(status)) ::_exit(WEXITSTATUS(status));
   ::signal(WTERMSIG(status), SIG_DFL);
   ::raise(WTERMSIG(status));
   ::_exit(128 + WTERMSIG(status));
@@ -131,9 +195,19 @@ int WaitGuarded(GuardedProcess& p, std::chrono::steady_clock::time_point deadlin
 
 void KillGuarded(GuardedProcess& p) {
   if (p.pid > 0) {
-    ::kill(-p.pid, SIGKILL);
+    // The guardian kills every descendant, then itself; a guardian that does not end within
+    // seconds (it cannot be made to) goes with its group.
+    ::kill(p.pid, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     int status = 0;
-    while (::waitpid(p.pid, &status, 0) < 0 && errno == EINTR) {
+    while (::waitpid(p.pid, &status, WNOHANG) != p.pid) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ::kill(-p.pid, SIGKILL);
+        while (::waitpid(p.pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
   p.pid = -1;

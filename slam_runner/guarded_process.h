@@ -1,8 +1,10 @@
 #pragma once
-// An external program run so that it can never outlive the worker that started it: in a process
-// group of its own, under a guardian process that dies with the worker (PR_SET_PDEATHSIG) and
-// takes the whole group along, whatever killed the worker. Used by the command backend (one
-// process per run) and the server backend (one process per worker).
+// An external program run so that it can never outlive its run or the worker that started it:
+// in a process group of its own, under a guardian process that is its subreaper
+// (PR_SET_CHILD_SUBREAPER: every descendant whose parent ends comes to it, a `setsid` daemon
+// too) and that kills every descendant when the program ends, when the run is stopped, and when
+// the worker dies (PR_SET_PDEATHSIG), whatever killed the worker. Used by the command backend
+// (one process per run) and the server backend (one process per worker).
 
 #include <sys/types.h>
 
@@ -41,7 +43,7 @@ GuardedProcess StartGuarded(const ProcessSpec& spec);
 // which case the group is killed.
 int WaitGuarded(GuardedProcess& process, std::chrono::steady_clock::time_point deadline);
 
-// Kills the group at once, reaps the guardian, closes the pipes.
+// Kills the program and every descendant at once, reaps the guardian, closes the pipes.
 void KillGuarded(GuardedProcess& process);
 
 }  // namespace maskfarm

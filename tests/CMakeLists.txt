@@ -18,6 +18,9 @@ add_executable(maskfarm_tests
   slurm_test.cc
   stages_test.cc
   layout_test.cc
+  job_lock_test.cc
+  job_edges_test.cc
+  config_test.cc
   worker_pool_test.cc
   file_digests_test.cc
   external_slam_test.cc

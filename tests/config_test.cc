@@ -1,0 +1,74 @@
+// The farm config read strictly: integers within their ranges (none wraps), no fraction for an
+// integer, one JSON value with no key twice, and a bound on the runs a config plans.
+#include "annotator/farm_config.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace maskfarm;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The config file `text` read as `maskfarm annotate --config` reads it; the error's text, or "".
+std::string ErrorOf(const std::string& text) {
+  const fs::path path = fs::temp_directory_path() / "maskfarm_config_test.json";
+  std::ofstream(path) << text;
+  try {
+    FarmConfig::FromFile(path.string());
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+FarmConfig Read(const std::string& text) {
+  const fs::path path = fs::temp_directory_path() / "maskfarm_config_test.json";
+  std::ofstream(path) << text;
+  return FarmConfig::FromFile(path.string());
+}
+
+}  // namespace
+
+TEST_CASE("config: integers are read within their ranges, never wrapped or rounded", "[config]") {
+  CHECK_THAT(ErrorOf(R"({"samples": 4294967298})"), Catch::Contains("'samples' is 4294967298, more than 2147483647"));
+  CHECK_THAT(ErrorOf(R"({"samples": 2147483648})"), Catch::Contains("'samples' is 2147483648, more than 2147483647"));
+  CHECK_THAT(ErrorOf(R"({"k0": 4294967306})"), Catch::Contains("'k0' is 4294967306"));
+  CHECK_THAT(ErrorOf(R"({"runs": 1e9})"), Catch::Contains("runs must be at most 1000"));
+  CHECK_THAT(ErrorOf(R"({"samples": 8.5})"), Catch::Contains("'samples' must be a whole number, got 8.5"));
+  CHECK_THAT(ErrorOf(R"({"seed": -1})"), Catch::Contains("'seed' is -1, outside 0.."));
+  CHECK_THAT(ErrorOf(R"({"seed": 0.5})"), Catch::Contains("'seed' must be a whole number"));
+  CHECK_THAT(ErrorOf(R"({"runs": "3"})"), Catch::Contains("'runs' has the wrong type"));
+  CHECK_THAT(ErrorOf(R"({"backend": {"command": "slam", "mask_margin": -3}})"),
+             Catch::Contains("backend.mask_margin must be in 0..1000"));
+  CHECK_THAT(ErrorOf(R"({"features": 1000000})"), Catch::Contains("features must be in 50..100000"));
+  // Whole numbers written as JSON may write them, and the full range of seeds.
+  CHECK(Read(R"({"samples": 8.0, "runs": 2})").samples == 8);
+  CHECK(Read(R"({"seed": 18446744073709551615})").seed == 18446744073709551615ULL);
+  CHECK(Read(R"({"seed": 9223372036854775807})").seed == 9223372036854775807ULL);
+}
+
+TEST_CASE("config: strict JSON, one value and no key twice", "[config]") {
+  CHECK_THAT(ErrorOf(R"({"samples": 8} {"samples": 9})"), Catch::Contains("not valid JSON"));
+  CHECK_THAT(ErrorOf(R"({"samples": 8} trailing)"), Catch::Contains("not valid JSON"));
+  CHECK_THAT(ErrorOf(R"({"samples": 8, "runs": 2, "samples": 9})"), Catch::Contains("the key 'samples' appears twice"));
+  CHECK_THAT(ErrorOf(R"({"backend": {"command": "a", "command": "b"}})"),
+             Catch::Contains("the key 'command' appears twice"));
+  // The same key in two objects is no duplicate.
+  CHECK(ErrorOf(R"({"backend": {"type": "command", "command": "slam"}, "mode": "rgbd"})").empty());
+}
+
+TEST_CASE("config: a config that plans too many runs is refused with the count, unless confirmed", "[config]") {
+  const std::string error = ErrorOf(R"({"samples": 100000, "runs": 100})");
+  CHECK_THAT(error, Catch::Contains("this config plans at least 20"));
+  CHECK_THAT(error, Catch::Contains("more than max_planned_runs 1000000"));
+  const FarmConfig confirmed = Read(R"({"samples": 100000, "runs": 100, "max_planned_runs": 30000000})");
+  CHECK(confirmed.PlannedRunsAtLeast() > 1000000);
+  // The bound changes no result, so it is not part of the config's identity.
+  CHECK(Read(R"({"samples": 10, "runs": 2, "max_planned_runs": 5000})").Hash() ==
+        Read(R"({"samples": 10, "runs": 2})").Hash());
+  CHECK(Read(R"({"samples": 10, "runs": 2})").Hash() != Read(R"({"samples": 10, "runs": 3})").Hash());
+}
