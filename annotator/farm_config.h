@@ -16,7 +16,8 @@ namespace maskfarm {
 struct CommandBackendConfig {
   // Placeholders: {sequence} the masked sequence view folder, {list} its frame list file
   // (rgb.txt, or the TUM association file for RGB-D), {output} the trajectory to write, {seed},
-  // {workdir} a per-run scratch folder.
+  // {workdir} a per-run scratch folder, {masks} a folder of the frames' masks: a command that
+  // names it gets the original images and drops the features there itself (docs/farm.md).
   std::string command;
   std::string trajectory_format = "tum";  // or "kitti" (one pose per frame, in order)
   int mask_margin = 4;                    // dilation of semantic masks in the masked images, px

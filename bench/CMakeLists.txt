@@ -34,3 +34,8 @@ target_link_libraries(proxy_fidelity PRIVATE maskfarm_annotator maskfarm_dataset
 target_compile_definitions(proxy_fidelity PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
                                                   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(proxy_fidelity maskfarm)
+
+add_executable(orbslam2_scores orbslam2_scores.cc)
+target_link_libraries(orbslam2_scores PRIVATE maskfarm_annotator maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json)
+target_compile_definitions(orbslam2_scores PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
+add_dependencies(orbslam2_scores maskfarm)

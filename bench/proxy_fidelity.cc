@@ -12,6 +12,8 @@
 // [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--two-stage 0|1]
 // [--hamming N] [--ratio X] [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--levels N]
 // [--margin N] (its feature cache) [--seed N], then [maskfarm binary] [scores.jsonl].
+// --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
+// (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -56,6 +58,24 @@ struct MaskScores {
   std::string name, mask;
   RunMedians orbslam2, orbvo;
 };
+
+// The median figures of every (sequence, mask) of a scores file (the shared format).
+std::map<std::string, std::vector<MaskScores>> ReadScores(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the scores");
+  std::map<std::string, std::vector<MaskScores>> sequences;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto j = nlohmann::json::parse(line);
+    RunFigures runs;
+    for (const auto& run : j.at("runs")) {
+      runs.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
+               run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
+    }
+    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}});
+  }
+  return sequences;
+}
 
 // The first 16 hex digits of the SHA-256 of rgb/*.png concatenated in name order.
 std::string RgbChecksum(const fs::path& sequence) {
@@ -144,6 +164,24 @@ void PrintMasks(const std::vector<MaskScores>& masks) {
   }
 }
 
+// One sequence's line (and its masks): rho, regret, never / always / oracle of both.
+void Report(const std::string& name, const std::vector<MaskScores>& masks, bool print_masks, std::vector<double>& rhos,
+            double& worst_regret) {
+  std::map<std::string, const MaskScores*> named;
+  for (const auto& m : masks) named[m.name] = &m;
+  const double rho = Spearman(masks), regret = Regret(masks);
+  rhos.push_back(rho);
+  worst_regret = std::max(worst_regret, regret);
+  auto both = [&](const char* key) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
+    return std::string(text);
+  };
+  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
+              rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
+  if (print_masks) PrintMasks(masks);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,6 +189,7 @@ int main(int argc, char** argv) {
   OrbvoOptions options;
   bool print_masks = false;
   uint64_t first_seed = 1;
+  std::string against;  // a second scores file, compared with the first instead of orbvo
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
   using Setter = std::function<void(const std::string&)>;
@@ -173,7 +212,8 @@ int main(int argc, char** argv) {
       {"--pool", integer(cache_options.pool_per_cell)},
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},
-      {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }}};
+      {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }},
+      {"--against", [&](const std::string& v) { against = v; }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {
       print_masks = true;
@@ -192,21 +232,13 @@ int main(int argc, char** argv) {
   const std::string binary = args.size() > 0 ? args[0] : MASKFARM_BINARY;
   const std::string scores_path = args.size() > 1 ? args[1] : std::string(MASKFARM_SOURCE_DIR) +
                                                                  "/../shared/refdata/orbslam2_scores/scores.jsonl";
-  std::ifstream in(scores_path);
-  if (!in) {
-    std::fprintf(stderr, "proxy_fidelity: %s: cannot read the ORB-SLAM2 scores\n", scores_path.c_str());
+  std::map<std::string, std::vector<MaskScores>> sequences, others;
+  try {
+    sequences = ReadScores(scores_path);
+    if (!against.empty()) others = ReadScores(against);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "proxy_fidelity: %s\n", e.what());
     return 1;
-  }
-  std::map<std::string, std::vector<MaskScores>> sequences;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty()) continue;
-    const auto j = nlohmann::json::parse(line);
-    RunFigures runs;
-    for (const auto& run : j.at("runs")) {
-      runs.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
-               run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
-    }
-    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}});
   }
   const std::map<std::string, std::string> checksums = {{"inversion-101", "acb4ecec1aa7e98a"},
                                                         {"late-mover-102", "22fab63ae613cb28"},
@@ -218,6 +250,15 @@ int main(int argc, char** argv) {
               LostRuleName(options.lost).c_str(), options.local_keyframes,
               static_cast<unsigned long long>(first_seed), static_cast<unsigned long long>(first_seed + 2));
   for (auto& [name, masks] : sequences) {
+    if (!against.empty()) {  // the second file's scores in orbvo's place
+      for (auto& m : masks) {
+        for (const auto& o : others[name]) {
+          if (o.name == m.name) m.orbvo = o.orbslam2;
+        }
+      }
+      Report(name, masks, print_masks, rhos, worst_regret);
+      continue;
+    }
     const fs::path path = dir / name;
     const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
     if (!fs::exists(path / "synth.json")) {
@@ -234,22 +275,8 @@ int main(int argc, char** argv) {
     const Sequence sequence = ReadSequence(path.string());
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
-    std::map<std::string, const MaskScores*> named;
-    for (auto& m : masks) {
-      ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
-      named[m.name] = &m;
-    }
-    const double rho = Spearman(masks), regret = Regret(masks);
-    rhos.push_back(rho);
-    worst_regret = std::max(worst_regret, regret);
-    auto both = [&](const char* key) {
-      char text[64];
-      std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
-      return std::string(text);
-    };
-    std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
-                rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
-    if (print_masks) PrintMasks(masks);
+    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
+    Report(name, masks, print_masks, rhos, worst_regret);
   }
   std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
               worst_regret);

@@ -130,7 +130,8 @@ RunResult CommandBackend::Run(const Sequence& sequence, const TemporalMask& mask
                                            {"list", view.list},
                                            {"output", output.string()},
                                            {"seed", std::to_string(seed)},
-                                           {"workdir", run_dir.string()}};
+                                           {"workdir", run_dir.string()},
+                                           {"masks", view.masks}};
   const int status = RunCommand(values, log);
   if (status == -1) {
     result.status = RunStatus::kTimeout;

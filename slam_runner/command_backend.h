@@ -14,8 +14,9 @@ namespace maskfarm {
 
 struct CommandBackendOptions {
   // Run through /bin/sh -c after substituting {sequence}, {list}, {output}, {seed}, {workdir},
-  // each an absolute path (or number) quoted for the shell, so it stays one word whatever it holds;
-  // the same values are in the environment as MASKFARM_SEQUENCE, MASKFARM_LIST, ...
+  // {masks} (with view.mask_files: the view's masks folder; else empty), each an absolute path
+  // (or number) quoted for the shell, so it stays one word whatever it holds; the same values are
+  // in the environment as MASKFARM_SEQUENCE, MASKFARM_LIST, ...
   std::string command;
   std::string trajectory_format = "tum";  // "kitti": one 3x4 pose per line, frame order
   double timeout_seconds = 600.0;

@@ -23,17 +23,17 @@ namespace {
 
 std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
 
-}  // namespace
-
-std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
-                        const MaskedViewOptions& options) {
-  const SequenceFrame& f = sequence.frames[static_cast<size_t>(frame)];
-  if (classes == 0) return f.image;
+// Where the cache keeps frame `frame`'s file for class combination `classes`.
+fs::path CachedPath(const Sequence& sequence, int frame, uint32_t classes, const MaskedViewOptions& options,
+                    const std::string& suffix) {
   char combination[16];
   std::snprintf(combination, sizeof combination, "%08x", classes);
-  const fs::path target = fs::path(options.cache_dir) / combination / (Stem(f.image) + ".png");
-  if (fs::exists(target)) return target.string();
+  return fs::path(options.cache_dir) / combination / (Stem(sequence.frames[static_cast<size_t>(frame)].image) + suffix);
+}
 
+// The union of the applied classes' masks, 255 inside, dilated by mask_margin; empty when none of
+// them is present in the frame.
+cv::Mat AppliedMask(const Sequence& sequence, int frame, uint32_t classes, const MaskedViewOptions& options) {
   cv::Mat mask;
   for (int c = 0; c < sequence.Classes(); ++c) {
     if (!(classes & (1u << c))) continue;
@@ -41,23 +41,51 @@ std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
     if (m.empty()) continue;
     mask = mask.empty() ? (m != 0) : (mask | (m != 0));
   }
-  if (mask.empty() || cv::countNonZero(mask) == 0) return f.image;
-  cv::Mat image = ReadImageFile(f.image, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw std::runtime_error(f.image + ": missing or unreadable image");
+  if (mask.empty() || cv::countNonZero(mask) == 0) return cv::Mat();
   if (options.mask_margin > 0) {
     const int k = 2 * options.mask_margin + 1;
     cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
   }
+  return mask;
+}
+
+// Writes `image` to `target` whole (concurrent workers share the cache).
+void WriteCached(const fs::path& target, const cv::Mat& image) {
+  fs::create_directories(target.parent_path());
+  const std::string partial = PartialPath(target.string());
+  if (!WriteImageFile(partial, image)) throw std::runtime_error(partial + ": cannot write masked image");
+  CommitPartial(partial, target.string());
+}
+
+}  // namespace
+
+std::string MaskFile(const Sequence& sequence, int frame, uint32_t classes, const MaskedViewOptions& options) {
+  if (classes == 0) return "";
+  const fs::path target = CachedPath(sequence, frame, classes, options, ".mask.png");
+  if (fs::exists(target)) return target.string();
+  const cv::Mat mask = AppliedMask(sequence, frame, classes, options);
+  if (mask.empty()) return "";
+  WriteCached(target, mask);
+  return target.string();
+}
+
+std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
+                        const MaskedViewOptions& options) {
+  const SequenceFrame& f = sequence.frames[static_cast<size_t>(frame)];
+  if (classes == 0) return f.image;
+  const fs::path target = CachedPath(sequence, frame, classes, options, ".png");
+  if (fs::exists(target)) return target.string();
+  const cv::Mat mask = AppliedMask(sequence, frame, classes, options);
+  if (mask.empty()) return f.image;
+  cv::Mat image = ReadImageFile(f.image, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw std::runtime_error(f.image + ": missing or unreadable image");
   // A flat fill leaves corners along the mask's outline; filling with a heavy blur of the image
   // keeps the outline soft, so the detector finds nothing there either.
   cv::Mat filled;
   cv::blur(image, filled, cv::Size(61, 61));
   cv::blur(filled, filled, cv::Size(61, 61));
   filled.copyTo(image, mask);
-  fs::create_directories(target.parent_path());
-  const std::string partial = PartialPath(target.string());
-  if (!WriteImageFile(partial, image)) throw std::runtime_error(partial + ": cannot write masked image");
-  CommitPartial(partial, target.string());
+  WriteCached(target, image);
   return target.string();
 }
 
@@ -74,18 +102,26 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
   const Calibration& c = sequence.calibration;
   std::vector<std::string> images;
   for (int f = 0; f < sequence.Frames(); ++f) {
-    images.push_back(MaskedImage(sequence, f, mask.ClassBits(f), options));
+    const uint32_t applied = mask.ClassBits(f);
+    images.push_back(options.mask_files ? sequence.frames[static_cast<size_t>(f)].image
+                                        : MaskedImage(sequence, f, applied, options));
   }
   char stamp[32];
   if (sequence.layout == SequenceLayout::kKitti) {
     // KITTI's tools read image_0/NNNNNN.png: a folder of symlinks.
     fs::create_directories(dir / "image_0");
     fs::create_directories(dir / "image_1");
+    if (options.mask_files) {
+      view.masks = (dir / "masks").string();
+      fs::create_directories(view.masks);
+    }
     std::string times;
     for (int f = 0; f < sequence.Frames(); ++f) {
       char name[16];
       std::snprintf(name, sizeof name, "%06d.png", f);
       fs::create_symlink(images[static_cast<size_t>(f)], dir / "image_0" / name);
+      const std::string mask_file = options.mask_files ? MaskFile(sequence, f, mask.ClassBits(f), options) : "";
+      if (!mask_file.empty()) fs::create_symlink(mask_file, dir / "masks" / name);
       if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
         fs::create_symlink(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
       }
@@ -109,11 +145,20 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     fs::create_symlink(target, dir / relative);
     return relative;
   };
+  if (options.mask_files) {
+    view.masks = (dir / "masks").string();
+    fs::create_directories(view.masks);
+  }
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
     std::snprintf(stamp, sizeof stamp, stamp_format, view.clock.View(frame.stamp));
     const std::string image = link("rgb", f, images[static_cast<size_t>(f)]);
+    if (options.mask_files) {
+      // Named as the view's image, as the kit's masked examples look for it.
+      const std::string mask_file = MaskFile(sequence, f, mask.ClassBits(f), options);
+      if (!mask_file.empty()) fs::create_symlink(mask_file, dir / "masks" / fs::path(image).filename());
+    }
     rgb += std::string(stamp) + " " + image + "\n";
     if (!frame.depth.empty() && mode == SensorMode::kRgbd) {
       const std::string depth_image = link("depth", f, frame.depth);

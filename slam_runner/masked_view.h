@@ -15,6 +15,10 @@ struct MaskedViewOptions {
   std::string cache_dir;  // masked images: <cache_dir>/<combination>/<frame stem>.png
   int mask_margin = 4;    // dilation, pixels
   double time_scale = 1;  // the lists' stamps run this many times faster (ViewClock)
+  // For a SLAM that takes masks (the command's {masks}): the view holds the original images and
+  // a folder of masks, one per frame where an applied class is present, named as the view's
+  // image; the SLAM drops the features there. false: the classes' pixels are filled in the images.
+  bool mask_files = false;
 };
 
 // The stamps of a view's lists: the recording's, compressed `scale` times about the first frame's
@@ -33,9 +37,14 @@ struct ViewClock {
 std::string MaskedImage(const Sequence& sequence, int frame, uint32_t classes,
                         const MaskedViewOptions& options);
 
+// The mask itself: an 8-bit PNG, 255 on the applied classes' pixels dilated by mask_margin, 0
+// elsewhere (cached as MaskedImage is). Empty when no applied class is present in the frame.
+std::string MaskFile(const Sequence& sequence, int frame, uint32_t classes, const MaskedViewOptions& options);
+
 struct SequenceView {
   std::string directory;  // a sequence folder maskfarm (and ORB-SLAM2's examples) can read
   std::string list;       // rgb.txt; the TUM association file for RGB-D; times.txt for KITTI
+  std::string masks;      // with mask_files: the masks folder (directory/masks); else empty
   ViewClock clock;        // of the lists' stamps
 };
 

@@ -362,6 +362,50 @@ TEST_CASE("masked images have no features inside the applied masks", "[farm][com
   REQUIRE(inside(after) < inside(before) / 20);
 }
 
+TEST_CASE("{masks}: a SLAM that takes masks sees the original images and one mask per masked frame", "[farm][command]") {
+  const Sequence sequence = ReadSequence(SmallSequence("inversion"));
+  const fs::path root = fs::temp_directory_path() / "maskfarm_mask_files_test";
+  fs::remove_all(root);
+  TemporalMask mask(sequence.Frames(), sequence.Classes());
+  for (int f = 30; f < 70; ++f) mask.Set(f, 0, 1);
+  CommandBackendOptions options;
+  options.work_dir = (root / "runs").string();
+  options.view.cache_dir = (root / "cache").string();
+  options.view.mask_files = true;
+  // The SLAM lists what it finds in {masks} and where the view's images lead, then runs.
+  const fs::path seen = root / "seen.txt";
+  options.command = "ls {masks} > " + seen.string() + "; readlink {sequence}/rgb/000040.png >> " + seen.string() +
+                    "; cp {masks}/000040.png " + (root / "mask-40.png").string() + "; exec " + MASKFARM_BINARY +
+                    " slam --sequence {sequence} --out {output} --seed {seed} --mode rgbd";
+  fs::create_directories(options.work_dir);
+  CommandBackend backend(options);
+  const RunResult run = backend.Run(sequence, mask, 1);
+  INFO(run.log_tail);
+  REQUIRE(run.status == RunStatus::kOk);
+  std::ifstream in(seen);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::vector<std::string> expected;
+  for (int f = 30; f < 70; ++f) {
+    const std::string& class_mask = sequence.mask_files[0][static_cast<size_t>(f)];
+    if (class_mask.empty() || cv::countNonZero(cv::imread(class_mask, cv::IMREAD_GRAYSCALE)) == 0) continue;
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", f);
+    expected.push_back(name);
+  }
+  REQUIRE(expected.size() > 20);
+  REQUIRE(lines.size() == expected.size() + 1);
+  REQUIRE(std::vector<std::string>(lines.begin(), lines.end() - 1) == expected);
+  REQUIRE(lines.back() == sequence.frames[40].image);  // the original, not a filled copy
+  // The mask: 255 on every pixel of the class's mask (and its dilation), 0 elsewhere.
+  const cv::Mat file = cv::imread((root / "mask-40.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat cls = cv::imread(sequence.mask_files[0][40], cv::IMREAD_GRAYSCALE) != 0;
+  REQUIRE(file.type() == CV_8U);
+  REQUIRE(cv::countNonZero(file != 0 & file != 255) == 0);
+  REQUIRE(cv::countNonZero(cls & (file == 0)) == 0);
+  REQUIRE(cv::countNonZero(file) > cv::countNonZero(cls));
+}
+
 TEST_CASE("a full disk stops the job with a clear message, and the database stays as it was", "[farm]") {
   const fs::path mount = fs::temp_directory_path() / "maskfarm_full_disk";
   fs::create_directories(mount);

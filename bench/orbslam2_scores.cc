@@ -1,0 +1,173 @@
+// Scores of temporal masks by an external SLAM run through maskfarm's own command backend, in
+// the format of ../shared/refdata/orbslam2_scores/scores.jsonl (one line per sequence and mask,
+// three runs each): for every (sequence, mask) of a reference file, the sequence is rendered as
+// its name says (`<scenario>-<seed>`, as many frames as the mask: `maskfarm synth`), and the
+// config's command backend runs the mask `--runs` times (seeds 1..N), each run scored as the farm
+// scores runs. Used with the ORB-SLAM2 kit (bench/orbslam2_kit.sh) to make ORB-SLAM2 reference
+// scores and to compare two ways of masking (docs/orbslam2.md); `proxy_fidelity --against`
+// compares two such files.
+//
+//   orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl
+//                   [--runs 3] [--jobs 2] [--work DIR] [--sequences a,b]
+#include "annotator/farm_config.h"
+#include "annotator/run_scoring.h"
+#include "core/temporal_mask.h"
+#include "dataset/sequence_reader.h"
+#include "slam_runner/command_backend.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace maskfarm;
+
+namespace {
+
+struct Item {
+  std::string sequence, mask_name, mask;
+  nlohmann::json runs = nlohmann::json::array();
+};
+
+struct Arguments {
+  std::string config, masks_from, out, work = (fs::temp_directory_path() / "maskfarm_orbslam2_scores").string();
+  int runs = 3, jobs = 2;
+  std::set<std::string> sequences;
+};
+
+Arguments Parse(std::vector<std::string> args) {
+  Arguments a;
+  for (size_t i = 0; i + 1 < args.size(); i += 2) {
+    const std::string& flag = args[i];
+    const std::string& value = args[i + 1];
+    if (flag == "--config") a.config = value;
+    else if (flag == "--masks-from") a.masks_from = value;
+    else if (flag == "--out") a.out = value;
+    else if (flag == "--work") a.work = value;
+    else if (flag == "--runs") a.runs = std::stoi(value);
+    else if (flag == "--jobs") a.jobs = std::stoi(value);
+    else if (flag == "--sequences") {
+      std::stringstream in(value);
+      for (std::string s; std::getline(in, s, ',');) a.sequences.insert(s);
+    } else {
+      throw std::invalid_argument(flag + ": unknown flag");
+    }
+  }
+  if (args.size() % 2 != 0 || a.config.empty() || a.masks_from.empty() || a.out.empty() || a.runs < 1 || a.jobs < 1) {
+    throw std::invalid_argument("usage: orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl "
+                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b]");
+  }
+  return a;
+}
+
+std::vector<Item> ReadItems(const Arguments& a) {
+  std::ifstream in(a.masks_from);
+  if (!in) throw std::runtime_error(a.masks_from + ": cannot read");
+  std::vector<Item> items;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto j = nlohmann::json::parse(line);
+    Item item{j.at("sequence"), j.at("mask_name"), j.at("mask")};
+    if (a.sequences.empty() || a.sequences.count(item.sequence)) items.push_back(item);
+  }
+  return items;
+}
+
+// The sequence `<scenario>-<seed>` with `frames` frames, rendered once into the work folder.
+std::string Render(const std::string& name, size_t frames, const Arguments& a) {
+  const fs::path path = fs::path(a.work) / "sequences" / (name + "-" + std::to_string(frames));
+  if (fs::exists(path / "synth.json")) return path.string();
+  const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
+  const std::string synth = std::string(MASKFARM_BINARY) + " synth --scenario " + scenario + " --seed " + seed +
+                            " --frames " + std::to_string(frames) + " --force --out '" + path.string() + "' 2>/dev/null";
+  if (std::system(synth.c_str()) != 0) throw std::runtime_error(name + ": cannot render it (" + synth + ")");
+  return path.string();
+}
+
+CommandBackendOptions BackendOptions(const FarmConfig& config, const std::string& work) {
+  CommandBackendOptions options;
+  options.command = config.command.command;
+  options.trajectory_format = config.command.trajectory_format;
+  options.timeout_seconds = config.run_timeout;
+  options.work_dir = work + "/runs";
+  options.view.cache_dir = work + "/masked-m" + std::to_string(config.command.mask_margin);
+  options.view.mask_margin = config.command.mask_margin;
+  options.view.mask_files = config.command.command.find("{masks}") != std::string::npos;
+  options.view.time_scale = config.command.time_scale;
+  fs::create_directories(options.work_dir);
+  return options;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Arguments a = Parse(std::vector<std::string>(argv + 1, argv + argc));
+    const FarmConfig config = FarmConfig::FromFile(a.config);
+    if (config.backend != "command") throw std::invalid_argument(a.config + ": needs a command backend");
+    std::vector<Item> items = ReadItems(a);
+    std::map<std::string, Sequence> sequences;
+    std::map<std::string, Trajectory> groundtruth;
+    for (const Item& item : items) {
+      if (sequences.count(item.sequence)) continue;
+      sequences[item.sequence] = ReadSequence(Render(item.sequence, item.mask.size(), a));
+      groundtruth[item.sequence] = ReadGroundTruth(sequences[item.sequence]);
+    }
+    std::atomic<size_t> next{0}, done{0};
+    std::mutex print;
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> workers;
+    for (int w = 0; w < a.jobs; ++w) {
+      workers.emplace_back([&, w] {
+        CommandBackend backend(BackendOptions(config, a.work + "/worker-" + std::to_string(w)));
+        for (size_t i; (i = next++) < items.size();) {
+          Item& item = items[i];
+          const Sequence& sequence = sequences.at(item.sequence);
+          TemporalMask mask(sequence.Frames(), 1);
+          SetColumnFromText(mask, 0, item.mask);
+          const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, config.lambda);
+          for (int seed = 1; seed <= a.runs; ++seed) {
+            const RunResult run = backend.Run(sequence, mask, static_cast<uint64_t>(seed));
+            const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
+            item.runs.push_back({{"usm", score.Value()},
+                                 {"tracking_rate", score.tracking_rate},
+                                 {"ate_rmse", score.ate_rmse ? nlohmann::json(*score.ate_rmse) : nlohmann::json()},
+                                 {"status", RunStatusName(run.status)},
+                                 {"seconds", run.seconds}});
+          }
+          const size_t finished = ++done;
+          const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          std::lock_guard<std::mutex> lock(print);
+          std::fprintf(stderr, "orbslam2_scores: %zu/%zu masks, %.2f masks/s, ETA %.0f s\n", finished, items.size(),
+                       finished / seconds, (items.size() - finished) * seconds / finished);
+        }
+      });
+    }
+    for (auto& t : workers) t.join();
+    std::ofstream out(a.out);
+    for (const Item& item : items) {
+      out << nlohmann::json{{"sequence", item.sequence}, {"mask_name", item.mask_name}, {"mask", item.mask},
+                            {"runs", item.runs}}
+                 .dump()
+          << "\n";
+    }
+    if (!out) throw std::runtime_error(a.out + ": cannot write");
+    std::fprintf(stderr, "orbslam2_scores: %zu masks x %d runs in %s\n", items.size(), a.runs, a.out.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "orbslam2_scores: %s\n", e.what());
+    return 1;
+  }
+}
