@@ -174,6 +174,14 @@ ReadAccess ReadAccessOf(const std::string& path) {
   return std::filesystem::exists(path + "-wal") ? ReadAccess::kReadOnly : ReadAccess::kImmutable;
 }
 
+// sqlite3_open_v2's flags for `mode`, and for the read modes their access.
+int OpenFlags(Database::Mode mode, ReadAccess access) {
+  if (mode == Database::Mode::kReadWrite) return SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (access == ReadAccess::kQueryOnly) return SQLITE_OPEN_READWRITE;
+  if (access == ReadAccess::kReadOnly) return SQLITE_OPEN_READONLY;
+  return SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+}
+
 const char* kTables[] = {"sequences", "samples", "runs", "r_columns", "candidates", "labels"};
 
 }  // namespace
@@ -192,15 +200,12 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
   if (mode != Mode::kReadWrite && IsNew(path)) {
     throw std::runtime_error(path + ": empty database (nothing recorded yet)");
   }
-  const ReadAccess access = mode == Mode::kReadOnly    ? ReadAccessOf(path)
-                            : mode == Mode::kSnapshot ? ReadAccess::kImmutable
+  // kReadWrite has no read access of its own: it opens (and may create) the file read-write.
+  const ReadAccess access = mode == Mode::kSnapshot ? ReadAccess::kImmutable
+                            : mode == Mode::kReadOnly ? ReadAccessOf(path)
                                                       : ReadAccess::kQueryOnly;
-  const int flags = mode == Mode::kReadWrite               ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
-                    : access == ReadAccess::kQueryOnly      ? SQLITE_OPEN_READWRITE
-                    : access == ReadAccess::kReadOnly       ? SQLITE_OPEN_READONLY
-                                                            : SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
   const std::string name = access == ReadAccess::kImmutable ? ImmutableUri(path) : path;
-  if (sqlite3_open_v2(name.c_str(), &handle_, flags, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(name.c_str(), &handle_, OpenFlags(mode, access), nullptr) != SQLITE_OK) {
     const std::string message = handle_ ? ErrorText(handle_) : "out of memory";
     sqlite3_close(handle_);
     handle_ = nullptr;
@@ -228,7 +233,7 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
     if (mode == Mode::kReadWrite) {
       Execute("PRAGMA journal_mode=WAL");
       Execute("PRAGMA synchronous=NORMAL");
-    } else if (access == ReadAccess::kQueryOnly) {
+    } else if (access == ReadAccess::kQueryOnly) {  // opened read-write by a read mode
       Execute("PRAGMA query_only=1");
     }
     Execute("PRAGMA foreign_keys=ON");
