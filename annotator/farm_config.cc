@@ -9,9 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
-#include <vector>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 namespace maskfarm {
 
@@ -107,7 +107,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("lambda") && !json.at("lambda").is_null()) c.lambda = Get<double>(json, "lambda", source);
   if (json.contains("seed")) {
     const nlohmann::json& seed = json.at("seed");
-    // Any 64-bit seed; the signed path of GetWhole covers the rest of the range and refuses -1.
+    // Any 64-bit seed: above 2^63 only as an unsigned integer; GetWhole refuses -1 and 0.5.
     c.seed = seed.is_number_unsigned() ? seed.get<uint64_t>()
                                        : static_cast<uint64_t>(GetWhole(json, "seed", source, 0, std::numeric_limits<long long>::max()));
   }

@@ -24,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -131,15 +132,22 @@ int main(int argc, char** argv) {
     std::vector<std::thread> workers;
     for (int w = 0; w < a.jobs; ++w) {
       workers.emplace_back([&, w] {
-        CommandBackend backend(BackendOptions(config, a.work + "/worker-" + std::to_string(w)));
+        // A backend per sequence: its cache of masked images is keyed by frame names, which
+        // sequences share.
+        std::map<std::string, std::unique_ptr<CommandBackend>> backends;
         for (size_t i; (i = next++) < items.size();) {
           Item& item = items[i];
           const Sequence& sequence = sequences.at(item.sequence);
+          auto& backend = backends[item.sequence];
+          if (!backend) {
+            backend = std::make_unique<CommandBackend>(
+                BackendOptions(config, a.work + "/worker-" + std::to_string(w) + "/" + item.sequence));
+          }
           TemporalMask mask(sequence.Frames(), 1);
           SetColumnFromText(mask, 0, item.mask);
           const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, config.lambda);
           for (int seed = 1; seed <= a.runs; ++seed) {
-            const RunResult run = backend.Run(sequence, mask, static_cast<uint64_t>(seed));
+            const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
             item.runs.push_back({{"usm", score.Value()},
                                  {"tracking_rate", score.tracking_rate},

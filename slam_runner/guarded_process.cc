@@ -113,6 +113,7 @@ sigset_t GuardianSignals() {
 [[noreturn]] void Guard(pid_t worker, const ProcessSpec& spec, int in, int out) {
   ::setpgid(0, 0);
   ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+  ::signal(SIGTERM, SIG_DFL);  // a SIGTERM still pending at the end ends the guardian, no handler
   const sigset_t signals = GuardianSignals();
   ::sigprocmask(SIG_BLOCK, &signals, nullptr);
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
