@@ -32,22 +32,6 @@ using namespace maskfarm;
 namespace fs = std::filesystem;
 using namespace maskfarm_test;
 
-namespace {
-
-pid_t Spawn(const std::string& arguments) {
-  std::vector<std::string> words = {MASKFARM_BINARY};
-  std::istringstream in(arguments);
-  for (std::string w; in >> w;) words.push_back(w);
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, MASKFARM_BINARY, nullptr, nullptr, argv.data(), environ) == 0);
-  return pid;
-}
-
-}  // namespace
-
 TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   const FarmDir dir("basic", {"late-mover", "two-class"}, kSmallConfig);
   const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
@@ -508,7 +492,7 @@ TEST_CASE("no process a run started outlives a coordinator killed with SIGKILL",
                     R"({"samples": 2, "runs": 1, "k0": 10, "k1": 10, "run_timeout": 600,
                         "backend": {"type": "command", "command": "sleep 300 & echo $$ >> )" +
                         started.string() + R"(; sleep 300"}})");
-  const pid_t coordinator = Spawn(dir.Args(dir.Db()));
+  const pid_t coordinator = SpawnMaskfarm(dir.Args(dir.Db()));
   // Event: both workers' SLAMs have started (they append their shell's pid).
   for (int i = 0; i < 6000; ++i) {
     std::ifstream in(started);

@@ -28,18 +28,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-pid_t SpawnMaskfarm(const std::string& arguments) {
-  std::vector<std::string> words = {MASKFARM_BINARY};
-  std::istringstream in(arguments);
-  for (std::string w; in >> w;) words.push_back(w);
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, MASKFARM_BINARY, nullptr, nullptr, argv.data(), environ) == 0);
-  return pid;
-}
-
 // Waits (at most a minute) for the event: `path` exists.
 void AwaitFile(const fs::path& path) {
   for (int i = 0; i < 6000 && !fs::exists(path); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -5,8 +5,12 @@
 
 #include <array>
 #include <cstdio>
+#include <spawn.h>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 
 struct CommandResult {
   int exit_code = -1;  // -1 when killed by a signal
@@ -35,3 +39,16 @@ inline CommandResult RunMaskfarmWith(const std::string& environment, const std::
 }
 
 inline CommandResult RunMaskfarm(const std::string& arguments) { return RunMaskfarmWith("", arguments); }
+
+// Starts maskfarm with `arguments` (split at white space) without waiting: its pid.
+inline pid_t SpawnMaskfarm(const std::string& arguments) {
+  std::vector<std::string> words = {MASKFARM_BINARY};
+  std::istringstream in(arguments);
+  for (std::string w; in >> w;) words.push_back(w);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, MASKFARM_BINARY, nullptr, nullptr, argv.data(), environ) == 0);
+  return pid;
+}
