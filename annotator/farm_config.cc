@@ -174,8 +174,8 @@ nlohmann::json FarmConfig::ToJson() const {
   j["method"] = method;
   j["refine_budget"] = refine_budget ? nlohmann::json(*refine_budget) : nlohmann::json(nullptr);
   j["eval_runs"] = eval_runs ? nlohmann::json(*eval_runs) : nlohmann::json(nullptr);
-  // Only when set: it changes no result, so it is not in the hash either (Hash).
-  if (max_planned_runs != kDefaultMaxPlannedRuns) j["max_planned_runs"] = max_planned_runs;
+  // It changes no result: Hash leaves it out, so raising it never invalidates a database.
+  j["max_planned_runs"] = max_planned_runs;
   if (backend == "orbvo") {
     j["backend"] = "orbvo";
   } else {

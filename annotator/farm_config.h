@@ -60,7 +60,8 @@ struct FarmConfig {
   // absent: as many as the sampling stage's own runs (samples x runs).
   std::optional<int> refine_budget;
   // A config that plans more SLAM runs per sequence than this is refused, naming the count: a
-  // typo (runs 1e5) should not start a job of years. Raise it to confirm. Not part of the hash.
+  // typo (runs 1e5) should not start a job of years. Raise it to confirm. Not part of the hash:
+  // raising it never invalidates a database.
   static constexpr long long kDefaultMaxPlannedRuns = 1000000;
   long long max_planned_runs = kDefaultMaxPlannedRuns;
   int RefineBudget() const { return refine_budget.value_or(samples * runs); }
