@@ -100,28 +100,29 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
   // Compressed stamps get more digits: the SLAM's are mapped back `scale` times coarser.
   const char* stamp_format = options.time_scale == 1 ? "%.6f" : "%.9f";
   const Calibration& c = sequence.calibration;
-  std::vector<std::string> images;
+  // Per frame: the image the SLAM sees and, with mask_files, its mask ("" for none).
+  std::vector<std::string> images, masks;
+  if (options.mask_files) {
+    view.masks = (dir / "masks").string();
+    fs::create_directories(view.masks);
+  }
   for (int f = 0; f < sequence.Frames(); ++f) {
     const uint32_t applied = mask.ClassBits(f);
     images.push_back(options.mask_files ? sequence.frames[static_cast<size_t>(f)].image
                                         : MaskedImage(sequence, f, applied, options));
+    masks.push_back(options.mask_files ? MaskFile(sequence, f, applied, options) : "");
   }
   char stamp[32];
   if (sequence.layout == SequenceLayout::kKitti) {
     // KITTI's tools read image_0/NNNNNN.png: a folder of symlinks.
     fs::create_directories(dir / "image_0");
     fs::create_directories(dir / "image_1");
-    if (options.mask_files) {
-      view.masks = (dir / "masks").string();
-      fs::create_directories(view.masks);
-    }
     std::string times;
     for (int f = 0; f < sequence.Frames(); ++f) {
       char name[16];
       std::snprintf(name, sizeof name, "%06d.png", f);
       fs::create_symlink(images[static_cast<size_t>(f)], dir / "image_0" / name);
-      const std::string mask_file = options.mask_files ? MaskFile(sequence, f, mask.ClassBits(f), options) : "";
-      if (!mask_file.empty()) fs::create_symlink(mask_file, dir / "masks" / name);
+      if (!masks[static_cast<size_t>(f)].empty()) fs::create_symlink(masks[static_cast<size_t>(f)], dir / "masks" / name);
       if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
         fs::create_symlink(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
       }
@@ -145,19 +146,13 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     fs::create_symlink(target, dir / relative);
     return relative;
   };
-  if (options.mask_files) {
-    view.masks = (dir / "masks").string();
-    fs::create_directories(view.masks);
-  }
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
     std::snprintf(stamp, sizeof stamp, stamp_format, view.clock.View(frame.stamp));
     const std::string image = link("rgb", f, images[static_cast<size_t>(f)]);
-    if (options.mask_files) {
-      // Named as the view's image, as the kit's masked examples look for it.
-      const std::string mask_file = MaskFile(sequence, f, mask.ClassBits(f), options);
-      if (!mask_file.empty()) fs::create_symlink(mask_file, dir / "masks" / fs::path(image).filename());
+    if (!masks[static_cast<size_t>(f)].empty()) {  // named as the view's image, as the kit's masked examples look
+      fs::create_symlink(masks[static_cast<size_t>(f)], dir / "masks" / fs::path(image).filename());
     }
     rgb += std::string(stamp) + " " + image + "\n";
     if (!frame.depth.empty() && mode == SensorMode::kRgbd) {
