@@ -1,6 +1,7 @@
 # The `maskfarm` command line: parses options and calls the libraries, nothing more.
 maskfarm_library(maskfarm_cli
   command_line.cc
+  check_command.cc
   count_command.cc
   sample_command.cc
   eval_command.cc

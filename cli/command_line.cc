@@ -1,5 +1,7 @@
 #include "cli/command_line.h"
 
+#include "core/usage_error.h"
+
 #include <iostream>
 #include <sstream>
 
@@ -18,7 +20,8 @@ std::string GlobalUsage() {
     out << "  " << c.name << std::string(c.name.size() < 10 ? 10 - c.name.size() : 1, ' ')
         << c.summary << "\n";
   }
-  out << "\n'maskfarm <command> --help' describes a command's options.\n";
+  out << "\n'maskfarm help <command>' (or 'maskfarm <command> --help') describes a command's options.\n"
+         "Exit codes: 0 success, 1 the command failed (its input, a sequence it refused), 2 usage error.\n";
   return out.str();
 }
 
@@ -31,6 +34,7 @@ const std::vector<Command>& Commands() {
       {"synth", "render a synthetic dynamic sequence (the embedded default dataset)", SynthCommand},
       {"slam", "run the embedded SLAM (orbvo) on a sequence, with or without masks", SlamCommand},
       {"eval", "ATE, tracking rate and USM of a trajectory against ground truth", EvalCommand},
+      {"check", "check a dataset before annotating: frames, masks, calibration, ground truth", CheckCommand},
       {"annotate", "label a dataset: sample, run, aggregate, select (resumable, into SQLite)", AnnotateCommand},
       {"merge", "merge shard databases into the main one (checked, one transaction)", MergeCommand},
       {"slurm", "annotate on a Slurm cluster: job arrays of shards, merged between stages", SlurmCommand},
@@ -41,6 +45,17 @@ const std::vector<Command>& Commands() {
       {"worker", "(internal) the process SLAM runs execute in", WorkerCommand},
   };
   return commands;
+}
+
+std::vector<std::string> SplitNames(const std::string& option, const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    if (!part.empty()) parts.push_back(part);
+  }
+  if (parts.empty()) throw po::error("--" + option + " '" + text + "' names no sequence");
+  return parts;
 }
 
 int RunCommand(const std::string& name, const std::string& synopsis,
@@ -69,6 +84,9 @@ int RunCommand(const std::string& name, const std::string& synopsis,
   } catch (const po::error& e) {  // a usage error only the command can see
     std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n" << usage << options;
     return kExitUsage;
+  } catch (const UsageError& e) {  // a name the data does not hold: no need for the whole usage
+    std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n" << usage;
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "maskfarm " << name << ": error: " << e.what() << "\n";
     return kExitFailure;
@@ -82,6 +100,13 @@ int MaskfarmMain(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string first = argv[1];
+  if (first == "help" && argc > 2) {  // maskfarm help CMD: the command's --help
+    for (const Command& c : Commands()) {
+      if (c.name == argv[2]) return c.run({"--help"});
+    }
+    std::cerr << "maskfarm: error: unknown command '" << argv[2] << "'\n" << GlobalUsage();
+    return kExitUsage;
+  }
   if (first == "--help" || first == "-h" || first == "help") {
     std::cout << GlobalUsage();
     return kExitOk;

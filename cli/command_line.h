@@ -7,6 +7,7 @@
 #include <boost/program_options.hpp>
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,22 @@ int RunCommand(const std::string& name, const std::string& synopsis,
                const std::function<int(const boost::program_options::variables_map&)>& body,
                const boost::program_options::positional_options_description* positional = nullptr);
 
+// A comma-separated list of names (--sequences a,b): a usage error when it names nothing.
+std::vector<std::string> SplitNames(const std::string& option, const std::string& text);
+
+// An option's value through `parse` (ParseSensorMode, ...): what the parser refuses is a usage
+// error naming the option.
+template <typename Parse>
+auto ParseOption(const boost::program_options::variables_map& values, const std::string& name, Parse parse) {
+  try {
+    return parse(values[name].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw boost::program_options::error("--" + name + ": " + e.what());
+  }
+}
+
 // Command implementations.
+int CheckCommand(const std::vector<std::string>& args);
 int CountCommand(const std::vector<std::string>& args);
 int SampleCommand(const std::vector<std::string>& args);
 int EvalCommand(const std::vector<std::string>& args);

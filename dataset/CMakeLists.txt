@@ -6,6 +6,8 @@ maskfarm_library(maskfarm_dataset
   euroc_reader.cc
   stereo_rectification.cc
   semantic_masks.cc
+  palette_png.cc
+  sequence_check.cc
   frame_image.cc)
 target_link_libraries(maskfarm_dataset
   PUBLIC maskfarm_core maskfarm_evaluation ${MASKFARM_OPENCV_LIBS}

@@ -71,8 +71,9 @@ std::optional<Eigen::Isometry3d> ReadBodyToCamera(const fs::path& path) {
   return Eigen::Isometry3d(t);
 }
 
-// A camera's data.csv: `timestamp [ns],filename` per line, stamps increasing.
-std::vector<SequenceFrame> ReadCameraList(const fs::path& cam) {
+// A camera's data.csv: `timestamp [ns],filename` per line, stamps increasing. With
+// `require_images`, every listed image must exist (cam0's); cam1's are checked once paired.
+std::vector<SequenceFrame> ReadCameraList(const fs::path& cam, bool require_images) {
   std::ifstream in(cam / "data.csv");
   if (!in) throw std::runtime_error((cam / "data.csv").string() + ": missing frame list");
   std::vector<SequenceFrame> frames;
@@ -87,8 +88,11 @@ std::vector<SequenceFrame> ReadCameraList(const fs::path& cam) {
     }
     SequenceFrame frame;
     frame.stamp = std::stod(line.substr(0, comma)) / 1e9;
+    frame.line = number;
     frame.image = (cam / "data" / line.substr(comma + 1)).string();
-    if (!fs::exists(frame.image)) throw std::runtime_error(frame.image + ": missing image");
+    if (require_images && !fs::exists(frame.image)) {
+      throw std::runtime_error(frame.image + ": missing image (listed in " + (cam / "data.csv").string() + ")");
+    }
     if (!frames.empty() && frame.stamp <= frames.back().stamp) {
       throw std::runtime_error((cam / "data.csv").string() + ":" + std::to_string(number) +
                                ": timestamp is not after the previous one");
@@ -99,20 +103,30 @@ std::vector<SequenceFrame> ReadCameraList(const fs::path& cam) {
   return frames;
 }
 
-// cam1, when it is there, as the right camera of an unrectified rig: its frames must be cam0's.
+// cam1, when it is there, as the right camera of an unrectified rig: every cam0 frame needs its
+// pair at the same stamp. Rows of cam1 with no cam0 frame are left out with a warning (EuRoC's
+// published clips list a few past cam0's last frame, without images).
 void AttachRightCamera(const fs::path& cam1, const std::optional<Eigen::Isometry3d>& body_to_left,
                        Sequence& sequence) {
-  const std::vector<SequenceFrame> right = ReadCameraList(cam1);
-  if (right.size() != sequence.frames.size()) {
-    throw std::runtime_error((cam1 / "data.csv").string() + ": lists " + std::to_string(right.size()) +
-                             " frames, cam0 " + std::to_string(sequence.frames.size()));
-  }
-  for (size_t f = 0; f < right.size(); ++f) {
-    if (std::abs(right[f].stamp - sequence.frames[f].stamp) > 1e-4) {
-      throw std::runtime_error((cam1 / "data.csv").string() + ": frame " + std::to_string(f + 1) +
-                               " is not at cam0's stamp");
+  const std::vector<SequenceFrame> right = ReadCameraList(cam1, false);
+  const std::string list = (cam1 / "data.csv").string();
+  size_t r = 0, unpaired = 0;
+  for (SequenceFrame& frame : sequence.frames) {
+    while (r < right.size() && right[r].stamp < frame.stamp - 1e-4) ++r, ++unpaired;
+    if (r == right.size() || std::abs(right[r].stamp - frame.stamp) > 1e-4) {
+      throw std::runtime_error(list + ": no row at cam0's stamp " + std::to_string(frame.stamp) +
+                               " (cam0/data.csv line " + std::to_string(frame.line) + ")");
     }
-    sequence.frames[f].right = right[f].image;
+    if (!fs::exists(right[r].image)) {
+      throw std::runtime_error(right[r].image + ": missing image (listed in " + list + " line " +
+                               std::to_string(right[r].line) + ")");
+    }
+    frame.right = right[r++].image;
+  }
+  unpaired += right.size() - r;
+  if (unpaired > 0) {
+    sequence.warnings.push_back(list + ": " + std::to_string(unpaired) +
+                                " row(s) at no cam0 stamp left out");
   }
   const std::optional<Eigen::Isometry3d> body_to_right = ReadBodyToCamera(cam1 / "sensor.yaml");
   if (!body_to_left || !body_to_right) {
@@ -131,10 +145,13 @@ Sequence ReadEurocSequence(const std::string& directory) {
   sequence.root = dir.string();
   sequence.name = dir.filename().string();
   sequence.layout = SequenceLayout::kEuroc;
-  sequence.frames = ReadCameraList(cam0);
+  sequence.frames = ReadCameraList(cam0, true);
+  sequence.frames_listed = sequence.Frames();
   std::vector<std::string> stems;
   for (const auto& frame : sequence.frames) stems.push_back(fs::path(frame.image).stem().string());
   sequence.calibration = ReadSensorYaml(cam0 / "sensor.yaml");
+  sequence.calibration_source = (cam0 / "sensor.yaml").string();
+  sequence.calibration_keys = {"intrinsics", "resolution", "distortion_coefficients"};
   // Monocular unless rectified (RectifyStereo): the raw pair has no common rows.
   sequence.default_mode = SensorMode::kMono;
   const std::optional<Eigen::Isometry3d> body_to_left = ReadBodyToCamera(cam0 / "sensor.yaml");

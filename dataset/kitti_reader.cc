@@ -58,6 +58,7 @@ Sequence ReadKittiSequence(const std::string& directory) {
   for (size_t i = 0; i < stamps.size(); ++i) {
     SequenceFrame frame;
     frame.stamp = stamps[i];
+    frame.line = static_cast<int>(i) + 1;
     frame.image = FramePath(dir / "image_0", i);
     if (!fs::exists(frame.image)) throw std::runtime_error(frame.image + ": missing image");
     if (stereo) {
@@ -67,7 +68,10 @@ Sequence ReadKittiSequence(const std::string& directory) {
     sequence.frames.push_back(frame);
     stems.push_back(fs::path(frame.image).stem().string());
   }
+  sequence.frames_listed = sequence.Frames();
   const std::vector<double> p0 = ReadProjection(dir / "calib.txt", "P0");
+  sequence.calibration_source = (dir / "calib.txt").string();
+  sequence.calibration_keys = stereo ? std::vector<std::string>{"P0", "P1"} : std::vector<std::string>{"P0"};
   Calibration& c = sequence.calibration;
   c.fx = p0[0], c.cx = p0[2], c.fy = p0[5], c.cy = p0[6];
   if (stereo) c.baseline = -ReadProjection(dir / "calib.txt", "P1")[3] / p0[0];

@@ -37,9 +37,27 @@ struct StereoRig {
 
 struct SequenceFrame {
   double stamp = 0;
+  int line = 0;       // the frame's line in its list (rgb.txt, times.txt, cam0/data.csv), from 1
   std::string image;  // absolute paths; empty when the frame has no such file
   std::string depth;
   std::string right;
+};
+
+// A frame of the list that the sequence does not keep, and why (e.g. no depth image near it).
+struct DroppedFrame {
+  int line = 0;  // in the frame list
+  std::string file;
+  std::string reason;
+};
+
+// What a mask folder (masks/<class>/ or labels/) holds against the frames: how many of its files
+// are some frame's mask, and the names of a few that are none.
+struct MaskFolder {
+  std::string path;
+  int files = 0;
+  int matched = 0;
+  std::vector<std::string> unmatched;  // at most kUnmatchedShown names, sorted
+  static constexpr size_t kUnmatchedShown = 3;
 };
 
 // Where a frame's semantic mask for a class comes from.
@@ -65,6 +83,13 @@ struct Sequence {
   std::vector<std::string> label_files;
   std::vector<std::vector<int>> class_labels;
   size_t frames_without_masks = 0;  // frames that lack a mask file for at least one class
+  std::vector<MaskFolder> mask_folders;  // kClassFiles: one per class; kLabelImage: labels/
+
+  int frames_listed = 0;              // lines of the frame list, kept or not
+  std::vector<DroppedFrame> dropped;  // listed frames the sequence does not keep
+  std::string calibration_source;     // the file the calibration came from (or what it was)
+  std::vector<std::string> calibration_keys;  // the keys that file gave
+  std::vector<std::string> warnings;  // what the reader skipped or guessed, one line each
 
   std::string groundtruth;  // path, empty when absent
   TrajectoryFormat groundtruth_format = TrajectoryFormat::kTum;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 
 namespace maskfarm {
@@ -48,28 +49,74 @@ bool IsSequence(const fs::path& dir) {
   }
 }
 
-}  // namespace
+bool IsHidden(const fs::path& path) { return path.filename().string().rfind('.', 0) == 0; }
 
-std::vector<Sequence> FindSequences(const std::string& dataset) {
-  const fs::path root(dataset);
-  if (!fs::is_directory(root)) throw std::runtime_error(dataset + ": no such dataset folder");
-  if (IsSequence(root)) return {ReadSequence(dataset)};
+// The folders below `root` that are sequences, two levels deep. Each real folder is visited once,
+// so links (to a parent, in a loop, or a second name for a sequence) neither break the scan nor
+// find a sequence twice; hidden folders are no sequences.
+std::vector<fs::path> SequenceFolders(const fs::path& root, std::vector<std::string>& warnings) {
+  std::error_code error;
+  std::set<fs::path> visited = {fs::canonical(root, error)};
   std::vector<fs::path> found;
-  for (const auto& entry : fs::directory_iterator(root)) {
-    if (!entry.is_directory()) continue;
-    if (IsSequence(entry.path())) {
-      found.push_back(entry.path());
-      continue;
-    }
-    for (const auto& inner : fs::directory_iterator(entry.path())) {
-      if (inner.is_directory() && IsSequence(inner.path())) found.push_back(inner.path());
+  std::vector<std::pair<fs::path, int>> pending = {{root, 0}};
+  while (!pending.empty()) {
+    const auto [dir, depth] = pending.back();
+    pending.pop_back();
+    for (const auto& entry : fs::directory_iterator(dir, fs::directory_options::skip_permission_denied, error)) {
+      if (!entry.is_directory(error)) continue;
+      const fs::path path = entry.path();
+      if (IsHidden(path)) {
+        warnings.push_back(path.string() + ": hidden folder skipped");
+        continue;
+      }
+      const fs::path real = fs::canonical(path, error);
+      if (error) {
+        warnings.push_back(path.string() + ": unreadable link skipped: " + error.message());
+        continue;
+      }
+      if (!visited.insert(real).second) {
+        warnings.push_back(path.string() + ": a second name of " + real.string() + ", skipped");
+        continue;
+      }
+      if (IsSequence(path)) {
+        found.push_back(path);
+      } else if (depth == 0) {
+        pending.emplace_back(path, 1);
+      }
     }
   }
-  if (found.empty()) throw std::runtime_error(dataset + ": no sequence found in this folder");
   std::sort(found.begin(), found.end());
-  std::vector<Sequence> sequences;
-  for (const auto& path : found) sequences.push_back(ReadSequence(path.string()));
-  return sequences;
+  return found;
+}
+
+}  // namespace
+
+DatasetScan ScanDataset(const std::string& dataset) {
+  const fs::path root = fs::absolute(dataset).lexically_normal();
+  if (!fs::is_directory(root)) throw std::runtime_error(dataset + ": no such dataset folder");
+  DatasetScan scan;
+  const bool single = IsSequence(root);
+  const std::vector<fs::path> folders = single ? std::vector<fs::path>{root} : SequenceFolders(root, scan.warnings);
+  if (folders.empty()) throw std::runtime_error(dataset + ": no sequence found in this folder");
+  for (const fs::path& folder : folders) {
+    // Named by its path below the dataset folder, so that two folders seq01 in 2023/ and 2024/
+    // are two sequences.
+    const std::string name = single ? folder.filename().string() : folder.lexically_relative(root).generic_string();
+    try {
+      Sequence sequence = ReadSequence(folder.string());
+      sequence.name = name;
+      scan.sequences.push_back(std::move(sequence));
+    } catch (const std::exception& e) {
+      scan.unreadable.push_back({name, folder.string(), e.what()});
+    }
+  }
+  return scan;
+}
+
+std::vector<Sequence> FindSequences(const std::string& dataset) {
+  DatasetScan scan = ScanDataset(dataset);
+  if (!scan.unreadable.empty()) throw std::runtime_error(scan.unreadable.front().error);
+  return std::move(scan.sequences);
 }
 
 Trajectory ReadGroundTruth(const Sequence& sequence) {

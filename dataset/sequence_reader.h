@@ -17,9 +17,26 @@ SequenceLayout DetectLayout(const std::string& directory);
 // listed image exists (it does not decode them: the feature cache does, and checks sizes).
 Sequence ReadSequence(const std::string& directory);
 
+// A sequence folder that could not be read, and why (one line naming the file).
+struct UnreadableSequence {
+  std::string name;
+  std::string root;
+  std::string error;
+};
+
+struct DatasetScan {
+  std::vector<Sequence> sequences;  // sorted by name
+  std::vector<UnreadableSequence> unreadable;
+  std::vector<std::string> warnings;  // folders skipped: hidden, links to folders already seen
+};
+
 // The sequences of a dataset folder: the folder itself when it is a sequence, else every
-// sub-folder (recursively, two levels, so `dataset/sequences/00` is found) that is one, sorted by
-// name. Throws when none is found.
+// sub-folder (two levels, so `dataset/sequences/00` is found) that is one, each named by its path
+// below the dataset folder ("sequences/00"). A folder that fails to read is listed with its error;
+// the others are read. Throws when the folder is missing or holds no sequence.
+DatasetScan ScanDataset(const std::string& dataset);
+
+// The same, throwing the first unreadable sequence's error.
 std::vector<Sequence> FindSequences(const std::string& dataset);
 
 // The sequence's ground truth (duplicate stamps resolved as evaluate_ate.py does). Throws when the

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,6 +19,7 @@ namespace {
 struct ListedFile {
   double stamp;
   std::string path;
+  int line;
 };
 
 // `timestamp filename` lines, as TUM's rgb.txt and depth.txt; comments and header lines skipped.
@@ -49,7 +51,7 @@ std::vector<ListedFile> ReadFileList(const fs::path& list) {
       throw std::runtime_error(list.string() + ":" + std::to_string(number) + ": timestamp " +
                                stamp_text + " is not after the previous one");
     }
-    files.push_back({stamp, (list.parent_path() / path).lexically_normal().string()});
+    files.push_back({stamp, (list.parent_path() / path).lexically_normal().string(), number});
   }
   if (files.empty()) throw std::runtime_error(list.string() + ": lists no frame");
   return files;
@@ -74,11 +76,55 @@ bool TumIntrinsics(const std::string& name, Calibration& c) {
   return true;
 }
 
-Calibration ReadCalibrationJson(const fs::path& path, std::string& mode) {
+// The keys calibration.json may hold (docs/dataset.md, "Bring your own data").
+const std::vector<std::string> kCalibrationKeys = {"fx", "fy", "cx", "cy", "width", "height",
+                                                   "depth_factor", "baseline", "distortion", "mode",
+                                                   "fps"};  // fps: informative, read by nothing
+
+// Edit distance, for naming the known key a misspelt one was meant to be.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The known key closest to `key`: by shared words first ("depth_scale" is "depth_factor"), then
+// by spelling.
+std::string NearestKey(const std::string& key, const std::vector<std::string>& known) {
+  const std::string stem = key.substr(0, key.find('_'));
+  std::string best = known.front();
+  size_t best_distance = std::string::npos;
+  for (const std::string& k : known) {
+    const size_t distance = k.rfind(stem + "_", 0) == 0 ? 0 : EditDistance(key, k);
+    if (distance < best_distance) best = k, best_distance = distance;
+  }
+  return best;
+}
+
+// Every key of calibration.json is known: an unknown one is a misspelling (or a unit another
+// tool calls differently), and ignoring it would read the data wrongly without a word.
+Calibration ReadCalibrationJson(const fs::path& path, std::string& mode, std::vector<std::string>& keys) {
   std::ifstream in(path);
   nlohmann::json j;
   try {
     in >> j;
+    if (!j.is_object()) throw std::runtime_error("expected a JSON object");
+    for (const auto& item : j.items()) {
+      if (std::find(kCalibrationKeys.begin(), kCalibrationKeys.end(), item.key()) == kCalibrationKeys.end()) {
+        throw std::runtime_error("unknown key \"" + item.key() + "\" (did you mean \"" +
+                                 NearestKey(item.key(), kCalibrationKeys) + "\"?)");
+      }
+      keys.push_back(item.key());
+    }
     Calibration c;
     c.fx = j.at("fx").get<double>();
     c.fy = j.at("fy").get<double>();
@@ -90,8 +136,11 @@ Calibration ReadCalibrationJson(const fs::path& path, std::string& mode) {
     c.baseline = j.value("baseline", 0.0);
     c.distortion = j.value("distortion", std::vector<double>{});
     mode = j.value("mode", std::string());
-    if (!(c.fx > 0 && c.fy > 0 && c.width > 0 && c.height > 0)) {
-      throw std::runtime_error("fx, fy, width and height must be positive");
+    if (!(c.fx > 0 && c.fy > 0 && c.width > 0 && c.height > 0 && c.depth_factor > 0)) {
+      throw std::runtime_error("fx, fy, width, height and depth_factor must be positive");
+    }
+    if (!c.distortion.empty() && c.distortion.size() != 4 && c.distortion.size() != 5) {
+      throw std::runtime_error("distortion needs 4 or 5 numbers (k1 k2 p1 p2 [k3])");
     }
     return c;
   } catch (const std::exception& e) {
@@ -131,10 +180,15 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
                              " frames, rgb.txt has " + std::to_string(rgb.size()));
   }
   std::vector<std::string> stems;
+  sequence.frames_listed = static_cast<int>(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i) {
-    if (!depth.empty() && depth_of[i] < 0) continue;
+    if (!depth.empty() && depth_of[i] < 0) {
+      sequence.dropped.push_back({rgb[i].line, rgb[i].path, "no depth image within 0.02 s in depth.txt"});
+      continue;
+    }
     SequenceFrame frame;
     frame.stamp = rgb[i].stamp;
+    frame.line = rgb[i].line;
     frame.image = rgb[i].path;
     RequireFile(frame.image, "image");
     if (depth_of[i] >= 0) {
@@ -159,8 +213,11 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
 
   std::string mode;
   if (fs::exists(dir / "calibration.json")) {
-    sequence.calibration = ReadCalibrationJson(dir / "calibration.json", mode);
-  } else if (!TumIntrinsics(sequence.name, sequence.calibration)) {
+    sequence.calibration = ReadCalibrationJson(dir / "calibration.json", mode, sequence.calibration_keys);
+    sequence.calibration_source = (dir / "calibration.json").string();
+  } else if (TumIntrinsics(sequence.name, sequence.calibration)) {
+    sequence.calibration_source = "TUM's published intrinsics for " + sequence.name;
+  } else {
     throw std::runtime_error((dir / "calibration.json").string() +
                              ": calibration missing (and the folder name names no TUM camera "
                              "freiburg1/2/3)");

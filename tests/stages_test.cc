@@ -22,7 +22,7 @@ PreparedSequence MemorySequence(int classes) {
   p.sequence.name = "unit";
   p.sequence.root = "/nowhere/unit";
   p.sequence.layout = SequenceLayout::kSynthetic;
-  for (int f = 0; f < kFrames; ++f) p.sequence.frames.push_back({0.1 * f, "f.png", "", ""});
+  for (int f = 0; f < kFrames; ++f) p.sequence.frames.push_back({0.1 * f, f + 1, "f.png", "", ""});
   for (int c = 0; c < classes; ++c) p.sequence.classes.push_back("class" + std::to_string(c));
   p.lambda = 10.0;
   p.data_hash = "0123456789abcdef";
