@@ -12,16 +12,6 @@ namespace po = boost::program_options;
 
 namespace {
 
-std::vector<std::string> SplitCommas(const std::string& text) {
-  std::vector<std::string> parts;
-  std::stringstream in(text);
-  std::string part;
-  while (std::getline(in, part, ',')) {
-    if (!part.empty()) parts.push_back(part);
-  }
-  return parts;
-}
-
 void PrintMerge(const std::vector<std::string>& shards, const MergeSummary& s) {
   std::cerr << "merge: " << shards.size() << " shard(s): " << s.added << " runs added, "
             << s.identical << " already held\n";
@@ -30,8 +20,8 @@ void PrintMerge(const std::vector<std::string>& shards, const MergeSummary& s) {
 // The three kinds of annotate job: whole (the default), the step between cycles (--no-runs, with
 // --merge), a shard (--shard with --from).
 int RunAnnotate(const AnnotateOptions& a, const po::variables_map& v) {
-  if (v.count("shard") != v.count("from")) throw std::invalid_argument("--shard and --from go together");
-  if (v.count("merge") && !a.no_runs) throw std::invalid_argument("--merge goes with --no-runs");
+  if (v.count("shard") != v.count("from")) throw po::error("--shard and --from go together");
+  if (v.count("merge") && !a.no_runs) throw po::error("--merge goes with --no-runs");
   if (!v.count("shard")) {
     if (v.count("merge")) {  // one process for the step between cycles: merge, then advance
       const auto shards = v["merge"].as<std::vector<std::string>>();
@@ -41,8 +31,8 @@ int RunAnnotate(const AnnotateOptions& a, const po::variables_map& v) {
     Annotate(a);
     return kExitOk;
   }
-  if (a.no_runs || !a.redo.empty()) throw std::invalid_argument("a shard does runs only: no --no-runs or --redo");
-  const ShardOptions shard{a, v["from"].as<std::string>(), ShardSpec::Parse(v["shard"].as<std::string>())};
+  if (a.no_runs || !a.redo.empty()) throw po::error("a shard does runs only: no --no-runs or --redo");
+  const ShardOptions shard{a, v["from"].as<std::string>(), ParseOption(v, "shard", ShardSpec::Parse)};
   const long runs = AnnotateShard(shard);
   if (a.progress) {
     std::cerr << "annotate: shard " << v["shard"].as<std::string>() << ": " << runs << " runs in "
@@ -63,6 +53,9 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("sequences", po::value<std::string>(), "only these sequences, comma-separated")
       ("redo", po::value<std::string>(), "annotate these sequences again from scratch, comma-separated")
       ("cache", po::value<std::string>(), "folder of the feature caches (default: beside the database)")
+      ("min-gt-coverage", po::value<double>()->default_value(CheckOptions().min_groundtruth_coverage),
+       "a sequence whose ground truth covers a smaller share of its frames is skipped (maskfarm check)")
+      ("allow-dropped-frames", "annotate a sequence whose list has frames with no depth near them (the export maps rows to list lines)")
       ("no-runs", "advance the stages as far as the recorded runs allow; run no SLAM")
       ("step-seconds", po::value<double>()->default_value(0),
        "with --no-runs: still do a round of runs that takes at most this long here (by the recorded runs' median duration)")
@@ -84,21 +77,23 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                       if (v.count("config")) a.config = FarmConfig::FromFile(v["config"].as<std::string>());
                       a.config_given = v.count("config") > 0;
                       a.jobs = v["jobs"].as<int>();
-                      if (a.jobs < 0) throw std::invalid_argument("--jobs must be >= 0");
+                      if (a.jobs < 0) throw po::error("--jobs must be >= 0");
                       if (a.jobs > UsableCpus() && !v.count("quiet")) {
                         std::cerr << "annotate: --jobs " << a.jobs << " on " << UsableCpus()
                                   << " usable CPU(s): the workers will share them (the same results, each run slower)\n";
                       }
-                      if (v.count("sequences")) a.sequences = SplitCommas(v["sequences"].as<std::string>());
+                      if (v.count("sequences")) a.sequences = SplitNames("sequences", v["sequences"].as<std::string>());
                       if (v.count("redo")) {
-                        for (const auto& s : SplitCommas(v["redo"].as<std::string>())) a.redo.insert(s);
+                        for (const auto& s : SplitNames("redo", v["redo"].as<std::string>())) a.redo.insert(s);
                       }
                       a.progress = !v.count("quiet");
+                      a.check.min_groundtruth_coverage = v["min-gt-coverage"].as<double>();
+                      a.check.allow_dropped_frames = v.count("allow-dropped-frames") > 0;
                       if (v.count("cache")) a.cache_dir = v["cache"].as<std::string>();
                       a.no_runs = v.count("no-runs") > 0;
                       a.step_seconds = v["step-seconds"].as<double>();
-                      if (a.step_seconds < 0) throw std::invalid_argument("--step-seconds must be >= 0");
-                      if (a.step_seconds > 0 && !a.no_runs) throw std::invalid_argument("--step-seconds goes with --no-runs");
+                      if (a.step_seconds < 0) throw po::error("--step-seconds must be >= 0");
+                      if (a.step_seconds > 0 && !a.no_runs) throw po::error("--step-seconds goes with --no-runs");
                       return RunAnnotate(a, v);
                     }, &positional);
 }

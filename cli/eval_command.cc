@@ -48,14 +48,14 @@ void PrintText(const nlohmann::json& r) {
 }
 
 int Evaluate(const po::variables_map& v) {
-  const TrajectoryFormat est_format = ParseTrajectoryFormat(v["format"].as<std::string>());
+  const TrajectoryFormat est_format = ParseOption(v, "format", ParseTrajectoryFormat);
   const TrajectoryFormat gt_format =
-      v.count("gt-format") ? ParseTrajectoryFormat(v["gt-format"].as<std::string>()) : est_format;
+      v.count("gt-format") ? ParseOption(v, "gt-format", ParseTrajectoryFormat) : est_format;
   const bool stamped = !(gt_format == TrajectoryFormat::kKitti && !v.count("gt-times")) &&
                        !(est_format == TrajectoryFormat::kKitti && !v.count("est-times"));
   EvaluationOptions options;
-  options.alignment = ParseAlignmentKind(v["align"].as<std::string>());
-  options.association = v.count("assoc") ? ParseAssociationKind(v["assoc"].as<std::string>())
+  options.alignment = ParseOption(v, "align", ParseAlignmentKind);
+  options.association = v.count("assoc") ? ParseOption(v, "assoc", ParseAssociationKind)
                         : stamped        ? AssociationKind::kTum
                                          : AssociationKind::kIndex;
   // Duplicate stamps are resolved as the tool whose association we replicate does: TUM's scripts

@@ -19,7 +19,7 @@ int ExportCommand(const std::vector<std::string>& args) {
   return RunCommand("export", "--db FILE --out DIR --format json|csv|npy", options, args,
                     [](const po::variables_map& v) {
                       ExportOptions e;
-                      e.format = ParseLabelFormat(v["format"].as<std::string>());
+                      e.format = ParseOption(v, "format", ParseLabelFormat);
                       e.out = v["out"].as<std::string>();
                       e.training_index = v.count("training-index") > 0;
                       e.seed = v["seed"].as<unsigned long long>();

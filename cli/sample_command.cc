@@ -27,7 +27,7 @@ int SampleCommand(const std::vector<std::string>& args) {
         sampler_options.classes = v["classes"].as<int>();
         sampler_options.seed = v["seed"].as<unsigned long long>();
         const long long count = v["count"].as<long long>();
-        if (count < 0) throw std::invalid_argument("--count must be >= 0");
+        if (count < 0) throw po::error("--count must be >= 0");
         const MaskSampler sampler(sampler_options);
         const std::string sequence = v["sequence"].as<std::string>();
         const uint64_t first = v["first"].as<unsigned long long>();

@@ -44,7 +44,7 @@ TemporalMask MaskFromFile(const std::string& path, const Sequence& sequence) {
 // orbvo as the options say.
 OrbvoOptions OrbvoFromOptions(const po::variables_map& v) {
   OrbvoOptions orbvo;
-  orbvo.lost = ParseLostRule(v["lost"].as<std::string>());
+  orbvo.lost = ParseOption(v, "lost", ParseLostRule);
   return orbvo;
 }
 
@@ -60,10 +60,10 @@ std::string RectifiedFolder(const po::variables_map& v, const Sequence& sequence
 int RunSlam(const po::variables_map& v) {
   Sequence sequence = ReadSequence(v["sequence"].as<std::string>());
   const SensorMode mode =
-      v.count("mode") ? ParseSensorMode(v["mode"].as<std::string>()) : sequence.default_mode;
+      v.count("mode") ? ParseOption(v, "mode", ParseSensorMode) : sequence.default_mode;
   if (mode == SensorMode::kStereo && sequence.rig) sequence = RectifyStereo(sequence, RectifiedFolder(v, sequence));
   const int masks = static_cast<int>(v.count("mask-none") + v.count("mask-all") + v.count("mask"));
-  if (masks > 1) throw std::invalid_argument("give at most one of --mask-none, --mask-all, --mask");
+  if (masks > 1) throw po::error("give at most one of --mask-none, --mask-all, --mask");
   const TemporalMask mask =
       v.count("mask") ? MaskFromFile(v["mask"].as<std::string>(), sequence)
                       : TemporalMask(sequence.Frames(), sequence.Classes(), v.count("mask-all") ? 1 : 0);
@@ -144,7 +144,7 @@ int Serve(const po::variables_map& v) {
   ServeOptions options;
   options.orbvo = OrbvoFromOptions(v);
   options.own_mode = v.count("mode") > 0;
-  if (options.own_mode) options.mode = ParseSensorMode(v["mode"].as<std::string>());
+  if (options.own_mode) options.mode = ParseOption(v, "mode", ParseSensorMode);
   std::cout << "maskfarm ready" << std::endl;
   for (std::string line; std::getline(std::cin, line);) {
     std::vector<std::string> request;

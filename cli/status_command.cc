@@ -31,7 +31,7 @@ nlohmann::json StatusJson(const SequenceStatus& s) {
   return j;
 }
 
-void PrintTable(const std::vector<SequenceStatus>& statuses) {
+void PrintTable(const std::vector<SequenceStatus>& statuses, const std::vector<SkippedRecord>& skipped) {
   std::printf("%-24s %-11s %15s %9s %10s\n", "sequence", "stage", "runs", "failures", "ETA");
   for (const SequenceStatus& s : statuses) {
     char runs[48];
@@ -40,6 +40,9 @@ void PrintTable(const std::vector<SequenceStatus>& statuses) {
                 s.failures, s.failure.empty() ? s.eta_seconds : 0.0);
     if (!s.failure.empty()) std::printf("  %s failed in stage %s: %s\n", s.sequence.c_str(),
                                         SequenceStageName(s.stage).c_str(), s.failure.c_str());
+  }
+  for (const SkippedRecord& s : skipped) {
+    std::printf("%-24s %-11s %15s %9s %10s\n  %s\n", s.name.c_str(), "skipped", "-", "-", "-", s.reason.c_str());
   }
 }
 
@@ -55,12 +58,16 @@ int StatusCommand(const std::vector<std::string>& args) {
     const Database db(v["db"].as<std::string>(), Database::Mode::kReadOnly);
     const int jobs = v["jobs"].as<int>() > 0 ? v["jobs"].as<int>() : UsableCpus();
     const std::vector<SequenceStatus> statuses = LoadStatus(db, jobs);
+    const std::vector<SkippedRecord> skipped = db.Skipped();
     if (!v.count("json")) {
-      PrintTable(statuses);
+      PrintTable(statuses, skipped);
       return kExitOk;
     }
     nlohmann::json out = nlohmann::json::array();
     for (const SequenceStatus& s : statuses) out.push_back(StatusJson(s));
+    for (const SkippedRecord& s : skipped) {
+      out.push_back({{"sequence", s.name}, {"stage", "skipped"}, {"reason", s.reason}, {"dataset_root", s.dataset_root}});
+    }
     std::cout << nlohmann::json{{"sequences", out}}.dump() << "\n";
     return kExitOk;
   });

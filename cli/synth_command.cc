@@ -16,7 +16,7 @@ std::pair<int, int> ParseSize(const std::string& text) {
   int w = 0, h = 0;
   char x = 0;
   if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X')) {
-    throw std::invalid_argument("--size must look like 640x480, got '" + text + "'");
+    throw po::error("--size must look like 640x480, got '" + text + "'");
   }
   return {w, h};
 }
@@ -46,7 +46,7 @@ int SynthCommand(const std::vector<std::string>& args) {
         scenario.seed = v["seed"].as<unsigned long long>();
         scenario.frames = v["frames"].as<int>();
         std::tie(scenario.width, scenario.height) = ParseSize(v["size"].as<std::string>());
-        scenario.mode = ParseSensorMode(v["mode"].as<std::string>());
+        scenario.mode = ParseOption(v, "mode", ParseSensorMode);
         const auto start = std::chrono::steady_clock::now();
         const synth::Scene scene = synth::BuildScenario(scenario);
         synth::WriteOptions write;

@@ -135,7 +135,8 @@ TEST_CASE("maskfarm eval --json reports ATE, tracking rate and USM", "[cli][eval
   const Result bad = Run("eval --gt " + dir + "/none.txt --est " + dir + "/est.txt");
   REQUIRE(bad.exit_code == 1);
   REQUIRE_THAT(bad.out, Catch::Contains("none.txt: no data lines"));
-  REQUIRE(Run("eval --gt " + dir + "/gt.txt --est " + dir + "/est.txt --align affine").exit_code == 1);
+  // An unknown option value is a usage error.
+  REQUIRE(Run("eval --gt " + dir + "/gt.txt --est " + dir + "/est.txt --align affine").exit_code == 2);
 }
 
 TEST_CASE("without its image codecs plugin maskfarm still starts, and image work fails naming it", "[cli]") {

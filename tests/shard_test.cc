@@ -89,7 +89,7 @@ TEST_CASE("shards: a step given --step-seconds does the short rounds itself, wit
   REQUIRE(job.Labelled());
   REQUIRE(Fingerprint(job.main) == Fingerprint(dir.Db("plain.sqlite")));
   const CommandResult wrong = RunMaskfarm(dir.Args(dir.Db("other.sqlite")) + " --step-seconds 5");
-  REQUIRE(wrong.exit_code == 1);
+  REQUIRE(wrong.exit_code == 2);  // a usage error
   REQUIRE_THAT(wrong.out, Catch::Contains("--step-seconds goes with --no-runs"));
 }
 
