@@ -114,7 +114,9 @@ CREATE TABLE sequences (
   name TEXT PRIMARY KEY, root TEXT NOT NULL, layout TEXT NOT NULL, frames INTEGER NOT NULL,
   classes TEXT NOT NULL, stamps BLOB NOT NULL, images TEXT NOT NULL,
   config TEXT NOT NULL, config_hash TEXT NOT NULL, data_hash TEXT NOT NULL, stage TEXT NOT NULL,
-  failure TEXT NOT NULL DEFAULT '');
+  failure TEXT NOT NULL DEFAULT '', dataset_root TEXT NOT NULL DEFAULT '',
+  list_lines TEXT NOT NULL DEFAULT '');
+CREATE TABLE skipped (name TEXT PRIMARY KEY, dataset_root TEXT NOT NULL, reason TEXT NOT NULL);
 CREATE TABLE samples (
   sequence TEXT NOT NULL REFERENCES sequences(name), idx INTEGER NOT NULL, mask TEXT NOT NULL,
   PRIMARY KEY (sequence, idx));
@@ -224,9 +226,9 @@ Database::Database(const std::string& path, Mode mode) : path_(path) {
     }
     if (version == 0 && tables == 0 && mode == Mode::kReadWrite) {
       CreateSchema();
-    } else if (version == 1 && mode == Mode::kReadWrite) {
-      Migrate();
-    } else if (version != kSchemaVersion && !(version == 1 && mode != Mode::kReadWrite)) {
+    } else if (version >= 1 && version < kSchemaVersion && mode == Mode::kReadWrite) {
+      Migrate(version);
+    } else if (!(version == kSchemaVersion || (version >= 1 && version < kSchemaVersion && mode != Mode::kReadWrite))) {
       throw std::runtime_error(path_ + ": database schema version " + std::to_string(version) +
                                ", this maskfarm reads version " + std::to_string(kSchemaVersion));
     }
@@ -261,11 +263,17 @@ void Database::Execute(const std::string& sql) const {
   }
 }
 
-// Version 1 had no `failure` column; everything else is as it was.
-void Database::Migrate() {
+// Version 1 had no `failure` and `selected_mask` columns; version 2 no per-sequence dataset root
+// (the meta key was every sequence's) and no `skipped` table. Everything else is as it was.
+void Database::Migrate(int version) {
   Transaction([&] {
-    Execute("ALTER TABLE sequences ADD COLUMN failure TEXT NOT NULL DEFAULT ''");
-    Execute("ALTER TABLE labels ADD COLUMN selected_mask TEXT NOT NULL DEFAULT ''");
+    if (version < 2) {
+      Execute("ALTER TABLE sequences ADD COLUMN failure TEXT NOT NULL DEFAULT ''");
+      Execute("ALTER TABLE labels ADD COLUMN selected_mask TEXT NOT NULL DEFAULT ''");
+    }
+    Execute("ALTER TABLE sequences ADD COLUMN dataset_root TEXT NOT NULL DEFAULT ''");
+    Execute("ALTER TABLE sequences ADD COLUMN list_lines TEXT NOT NULL DEFAULT ''");
+    Execute("CREATE TABLE skipped (name TEXT PRIMARY KEY, dataset_root TEXT NOT NULL, reason TEXT NOT NULL)");
     Execute("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   });
 }
@@ -296,10 +304,11 @@ bool Database::IntegrityOk() const {
 
 void Database::PutSequence(const SequenceRecord& r) {
   Statement s(handle_, path_,
-              "INSERT OR REPLACE INTO sequences VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "INSERT OR REPLACE INTO sequences VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.Bind(1, r.name).Bind(2, r.root).Bind(3, r.layout).Bind(4, r.frames).Bind(5, ToJson(r.classes));
   s.Bind(6, r.stamps).Bind(7, ToJson(r.images)).Bind(8, r.config_json).Bind(9, r.config_hash);
-  s.Bind(10, r.data_hash).Bind(11, SequenceStageName(r.stage)).Bind(12, r.failure);
+  s.Bind(10, r.data_hash).Bind(11, SequenceStageName(r.stage)).Bind(12, r.failure).Bind(13, r.dataset_root);
+  s.Bind(14, ToJson(r.list_lines));
   s.Run();
 }
 
@@ -319,6 +328,8 @@ SequenceRecord ReadSequenceRow(const Statement& s) {
   r.data_hash = s.Text(9);
   r.stage = ParseSequenceStage(s.Text(10));
   if (s.Columns() > 11) r.failure = s.Text(11);  // a version 1 file, read-only, has no failure
+  if (s.Columns() > 12) r.dataset_root = s.Text(12);  // nor has version 2 a dataset root
+  if (s.Columns() > 13) r.list_lines = FromJson<int>(s.Text(13));
   return r;
 }
 
@@ -348,6 +359,30 @@ void Database::SetFailure(const std::string& sequence, const std::string& failur
   Statement s(handle_, path_, "UPDATE sequences SET failure = ? WHERE name = ?");
   s.Bind(1, failure).Bind(2, sequence);
   s.Run();
+}
+
+void Database::PutSkipped(const SkippedRecord& r) {
+  Statement s(handle_, path_, "INSERT OR REPLACE INTO skipped VALUES (?, ?, ?)");
+  s.Bind(1, r.name).Bind(2, r.dataset_root).Bind(3, r.reason);
+  s.Run();
+}
+
+void Database::DeleteSkipped(const std::string& name) {
+  Statement s(handle_, path_, "DELETE FROM skipped WHERE name = ?");
+  s.Bind(1, name);
+  s.Run();
+}
+
+std::vector<SkippedRecord> Database::Skipped() const {
+  std::vector<SkippedRecord> out;
+  {
+    Statement exists(handle_, path_, "SELECT count(*) FROM sqlite_master WHERE name = 'skipped'");
+    exists.Step();
+    if (exists.Int(0) == 0) return out;  // a version 1 or 2 file, read-only
+  }
+  Statement s(handle_, path_, "SELECT name, dataset_root, reason FROM skipped ORDER BY name");
+  while (s.Step()) out.push_back({s.Text(0), s.Text(1), s.Text(2)});
+  return out;
 }
 
 void Database::DeleteSequence(const std::string& sequence) {

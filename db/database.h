@@ -17,8 +17,8 @@ namespace maskfarm {
 class Database {
  public:
   // Bumped whenever the schema changes; a file written by another version is refused.
-  // Version 1 files are upgraded when opened for writing.
-  static constexpr int kSchemaVersion = 2;
+  // Older files (versions 1, 2) are upgraded when opened for writing, read as they are otherwise.
+  static constexpr int kSchemaVersion = 3;
 
   // kReadOnly: no change is possible, the file may be on a read-only file system, and no -wal or
   // -shm file is left behind (database.cc says how). kSnapshot: read-only, of a file nothing
@@ -57,6 +57,11 @@ class Database {
   void SetStage(const std::string& sequence, SequenceStage stage);
   // Empty: the sequence has not failed (or is being tried again).
   void SetFailure(const std::string& sequence, const std::string& failure);
+  // Sequences a job refused (maskfarm check's verdict), so that status can say why; a later
+  // job that finds the sequence usable deletes the row.
+  void PutSkipped(const SkippedRecord& record);
+  void DeleteSkipped(const std::string& name);
+  std::vector<SkippedRecord> Skipped() const;
   // Removes a sequence and everything recorded for it.
   void DeleteSequence(const std::string& sequence);
 
@@ -84,7 +89,7 @@ class Database {
  private:
   void Execute(const std::string& sql) const;
   void CreateSchema();
-  void Migrate();
+  void Migrate(int version);
 
   std::string path_;
   sqlite3* handle_ = nullptr;

@@ -18,15 +18,21 @@ SequenceStage ParseSequenceStage(const std::string& name);
 
 struct SequenceRecord {
   std::string name;         // key
-  // Where it was read from: relative to the dataset folder (the meta key dataset_root), so that
-  // a database made where the data was mounted elsewhere still finds it; absolute in files
-  // written before (still read as such).
+  // Where it was read from: relative to its dataset folder (`dataset_root`), so that a database
+  // made where the data was mounted elsewhere still finds it; absolute in files written before
+  // (still read as such).
   std::string root;
+  // The dataset folder it was found in (absolute); empty in files written before version 3,
+  // where the meta key dataset_root (the last one seen) stands for it.
+  std::string dataset_root;
   std::string layout;
   int frames = 0;
   std::vector<std::string> classes;
   std::vector<double> stamps;
   std::vector<std::string> images;  // frame image paths, relative to root (absolute before)
+  // Each frame's line in the sequence's frame list (rgb.txt, ...), from 1: rows and lines differ
+  // where comments come first or frames were left out. Empty in files before version 3.
+  std::vector<int> list_lines;
   std::string config_json;  // the effective farm config the sequence is annotated with
   std::string config_hash;
   std::string data_hash;    // frame lists and mask files
@@ -34,6 +40,13 @@ struct SequenceRecord {
   // Why the sequence stopped in `stage` (one line, with the stderr tail of a failed run); empty
   // while it has not failed. A resumed job tries it again; --redo starts it from scratch.
   std::string failure;
+};
+
+// A sequence a job refused to annotate, and why (one line naming the file and the problem).
+struct SkippedRecord {
+  std::string name;
+  std::string dataset_root;
+  std::string reason;
 };
 
 // What the runs are of: a sampled mask, a per-class threshold candidate, a baseline (never mask,

@@ -79,15 +79,20 @@ std::string CsvField(const std::string& text) {
   return quoted + "\"";
 }
 
+// The frame's line in its list (rgb.txt, ...); empty for records made before they were kept.
+std::string ListLine(const SequenceRecord& s, int frame) {
+  return s.list_lines.empty() ? std::string() : std::to_string(s.list_lines[static_cast<size_t>(frame)]);
+}
+
 std::string Csv(const SequenceResults& r, const TemporalMask& label) {
   const SequenceRecord& s = r.sequence;
-  std::string csv = "frame,stamp,image";
+  std::string csv = "frame,list_line,stamp,image";
   for (const auto& c : s.classes) csv += "," + CsvField(c);
   csv += "\n";
   for (int f = 0; f < s.frames; ++f) {
     char stamp[32];
     std::snprintf(stamp, sizeof stamp, "%.6f", s.stamps[static_cast<size_t>(f)]);
-    csv += std::to_string(f) + "," + stamp + "," + CsvField(r.images[static_cast<size_t>(f)]);
+    csv += std::to_string(f) + "," + ListLine(s, f) + "," + stamp + "," + CsvField(r.images[static_cast<size_t>(f)]);
     for (int c = 0; c < label.classes; ++c) csv += "," + std::to_string(label.At(f, c));
     csv += "\n";
   }
@@ -127,6 +132,17 @@ nlohmann::json TrainingIndex(int frames, uint64_t seed, const std::string& seque
   return samples;
 }
 
+// An export points a training run at the images: paths that do not exist (the data moved, or
+// another dataset was annotated into the database) make it fail, naming the first one.
+void CheckImagesExist(const SequenceResults& r) {
+  for (const std::string& image : r.images) {
+    if (!fs::exists(image)) {
+      throw std::runtime_error(image + ": no such image (sequence " + r.sequence.name +
+                               "; if the dataset moved, give --dataset-root)");
+    }
+  }
+}
+
 void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
   const SequenceRecord& s = r.sequence;
   const fs::path out(options.out);
@@ -140,9 +156,12 @@ void ExportSequence(const SequenceResults& r, const ExportOptions& options) {
                                {"stamps", s.stamps},
                                {"root", r.root},
                                {"images", r.images},
+                               {"list_lines", s.list_lines},
                                {"scores", scores}};
   auto write = [&](const std::string& suffix, const std::string& bytes) {
-    WriteFileAtomically((out / (s.name + suffix)).string(), bytes);
+    const fs::path file = out / (s.name + suffix);  // a name "2023/seq01" writes into 2023/
+    fs::create_directories(file.parent_path());
+    WriteFileAtomically(file.string(), bytes);
   };
   if (options.format == LabelFormat::kJson) {
     nlohmann::json j = meta;
@@ -169,19 +188,20 @@ LabelFormat ParseLabelFormat(const std::string& name) {
 }
 
 int ExportLabels(const Database& db, const ExportOptions& options) {
-  fs::create_directories(options.out);
-  int written = 0;
+  std::vector<SequenceResults> labelled;
   for (const SequenceRecord& s : db.Sequences()) {
-    const SequenceResults r = LoadResults(db, s, options.dataset_root);
+    SequenceResults r = LoadResults(db, s, options.dataset_root);
     if (!r.label || s.stage != SequenceStage::kLabelled) {
       std::cerr << "export: " << s.name << " is not labelled yet (stage "
                 << SequenceStageName(s.stage) << "), skipped\n";
       continue;
     }
-    ExportSequence(r, options);
-    ++written;
+    CheckImagesExist(r);  // all before any file is written
+    labelled.push_back(std::move(r));
   }
-  return written;
+  fs::create_directories(options.out);
+  for (const SequenceResults& r : labelled) ExportSequence(r, options);
+  return static_cast<int>(labelled.size());
 }
 
 }  // namespace maskfarm

@@ -76,8 +76,11 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
   SequenceResults r;
   r.sequence = sequence;
   // Paths written before relative records were absolute; operator/ keeps those as they are.
-  const fs::path base = !dataset_root.empty() ? fs::path(dataset_root)
-                                              : fs::path(db.FindMeta("dataset_root").value_or(""));
+  // Where the sequence's dataset is: as the caller says, else as recorded with it, else (files
+  // before version 3) the last dataset the database saw.
+  const fs::path base = !dataset_root.empty()          ? fs::path(dataset_root)
+                        : !sequence.dataset_root.empty() ? fs::path(sequence.dataset_root)
+                                                         : fs::path(db.FindMeta("dataset_root").value_or(""));
   const fs::path root = (base / sequence.root).lexically_normal();
   r.root = root.string();
   for (const std::string& image : sequence.images) r.images.push_back((root / image).lexically_normal().string());

@@ -40,8 +40,8 @@ struct SequenceResults {
   double run_seconds = 0.0;  // summed over done runs
 };
 
-// `dataset_root` re-points the records' relative paths (default: the database's dataset_root, where
-// the last annotate found the data).
+// `dataset_root` re-points the records' relative paths (default: the dataset folder annotate found
+// the sequence in).
 SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
                             const std::string& dataset_root = "");
 

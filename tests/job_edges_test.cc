@@ -112,7 +112,9 @@ TEST_CASE("CSV export: paths with commas, quotes and newlines stay one field (RF
   const auto rows = ReadCsv(csv.string());
   REQUIRE(rows.size() == 91);  // the header and 90 frames
   for (const auto& row : rows) REQUIRE(row.size() == rows[0].size());
-  REQUIRE_THAT(rows[1][2], Catch::StartsWith(sequence.string() + "/"));
+  REQUIRE(rows[0][1] == "list_line");
+  REQUIRE(rows[1][1] == "4");  // after the three comment lines of rgb.txt
+  REQUIRE_THAT(rows[1][3], Catch::StartsWith(sequence.string() + "/"));
 }
 
 TEST_CASE("a shard planned without --config takes the main database's config", "[shard]") {
