@@ -28,23 +28,37 @@ std::string OneLine(const std::string& tail) {
   return first == std::string::npos ? std::string("(no output)") : line.substr(first);
 }
 
+// Which run a failure message shows: one that could not be done, else one that failed, else a
+// lost one.
+int Telling(const RunRecord& r) {
+  switch (r.status) {
+    case RunStatus::kError: return 3;
+    case RunStatus::kOk: return 0;
+    case RunStatus::kLost: return 1;
+    default: return 2;
+  }
+}
+
 // Why a stage's recorded runs do not let the sequence go on, or nothing.
 std::optional<std::string> StageFailure(const Stage& stage, const std::vector<PlannedRun>& planned,
                                         const SequenceState& state, double max_failure_rate) {
   std::map<Database::RunKey, const RunRecord*> recorded;
   for (const RunRecord& r : state.runs) recorded[{r.kind, r.item, r.repetition}] = &r;
-  long errors = 0, not_ok = 0;
+  long errors = 0, not_ok = 0, baseline_runs = 0, baseline_evidence = 0;
   const RunRecord* example = nullptr;
   std::map<std::string, std::pair<int, int>> baselines;  // item -> (runs, runs not ok)
   for (const PlannedRun& run : planned) {
     const RunRecord* r = recorded.at(run.Key());
-    const bool ok = r->status == RunStatus::kOk;
+    // A lost run ended as SLAM runs do (its score is 0): it counts as run, not as evidence.
+    const bool ok = r->status == RunStatus::kOk || r->status == RunStatus::kLost;
     errors += r->status == RunStatus::kError;
     not_ok += !ok;
-    if (!ok && (!example || r->status == RunStatus::kError)) example = r;
+    if (!example || Telling(*r) > Telling(*example)) example = r;
     if (run.kind == RunKind::kBaseline) {
       baselines[run.item].first += 1;
       baselines[run.item].second += !ok;
+      baseline_runs += 1;
+      baseline_evidence += r->status == RunStatus::kOk;
     }
   }
   std::string reason;
@@ -57,6 +71,10 @@ std::optional<std::string> StageFailure(const Stage& stage, const std::vector<Pl
   } else {
     for (const auto& [item, count] : baselines) {
       if (count.first > 0 && count.second == count.first) reason = "the baseline " + item + " never ran ok";
+    }
+    if (reason.empty() && baseline_runs > 0 && baseline_evidence == 0) {
+      reason = "no run of the baselines tracked a frame at a ground-truth stamp (all " +
+               std::to_string(baseline_runs) + " lost): no evidence to label on";
     }
   }
   if (reason.empty()) return std::nullopt;
@@ -141,26 +159,73 @@ TakesRound ShortRounds(double step_seconds, int jobs) {
   };
 }
 
+namespace {
+
+// The chosen sequences, checked and prepared; a sequence that fails either is refused with its
+// verdict, and the others go on.
+std::vector<PreparedSequence> PrepareUsable(const AnnotateOptions& options, const std::string& cache_dir,
+                                            std::vector<SkippedRecord>& refused) {
+  const std::string dataset_root = DatasetRoot(options.dataset);
+  ChosenSequences chosen = ChooseSequences(options.dataset, options.sequences, options.redo, options.check);
+  for (const SequenceCheck& check : chosen.refused) refused.push_back({check.name, dataset_root, Verdict(check)});
+  std::vector<PreparedSequence> prepared;
+  for (Sequence& s : chosen.usable) {
+    try {
+      CheckForConfig(s, options.config);
+    } catch (const std::exception& e) {
+      refused.push_back({s.name, dataset_root, s.name + ": unusable: " + e.what()});
+      continue;
+    }
+    // What fails from here (a corrupt image, a full disk) stops the job, before the database.
+    if (options.redo.count(s.name)) RemoveDerivedFiles(options.database, s.name);
+    prepared.push_back(Prepare(std::move(s), options.config, cache_dir, options.progress));
+    prepared.back().dataset_root = dataset_root;
+  }
+  for (const SkippedRecord& r : refused) std::cerr << "annotate: skipped " << r.reason << "\n";
+  return prepared;
+}
+
+// The job's end: a line per skipped or failed sequence is already out; the exception names them.
+void ThrowWhenIncomplete(const std::string& database, size_t sequences, const std::vector<SkippedRecord>& refused,
+                         const std::vector<std::string>& failed) {
+  if (refused.empty() && failed.empty()) return;
+  std::string names;
+  for (const SkippedRecord& r : refused) names += (names.empty() ? "" : ", ") + r.name;
+  std::string message = database + ": ";
+  if (!refused.empty()) {
+    message += std::to_string(refused.size()) + " of " + std::to_string(sequences) +
+               " sequence(s) skipped as unusable (" + names + "; maskfarm check says why)";
+  }
+  if (!failed.empty()) {
+    message += (refused.empty() ? "" : "; ") + std::to_string(failed.size()) + " of " + std::to_string(sequences) +
+               " sequence(s) failed (maskfarm status says why; fix the cause and run again, or --redo): " + failed.front();
+  }
+  throw std::runtime_error(message);
+}
+
+}  // namespace
+
 void Annotate(const AnnotateOptions& options) {
   options.config.Check();
+  options.check.Check();
   const JobLock lock(options.database, "annotate");
   const InterruptNotice notice("annotate", "every run recorded so far stays in " + options.database +
                                                ": run the same command again to resume");
   const std::string cache_dir =
       options.cache_dir.empty() ? DefaultCacheDir(options.database) : options.cache_dir;
   // Everything that can fail on the input fails here, before the database is opened for writing.
-  std::vector<PreparedSequence> prepared;
-  for (Sequence& s : ChosenSequences(options.dataset, options.sequences)) {
-    if (options.redo.count(s.name)) RemoveDerivedFiles(options.database, s.name);
-    prepared.push_back(Prepare(std::move(s), options.config, cache_dir, options.progress));
-    prepared.back().dataset_root = DatasetRoot(options.dataset);
-  }
+  std::vector<SkippedRecord> refused;
+  const std::vector<PreparedSequence> prepared = PrepareUsable(options, cache_dir, refused);
   if (!Database::IsNew(options.database)) {
     const Database existing(options.database, Database::Mode::kReadOnly);
     for (const auto& p : prepared) CheckRecorded(existing, p, options.config, options.redo);
   }
   Database db(options.database);
-  db.PutMeta("dataset_root", DatasetRoot(options.dataset));  // where the relative paths start, last seen
+  db.Transaction([&] {
+    db.PutMeta("dataset_root", DatasetRoot(options.dataset));  // the last seen, for files before version 3
+    for (const SkippedRecord& r : refused) db.PutSkipped(r);
+    for (const auto& p : prepared) db.DeleteSkipped(p.sequence.name);
+  });
   const StageList stages = AnnotationStages(options.config);
   std::vector<std::string> failed;
   for (const auto& p : prepared) {
@@ -190,11 +255,7 @@ void Annotate(const AnnotateOptions& options) {
                 << SequenceStageName(state.sequence->stage) << "\n";
     }
   }
-  if (!failed.empty()) {
-    throw std::runtime_error(db.Path() + ": " + std::to_string(failed.size()) + " of " +
-                             std::to_string(prepared.size()) + " sequence(s) failed (maskfarm status " +
-                             "says why; fix the cause and run again, or --redo): " + failed.front());
-  }
+  ThrowWhenIncomplete(db.Path(), prepared.size() + refused.size(), refused, failed);
 }
 
 }  // namespace maskfarm

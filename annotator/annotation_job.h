@@ -5,6 +5,7 @@
 #include "annotator/farm_config.h"
 #include "annotator/run_executor.h"
 #include "annotator/stage.h"
+#include "dataset/sequence_check.h"
 
 #include <functional>
 #include <set>
@@ -23,6 +24,7 @@ struct AnnotateOptions {
   int jobs = 0;                        // worker processes; 0 = UsableCpus()
   std::vector<std::string> sequences;  // only these (all when empty)
   std::set<std::string> redo;          // start these again even when recorded with another config
+  CheckOptions check;                  // what makes a sequence usable (maskfarm check)
   bool progress = true;                // on stderr
   // Feature caches (content-keyed, written whole): empty = DefaultCacheDir(database). Shards on
   // many nodes share one on the cluster's file system, so it is built once.
@@ -36,8 +38,11 @@ struct AnnotateOptions {
   double step_seconds = 0;
 };
 
-// Throws std::runtime_error / std::invalid_argument with a one-line message naming the file and
-// the problem. Everything that can be checked is checked before the database is touched.
+// Every chosen sequence is checked first (maskfarm check, then what the config needs): the
+// unusable ones are skipped, reported and recorded as such (status shows why), the others
+// annotated. Throws std::runtime_error at the end when a sequence was skipped or failed, naming
+// them; std::runtime_error / std::invalid_argument with a one-line message naming the file and the
+// problem when the job cannot start. Nothing of a sequence is written before it passed its checks.
 void Annotate(const AnnotateOptions& options);
 
 // The job loop for one sequence: for each stage that is due, do its planned runs that are not

@@ -1,5 +1,6 @@
 #include "annotator/job_input.h"
 
+#include "core/usage_error.h"
 #include "dataset/sequence_reader.h"
 #include "db/database.h"
 
@@ -48,16 +49,25 @@ std::string DatasetRoot(const std::string& dataset) {
   return root.string();
 }
 
-std::vector<Sequence> ChosenSequences(const std::string& dataset, const std::vector<std::string>& names) {
-  std::vector<Sequence> found = FindSequences(dataset);
-  if (names.empty()) return found;
-  std::vector<Sequence> chosen;
-  for (const std::string& name : names) {
-    auto it =
-        std::find_if(found.begin(), found.end(), [&](const Sequence& s) { return s.name == name; });
-    if (it == found.end())
-      throw std::runtime_error(dataset + ": no sequence named '" + name + "'");
-    chosen.push_back(*it);
+ChosenSequences ChooseSequences(const std::string& dataset, const std::vector<std::string>& names,
+                                const std::set<std::string>& redo, const CheckOptions& options) {
+  DatasetScan scan = ScanDataset(dataset);
+  const std::vector<SequenceCheck> checks = CheckDataset(scan, names, options);
+  for (const std::string& name : redo) {
+    if (std::none_of(checks.begin(), checks.end(), [&](const SequenceCheck& c) { return c.name == name; })) {
+      throw UsageError("--redo " + name + ": " +
+                       (names.empty() ? "no sequence of that name in " + dataset : std::string("not among --sequences")));
+    }
+  }
+  ChosenSequences chosen;
+  for (const SequenceCheck& check : checks) {
+    if (!check.Usable()) {
+      chosen.refused.push_back(check);
+      continue;
+    }
+    for (Sequence& s : scan.sequences) {
+      if (s.name == check.name) chosen.usable.push_back(std::move(s));
+    }
   }
   return chosen;
 }

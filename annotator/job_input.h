@@ -7,6 +7,7 @@
 #include "annotator/planned_run.h"
 #include "annotator/prepared_sequence.h"
 #include "annotator/sequence_state.h"
+#include "dataset/sequence_check.h"
 
 #include <set>
 #include <string>
@@ -16,8 +17,15 @@ namespace maskfarm {
 
 class Database;
 
-// The sequences of `dataset`, or only those named (throws naming a missing one).
-std::vector<Sequence> ChosenSequences(const std::string& dataset, const std::vector<std::string>& names);
+// The sequences of `dataset` (or only those named) that maskfarm check finds usable, and the
+// verdicts on those it does not. A name in `names` or `redo` the dataset does not hold throws
+// UsageError.
+struct ChosenSequences {
+  std::vector<Sequence> usable;
+  std::vector<SequenceCheck> refused;
+};
+ChosenSequences ChooseSequences(const std::string& dataset, const std::vector<std::string>& names,
+                                const std::set<std::string>& redo, const CheckOptions& options);
 
 // The dataset folder as the records' paths start from: absolute; a single sequence given as the
 // dataset is its own root.

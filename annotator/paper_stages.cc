@@ -39,8 +39,10 @@ SequenceRecord NewSequenceRecord(const StageContext& context) {
   // Relative paths: the database stays valid where the data is mounted elsewhere.
   const fs::path root = fs::absolute(sequence.root).lexically_normal();
   record.root = root.lexically_relative(context.prepared.dataset_root).string();
+  record.dataset_root = context.prepared.dataset_root;
   record.layout = LayoutName(sequence.layout);
   record.frames = sequence.Frames();
+  for (const SequenceFrame& frame : sequence.frames) record.list_lines.push_back(frame.line);
   record.classes = sequence.classes;
   record.stamps = sequence.Stamps();
   for (const auto& image : context.prepared.recorded_images) {

@@ -21,9 +21,8 @@ namespace maskfarm {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-void CheckSequence(const Sequence& s, const FarmConfig& config, SensorMode mode) {
+void CheckForConfig(const Sequence& s, const FarmConfig& config) {
+  const SensorMode mode = config.mode.empty() ? s.default_mode : ParseSensorMode(config.mode);
   if (s.Classes() == 0) {
     throw std::runtime_error(s.root +
                              ": no semantic masks (masks/<class>/ or labels/ with classes.json)");
@@ -31,7 +30,8 @@ void CheckSequence(const Sequence& s, const FarmConfig& config, SensorMode mode)
   if (s.Classes() > 32) throw std::runtime_error(s.root + ": more than 32 classes");
   if (s.groundtruth.empty())
     throw std::runtime_error(s.root + ": no ground truth to score runs against");
-  if (!s.Supports(mode)) {
+  // An unrectified pair (EuRoC) has stereo once Prepare rectified it.
+  if (!s.Supports(mode) && !(mode == SensorMode::kStereo && s.rig)) {
     throw std::runtime_error(s.root + ": the sequence has no " + SensorModeName(mode) + " data");
   }
   if (s.Frames() < std::min(config.k0, config.k1)) {
@@ -40,6 +40,8 @@ void CheckSequence(const Sequence& s, const FarmConfig& config, SensorMode mode)
         std::to_string(std::min(config.k0, config.k1)) + ": no temporal mask satisfies k0/k1");
   }
 }
+
+namespace {
 
 // Decodes every image and mask once (in parallel): a corrupt file stops the job before it starts.
 void CheckImages(const Sequence& s) {
@@ -54,12 +56,14 @@ void CheckImages(const Sequence& s) {
 
 // A sequence's name as the start of a derived file's name: as it is when short, else its first 64
 // bytes and a digest of the whole (a file name holds at most 255 bytes, and the name is followed
-// by keys and hashes).
+// by keys and hashes). A name below the dataset folder ("2023/seq01") has its slashes as '+'.
 std::string FileStem(const std::string& sequence) {
-  if (sequence.size() <= 80) return sequence;
+  std::string stem = sequence;
+  std::replace(stem.begin(), stem.end(), '/', '+');
+  if (stem.size() <= 80) return stem;
   ContentHash digest;
   digest.Add(sequence);
-  return sequence.substr(0, 64) + "~" + digest.Hex().substr(0, 12);
+  return stem.substr(0, 64) + "~" + digest.Hex().substr(0, 12);
 }
 
 // The feature cache is derived data, keyed by the content it was built from.
@@ -163,7 +167,7 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
     p.rectified_dir = (fs::absolute(cache_dir) / ("rectified-" + FileStem(sequence.name) + "-" + p.data_hash)).lexically_normal().string();
     sequence = RectifyStereo(sequence, p.rectified_dir);
   }
-  CheckSequence(sequence, config, p.mode);
+  CheckForConfig(sequence, config);
   p.lambda = ScoringOptions::For(sequence, p.mode, config.lambda).lambda;
   if (p.data_hash.empty()) p.data_hash = DataHash(sequence, cache_dir);
   if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);

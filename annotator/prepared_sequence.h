@@ -31,7 +31,11 @@ std::string DefaultCacheDir(const std::string& database);
 // Removes a sequence's derived files (its work folder and feature caches), for --redo.
 void RemoveDerivedFiles(const std::string& database, const std::string& sequence);
 
-// Checks the sequence against the config (masks, ground truth, mode, k0/k1), builds the feature
+// Throws std::runtime_error naming the sequence's folder when the config cannot use it: no
+// masks or ground truth, over 32 classes, not the config's sensor mode, fewer frames than k0/k1.
+void CheckForConfig(const Sequence& sequence, const FarmConfig& config);
+
+// Checks the sequence against the config (CheckForConfig), builds the feature
 // cache into `cache_dir` (unless it is there) when the backend is orbvo (which decodes every
 // image), or decodes every image and mask otherwise. Throws std::runtime_error naming the file
 // and the problem.

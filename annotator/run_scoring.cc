@@ -24,6 +24,7 @@ RunScore ScoreRun(const Sequence& sequence, const Trajectory& groundtruth, const
   const TrajectoryEvaluation result =
       EvaluateTrajectory(groundtruth, RunTrajectory(sequence, run), evaluation);
   score.alignment_status = AlignmentStatusName(result.alignment.status);
+  score.matched = static_cast<int>(result.Matched());
   if (result.ate) score.ate_rmse = result.ate->rmse;
   score.usm = RunUsm(score.tracking_rate, score.ate_rmse, options.lambda);
   return score;

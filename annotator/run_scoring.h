@@ -30,6 +30,7 @@ struct RunScore {
   std::optional<double> ate_rmse;  // absent: nothing tracked, too few pairs, degenerate
   std::optional<double> usm;       // absent when poses exist but their ATE does not
   std::string alignment_status;    // "ok", "too_few_pairs", "degenerate"
+  int matched = 0;                 // poses associated with a ground-truth stamp
 
   // The value the farm ranks runs by: USM, and 0 for a run whose USM is undefined (a SLAM that
   // cannot be aligned to the ground truth has not produced a usable trajectory).

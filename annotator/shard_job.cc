@@ -129,7 +129,9 @@ long AnnotateShard(const ShardOptions& options) {
   a.config.Check();
   const std::string cache_dir = a.cache_dir.empty() ? DefaultCacheDir(options.main) : a.cache_dir;
   std::vector<PreparedSequence> prepared;
-  for (Sequence& s : ChosenSequences(a.dataset, a.sequences)) {
+  // The main job recorded only the sequences that passed the checks; the others are not planned.
+  for (Sequence& s : ChooseSequences(a.dataset, a.sequences, {}, a.check).usable) {
+    if (!main.FindSequence(s.name)) continue;
     prepared.push_back(Prepare(std::move(s), a.config, cache_dir, a.progress));
     prepared.back().dataset_root = DatasetRoot(a.dataset);
     CheckRecorded(main, prepared.back(), a.config, {});

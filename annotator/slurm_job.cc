@@ -1,5 +1,7 @@
 #include "annotator/slurm_job.h"
 
+#include "annotator/job_input.h"
+
 #include "core/atomic_file.h"
 #include "dataset/sequence_reader.h"
 #include "db/database.h"
@@ -56,6 +58,11 @@ std::vector<std::string> AnnotateWords(const SlurmOptions& o) {
   std::vector<std::string> w = {o.maskfarm, "annotate", o.dataset};
   if (!o.config.empty()) w.insert(w.end(), {"--config", o.config});
   w.insert(w.end(), {"--cache", (fs::path(SlurmDir(o.database)) / "cache").string()});
+  if (!o.sequences.empty()) {
+    std::string names;
+    for (const std::string& name : o.sequences) names += (names.empty() ? "" : ",") + name;
+    w.insert(w.end(), {"--sequences", names});
+  }
   return w;
 }
 
@@ -213,7 +220,7 @@ ChainState ReadChainState(const SlurmOptions& o) {
     if (s.stage == SequenceStage::kLabelled) labelled.insert(s.name);
   }
   state.labelled = true;
-  for (const Sequence& s : FindSequences(o.dataset)) state.labelled &= labelled.count(s.name) > 0;
+  for (const std::string& name : o.sequences) state.labelled &= labelled.count(name) > 0;
   state.signature = std::to_string(runs) + "|" + stages;
   return state;
 }
@@ -263,8 +270,20 @@ std::vector<std::string> WriteSlurmScripts(const SlurmOptions& options) {
   return {shard, step};
 }
 
-void RunSlurmCycle(const SlurmOptions& options) {
-  options.Check();
+// The options with the sequences to annotate: those maskfarm check finds usable. The others are
+// reported at every cycle (in the step's log) and never planned.
+SlurmOptions WithUsableSequences(SlurmOptions o) {
+  const ChosenSequences chosen = ChooseSequences(o.dataset, {}, {}, CheckOptions{});
+  for (const SequenceCheck& check : chosen.refused) std::cerr << "slurm: skipped " << Verdict(check) << "\n";
+  if (chosen.usable.empty()) throw std::runtime_error(o.dataset + ": no usable sequence (maskfarm check says why)");
+  o.sequences.clear();
+  for (const Sequence& s : chosen.usable) o.sequences.push_back(s.name);
+  return o;
+}
+
+void RunSlurmCycle(const SlurmOptions& checked_options) {
+  checked_options.Check();
+  const SlurmOptions options = WithUsableSequences(checked_options);
   const std::vector<std::string> scripts = WriteSlurmScripts(options);
   const ChainState state = ReadChainState(options);
   if (state.labelled) {

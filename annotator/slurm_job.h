@@ -31,6 +31,9 @@ struct SlurmOptions {
   int max_cycles = 1000;  // refuse to start a cycle beyond this
   int max_stalls = 3;     // stop after this many cycles in a row that recorded nothing new
   bool submit = false;    // without it, the scripts are only written
+  // The sequences the scripts annotate (--sequences); RunSlurmCycle sets them to those maskfarm
+  // check finds usable, so that one bad sequence does not stop every step.
+  std::vector<std::string> sequences;
 
   void Check() const;  // throws std::invalid_argument
 };

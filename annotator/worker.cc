@@ -53,6 +53,11 @@ RunRecord Outcome(const RunResult& run, const RunScore& score) {
   record.status = run.status;
   record.exit_code = run.exit_code;
   record.stderr_tail = run.log_tail;
+  if (run.status == RunStatus::kOk && (score.tracked == 0 || score.matched == 0)) {
+    record.status = RunStatus::kLost;
+    record.stderr_tail += score.tracked == 0 ? "maskfarm: the run tracked no frame"
+                                             : "maskfarm: no pose of the run is within 0.02 s of a ground-truth stamp";
+  }
   record.frames = score.frames;
   record.tracked = score.tracked;
   record.tracking_rate = score.tracking_rate;

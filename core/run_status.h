@@ -10,6 +10,10 @@ enum class RunStatus {
   kCrashed,  // signal or non-zero exit of the SLAM or of the worker running it
   kTimeout,  // killed after run_timeout
   kFailed,   // ended, but left no usable trajectory
+  // Ended with a trajectory, but one without evidence: it tracked no frame, or none of its poses
+  // is at a ground-truth stamp. A real outcome (its score is 0), but no proof of anything: a
+  // sequence whose baselines only get lost runs is not labelled.
+  kLost,
   // Not done at all, for a reason outside the SLAM (its program could not be started, the worker
   // failed on the task): not a score, so a resumed job plans the run again.
   kError,
@@ -22,6 +26,7 @@ inline constexpr EnumName<RunStatus> kRunStatusNames[] = {{RunStatus::kOk, "ok"}
                                                           {RunStatus::kCrashed, "crashed"},
                                                           {RunStatus::kTimeout, "timeout"},
                                                           {RunStatus::kFailed, "failed"},
+                                                          {RunStatus::kLost, "lost"},
                                                           {RunStatus::kError, "error"}};
 
 inline std::string RunStatusName(RunStatus status) { return NameOf(kRunStatusNames, status); }

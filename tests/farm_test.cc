@@ -222,7 +222,7 @@ TEST_CASE("a database of another schema version is refused", "[farm]") {
   }
   const CommandResult r = RunMaskfarm("status --db " + path.string());
   REQUIRE(r.exit_code == 1);
-  REQUIRE_THAT(r.out, Catch::Contains("database schema version 99, this maskfarm reads version 2"));
+  REQUIRE_THAT(r.out, Catch::Contains("database schema version 99, this maskfarm reads version 3"));
 }
 
 TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[farm][command]") {
@@ -240,7 +240,8 @@ TEST_CASE("the command backend runs an external SLAM: maskfarm slam itself", "[f
   int tracked = 0;
   for (const auto& run : runs) {
     INFO(run.item << " " << RunStatusName(run.status) << " " << run.stderr_tail);
-    REQUIRE(run.status == RunStatus::kOk);
+    // Ended as a SLAM run ends: with poses, or lost (masking everything leaves nothing to track).
+    REQUIRE((run.status == RunStatus::kOk || (run.status == RunStatus::kLost && run.tracked == 0)));
     tracked += run.tracked;
   }
   REQUIRE(tracked > 0);
@@ -319,7 +320,9 @@ TEST_CASE("a SLAM program that cannot be started is an error, retried on resume,
   const Database db(dir.Db(), Database::Mode::kReadOnly);
   REQUIRE(db.FindSequence("late-mover")->stage == SequenceStage::kLabelled);
   REQUIRE(db.FindSequence("late-mover")->failure.empty());
-  for (const auto& run : db.Runs("late-mover")) REQUIRE(run.status == RunStatus::kOk);
+  for (const auto& run : db.Runs("late-mover")) {
+    REQUIRE((run.status == RunStatus::kOk || (run.status == RunStatus::kLost && run.tracked == 0)));
+  }
 }
 
 TEST_CASE("masked images have no features inside the applied masks", "[farm][command]") {
@@ -448,7 +451,7 @@ TEST_CASE("odd paths reach an external SLAM as one word each, and nothing in the
     int tracking_runs = 0;
     for (const auto& run : runs) {
       INFO(run.item << ": " << run.stderr_tail);
-      REQUIRE(run.status == RunStatus::kOk);
+      REQUIRE((run.status == RunStatus::kOk || (run.status == RunStatus::kLost && run.tracked == 0)));
       tracking_runs += run.tracked > 0;
     }
     // The SLAM's trajectories came back through the odd paths. (A sampled mask may leave orbvo no
