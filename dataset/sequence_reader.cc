@@ -51,6 +51,21 @@ bool IsSequence(const fs::path& dir) {
 
 bool IsHidden(const fs::path& path) { return path.filename().string().rfind('.', 0) == 0; }
 
+// The folders in `dir`: real ones first, then links, each by name, so that a folder reached
+// both ways is found under its real name, the same on every file system.
+std::vector<fs::path> SubFolders(const fs::path& dir) {
+  std::error_code error;
+  std::vector<fs::path> real, links;
+  for (const auto& entry : fs::directory_iterator(dir, fs::directory_options::skip_permission_denied, error)) {
+    if (!entry.is_directory(error)) continue;  // a broken link or a loop is not a folder either
+    (entry.is_symlink(error) ? links : real).push_back(entry.path());
+  }
+  std::sort(real.begin(), real.end());
+  std::sort(links.begin(), links.end());
+  real.insert(real.end(), links.begin(), links.end());
+  return real;
+}
+
 // The folders below `root` that are sequences, two levels deep. Each real folder is visited once,
 // so links (to a parent, in a loop, or a second name for a sequence) neither break the scan nor
 // find a sequence twice; hidden folders are no sequences.
@@ -62,9 +77,7 @@ std::vector<fs::path> SequenceFolders(const fs::path& root, std::vector<std::str
   while (!pending.empty()) {
     const auto [dir, depth] = pending.back();
     pending.pop_back();
-    for (const auto& entry : fs::directory_iterator(dir, fs::directory_options::skip_permission_denied, error)) {
-      if (!entry.is_directory(error)) continue;
-      const fs::path path = entry.path();
+    for (const fs::path& path : SubFolders(dir)) {
       if (IsHidden(path)) {
         warnings.push_back(path.string() + ": hidden folder skipped");
         continue;

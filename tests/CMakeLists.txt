@@ -24,7 +24,8 @@ add_executable(maskfarm_tests
   worker_pool_test.cc
   file_digests_test.cc
   external_slam_test.cc
-  euroc_test.cc)
+  euroc_test.cc
+  user_data_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner maskfarm_annotator Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json
