@@ -1,10 +1,12 @@
 #include "dataset/sequence_check.h"
 
 #include "core/usage_error.h"
+#include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
 #include "evaluation/association.h"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -81,6 +83,9 @@ void CheckMasks(const Sequence& s, SequenceCheck& check) {
     if (cls.frames_present > 0) cls.mean_area = total / cls.frames_present;
     if (cls.frames_present == 0 && error.empty()) {
       check.warnings.push_back("class " + cls.name + " is never present (no pixel in any frame)");
+    } else if (cls.mean_area > 0.8) {
+      check.warnings.push_back("class " + cls.name + " covers " + Percent(cls.mean_area) +
+                               " of the image where present: inverted masks (nonzero must be the class)?");
     }
     check.classes.push_back(cls);
   }
@@ -104,6 +109,42 @@ void CheckMaskFolders(const Sequence& s, SequenceCheck& check) {
   if (s.frames_without_masks > 0) {
     check.warnings.push_back(std::to_string(s.frames_without_masks) + " of " + std::to_string(s.Frames()) +
                              " frames lack a mask file for some class (read as: the class is absent there)");
+  }
+}
+
+// The first frame's files against the calibration (size) and the depth's unit: a mismatch there
+// would otherwise stop the whole job in the feature cache, or scale every depth wrongly. The
+// depth's median in metres must be one a camera sees (0.1-30 m); else depth_factor is likely
+// another unit's (a RealSense's millimetres are depth_factor 1000, TUM's 5000).
+void CheckFirstFrame(const Sequence& s, SequenceCheck& check) {
+  const SequenceFrame& first = s.frames.front();
+  try {
+    ReadFrameImage(first.image, cv::IMREAD_UNCHANGED, s.calibration);
+    if (!first.right.empty()) ReadFrameImage(first.right, cv::IMREAD_UNCHANGED, s.calibration, "right image");
+    if (first.depth.empty()) return;
+    const cv::Mat depth = ReadFrameImage(first.depth, cv::IMREAD_UNCHANGED, s.calibration, "depth image");
+    if (depth.type() != CV_16UC1) {
+      check.problems.push_back(first.depth + ": depth must be a 16-bit one-channel PNG");
+      return;
+    }
+    std::vector<uint16_t> values;
+    for (auto it = depth.begin<uint16_t>(); it != depth.end<uint16_t>(); ++it) {
+      if (*it > 0) values.push_back(*it);
+    }
+    if (values.empty()) {
+      check.warnings.push_back(first.depth + ": the first depth image has no valid pixel");
+      return;
+    }
+    std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2), values.end());
+    const double metres = values[values.size() / 2] / s.calibration.depth_factor;
+    if (metres < 0.1 || metres > 30) {
+      std::ostringstream problem;
+      problem << first.depth << ": median depth " << metres << " m with depth_factor " << s.calibration.depth_factor
+              << ": another unit? (" << s.calibration_source << ")";
+      check.problems.push_back(problem.str());
+    }
+  } catch (const std::exception& e) {
+    check.problems.push_back(e.what());
   }
 }
 
@@ -165,6 +206,7 @@ SequenceCheck CheckSequence(const Sequence& s, const CheckOptions& options) {
   check.calibration_keys = s.calibration_keys;
   check.warnings = s.warnings;
   CheckDropped(s, options, check);
+  CheckFirstFrame(s, check);
   CheckMaskFolders(s, check);
   if (s.mask_source != MaskSource::kNone) CheckMasks(s, check);
   CheckGroundTruth(s, options, check);

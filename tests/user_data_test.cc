@@ -251,6 +251,11 @@ TEST_CASE("an unknown calibration key is refused with the key it was meant to be
   text.replace(text.find("\"depth_factor\""), 14, "\"depth_scale\"");
   Write(calibration, text);
   RequireRefused(Check(root / "data"), calibration.string(), "unknown key \"depth_scale\" (did you mean \"depth_factor\"?)");
+  // Depth in another unit by a factor that no room has (1 value per metre: kilometres away).
+  text.replace(text.find("\"depth_scale\""), 13, "\"depth_factor\"");
+  text.replace(text.find("5000"), 4, "1");
+  Write(calibration, text);
+  RequireRefused(Check(root / "data"), "depth", "m with depth_factor 1: another unit?");
 }
 
 TEST_CASE("frames with no depth are refused unless allowed, then exported with their list lines", "[user-data]") {
