@@ -52,6 +52,24 @@ TEST_CASE("unknown commands and bad options: one-line error, usage, exit 2", "[c
   REQUIRE(Run("").exit_code == 2);
 }
 
+TEST_CASE("maskfarm help CMD, and every usage error exits 2", "[cli]") {
+  const Result help = Run("help check");
+  REQUIRE(help.exit_code == 0);
+  REQUIRE_THAT(help.out, Catch::Contains("check options") && Catch::Contains("--min-gt-coverage"));
+  REQUIRE(Run("help frobnicate").exit_code == 2);
+  const std::string data = std::string(MASKFARM_TEST_DATA_DIR) + "/small";
+  const std::string db = (std::filesystem::temp_directory_path() / "maskfarm_cli_usage.sqlite").string();
+  for (const std::string& wrong :
+       {"annotate " + data + " --db " + db + " --jobs -1", "annotate " + data + " --db " + db + " --from " + db + " --shard 4/4",
+        "export --db " + db + " --out /tmp/x --format parquet", "slam --sequence " + data + "/late-mover --out /tmp/x --mode lidar",
+        "annotate " + data + " --db " + db + " --sequences nothere", "annotate " + data + " --db " + db + " --redo ,"}) {
+    const Result r = Run(wrong);
+    INFO(wrong << "\n" << r.out);
+    REQUIRE(r.exit_code == 2);
+  }
+  REQUIRE_FALSE(std::filesystem::exists(db));  // nothing was started
+}
+
 TEST_CASE("maskfarm count prints |E| as one decimal line", "[cli]") {
   const Result r = Run("count --length 7 --k0 2 --k1 3");
   REQUIRE(r.exit_code == 0);

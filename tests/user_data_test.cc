@@ -147,6 +147,25 @@ TEST_CASE("the worked example passes maskfarm check and is annotated", "[user-da
   REQUIRE(db.FindSequence("seq01")->dataset_root == (root / "data").string());
 }
 
+TEST_CASE("maskfarm check passes every synthetic scene the tests render, in every layout and mode", "[user-data]") {
+  const fs::path root = fs::temp_directory_path() / "maskfarm_user_data" / "scenes";
+  fs::remove_all(root);
+  fs::create_directories(root);
+  std::vector<std::string> scenes;
+  for (const char* scenario : {"inversion", "static-dominant", "late-mover", "late-mover-near", "two-class"}) {
+    scenes.push_back(SyntheticSequence(scenario, "rgbd"));
+  }
+  for (const char* mode : {"stereo", "mono"}) scenes.push_back(SyntheticSequence("static", mode));
+  scenes.push_back(StaticEurocSequence());
+  scenes.push_back(SmallEurocSequence());
+  for (const std::string& scene : scenes) fs::create_directory_symlink(scene, root / fs::path(scene).filename());
+  const CommandResult r = Check(root);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE_THAT(r.out, Catch::Contains(std::to_string(scenes.size()) + " of " + std::to_string(scenes.size()) + " sequence(s) usable"));
+  REQUIRE_THAT(r.out, !Catch::Contains("warning"));
+}
+
 TEST_CASE("masks named other than the frames are refused, naming what was found", "[user-data]") {
   const fs::path root = UserDataset("mask-names");
   const fs::path masks = root / "data" / "seq01" / "masks" / "dynamic";
