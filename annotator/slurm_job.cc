@@ -272,9 +272,12 @@ std::vector<std::string> WriteSlurmScripts(const SlurmOptions& options) {
 
 // The options with the sequences to annotate: those maskfarm check finds usable. The others are
 // reported at every cycle (in the step's log) and never planned.
-SlurmOptions WithUsableSequences(SlurmOptions o) {
+SlurmOptions WithUsableSequences(SlurmOptions o, std::vector<std::string>& skipped) {
   const ChosenSequences chosen = ChooseSequences(o.dataset, {}, {}, CheckOptions{});
-  for (const SequenceCheck& check : chosen.refused) std::cerr << "slurm: skipped " << Verdict(check) << "\n";
+  for (const SequenceCheck& check : chosen.refused) {
+    std::cerr << "slurm: skipped " << Verdict(check) << "\n";
+    skipped.push_back(check.name);
+  }
   if (chosen.usable.empty()) throw std::runtime_error(o.dataset + ": no usable sequence (maskfarm check says why)");
   o.sequences.clear();
   for (const Sequence& s : chosen.usable) o.sequences.push_back(s.name);
@@ -283,9 +286,15 @@ SlurmOptions WithUsableSequences(SlurmOptions o) {
 
 void RunSlurmCycle(const SlurmOptions& checked_options) {
   checked_options.Check();
-  const SlurmOptions options = WithUsableSequences(checked_options);
+  std::vector<std::string> skipped;
+  const SlurmOptions options = WithUsableSequences(checked_options, skipped);
   const std::vector<std::string> scripts = WriteSlurmScripts(options);
   const ChainState state = ReadChainState(options);
+  if (state.labelled && !skipped.empty()) {  // the chain ends, but not with every sequence
+    throw std::runtime_error(options.database + ": every usable sequence is labelled; " + std::to_string(skipped.size()) +
+                             " skipped as unusable (" + skipped.front() + (skipped.size() > 1 ? ", ..." : "") +
+                             "; maskfarm check says why)");
+  }
   if (state.labelled) {
     std::cout << "slurm: every sequence of " << options.dataset << " is labelled in " << options.database << "\n";
     return;
