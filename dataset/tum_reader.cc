@@ -152,33 +152,32 @@ void RequireFile(const std::string& path, const char* what) {
   if (!fs::exists(path)) throw std::runtime_error(path + ": missing " + std::string(what));
 }
 
-}  // namespace
+// For each entry of `reference`, the index of its partner in `other` (-1: none), paired as
+// TUM's associate.py does (one to one, closest first, within max_dt).
+std::vector<long> Partners(const std::vector<ListedFile>& reference, const std::vector<ListedFile>& other, double max_dt) {
+  std::vector<double> a, b;
+  for (const auto& f : reference) a.push_back(f.stamp);
+  for (const auto& f : other) b.push_back(f.stamp);
+  std::vector<long> partner(reference.size(), -1);
+  for (auto [r, o] : AssociateTum(a, b, max_dt)) partner[r] = static_cast<long>(o);
+  return partner;
+}
 
-Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
-  const fs::path dir = fs::absolute(directory).lexically_normal();
-  Sequence sequence;
-  sequence.root = dir.string();
-  sequence.name = dir.filename().string();
-  sequence.layout = layout;
-
+// The frames: rgb with its depth (paired as TUM's associate.py does; only paired frames are kept,
+// as in every TUM RGB-D evaluation, and the others are listed as dropped) and its right image.
+// Returns the kept frames' stems.
+std::vector<std::string> PairFrames(const fs::path& dir, Sequence& sequence, bool& has_depth, bool& has_right) {
   const std::vector<ListedFile> rgb = ReadFileList(dir / "rgb.txt");
   std::vector<ListedFile> depth, right;
   if (fs::exists(dir / "depth.txt")) depth = ReadFileList(dir / "depth.txt");
   if (fs::exists(dir / "right.txt")) right = ReadFileList(dir / "right.txt");
-
-  // rgb and depth are paired as TUM's associate.py does (one to one, closest first, 0.02 s);
-  // only paired frames are kept, as in every TUM RGB-D evaluation.
-  std::vector<double> rgb_stamps, depth_stamps, right_stamps;
-  for (const auto& f : rgb) rgb_stamps.push_back(f.stamp);
-  for (const auto& f : depth) depth_stamps.push_back(f.stamp);
-  for (const auto& f : right) right_stamps.push_back(f.stamp);
-  std::vector<long> depth_of(rgb.size(), -1), right_of(rgb.size(), -1);
-  for (auto [r, d] : AssociateTum(rgb_stamps, depth_stamps, kTumMaxDt)) depth_of[r] = static_cast<long>(d);
-  for (auto [r, s] : AssociateTum(rgb_stamps, right_stamps, 0.005)) right_of[r] = static_cast<long>(s);
+  has_depth = !depth.empty();
+  has_right = !right.empty();
   if (!right.empty() && right.size() != rgb.size()) {
     throw std::runtime_error((dir / "right.txt").string() + ": " + std::to_string(right.size()) +
                              " frames, rgb.txt has " + std::to_string(rgb.size()));
   }
+  const std::vector<long> depth_of = Partners(rgb, depth, kTumMaxDt), right_of = Partners(rgb, right, 0.005);
   std::vector<std::string> stems;
   sequence.frames_listed = static_cast<int>(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i) {
@@ -197,8 +196,7 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
     }
     if (!right.empty()) {
       if (right_of[i] < 0) {
-        throw std::runtime_error((dir / "right.txt").string() + ": no right image for " +
-                                 rgb[i].path);
+        throw std::runtime_error((dir / "right.txt").string() + ": no right image for " + rgb[i].path);
       }
       frame.right = right[static_cast<size_t>(right_of[i])].path;
       RequireFile(frame.right, "right image");
@@ -207,9 +205,21 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
     stems.push_back(fs::path(rgb[i].path).stem().string());
   }
   if (sequence.frames.empty()) {
-    throw std::runtime_error((dir / "depth.txt").string() + ": no depth image within 0.02 s of any "
-                             "rgb frame");
+    throw std::runtime_error((dir / "depth.txt").string() + ": no depth image within 0.02 s of any rgb frame");
   }
+  return stems;
+}
+
+}  // namespace
+
+Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
+  const fs::path dir = fs::absolute(directory).lexically_normal();
+  Sequence sequence;
+  sequence.root = dir.string();
+  sequence.name = dir.filename().string();
+  sequence.layout = layout;
+  bool has_depth = false, has_right = false;
+  const std::vector<std::string> stems = PairFrames(dir, sequence, has_depth, has_right);
 
   std::string mode;
   if (fs::exists(dir / "calibration.json")) {
@@ -222,10 +232,10 @@ Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout) {
                              ": calibration missing (and the folder name names no TUM camera "
                              "freiburg1/2/3)");
   }
-  sequence.default_mode = !mode.empty()      ? ParseSensorMode(mode)
-                          : !depth.empty()   ? SensorMode::kRgbd
-                          : !right.empty()   ? SensorMode::kStereo
-                                             : SensorMode::kMono;
+  sequence.default_mode = !mode.empty() ? ParseSensorMode(mode)
+                          : has_depth   ? SensorMode::kRgbd
+                          : has_right   ? SensorMode::kStereo
+                                        : SensorMode::kMono;
   if (fs::exists(dir / "groundtruth.txt")) sequence.groundtruth = (dir / "groundtruth.txt").string();
   if (fs::exists(dir / "oracle.txt")) sequence.oracle = (dir / "oracle.txt").string();
   AttachSemanticMasks(sequence, stems);
