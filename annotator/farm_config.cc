@@ -73,7 +73,7 @@ void ReadBackend(const nlohmann::json& b, const std::string& source, FarmConfig&
   }
   if (!b.is_object()) Bad(source, "'backend' must be \"orbvo\" or an object {\"type\": \"command\", \"command\": ...}");
   static const std::set<std::string> backend_keys = {"type", "command", "trajectory_format", "mask_margin",
-                                                     "time_scale"};
+                                                     "time_scale", "mask_files"};
   for (const auto& [key, value] : b.items()) {
     if (!backend_keys.count(key)) Bad(source, "unknown key 'backend." + key + "'");
   }
@@ -82,6 +82,7 @@ void ReadBackend(const nlohmann::json& b, const std::string& source, FarmConfig&
   if (b.contains("trajectory_format")) c.command.trajectory_format = Get<std::string>(b, "trajectory_format", source);
   if (b.contains("mask_margin")) c.command.mask_margin = GetInt(b, "mask_margin", source);
   if (b.contains("time_scale")) c.command.time_scale = Get<double>(b, "time_scale", source);
+  if (b.contains("mask_files")) c.command.mask_files = Get<bool>(b, "mask_files", source);
 }
 
 }  // namespace
@@ -186,6 +187,7 @@ nlohmann::json FarmConfig::ToJson() const {
     // Only when set: configs (and their hashes) from before the key stay what they were. It is
     // part of the hash because a SLAM with threads of its own may track differently unslept.
     if (command.time_scale != 1.0) j["backend"]["time_scale"] = command.time_scale;
+    if (command.mask_files) j["backend"]["mask_files"] = true;  // the same: only when set
   }
   return j;
 }

@@ -24,6 +24,11 @@ struct CommandBackendConfig {
   // The view's list stamps run this many times faster than the recording (mapped back when the
   // trajectory is read), so that a SLAM example that sleeps to the stamps does not wait.
   double time_scale = 1.0;
+  // The views hold the original images and a masks folder (<view>/masks/<image name>), for a SLAM
+  // that drops features on masks itself: a server (which has no {masks}) says so here; a command
+  // that names {masks} gets them without it.
+  bool mask_files = false;
+  bool MaskFiles() const { return mask_files || command.find("{masks}") != std::string::npos; }
 };
 
 struct FarmConfig {

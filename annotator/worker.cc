@@ -41,7 +41,7 @@ std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmCon
   options.view.cache_dir = worker.workdir + "/masked-m" + std::to_string(config.command.mask_margin);
   options.view.mask_margin = config.command.mask_margin;
   // A SLAM that takes masks gets them as files, and the original images.
-  options.view.mask_files = config.command.command.find("{masks}") != std::string::npos;
+  options.view.mask_files = config.command.MaskFiles();
   options.view.time_scale = config.command.time_scale;
   std::filesystem::create_directories(options.work_dir);
   if (config.backend == "server") return std::make_unique<ServerBackend>(options);

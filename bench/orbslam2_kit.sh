@@ -6,7 +6,10 @@
 #                             (undilated, mask_margin 0)
 #   DEST/maskfarm/fill.json   the plain rgbd_tum on views whose masked pixels are filled
 # Both with time_scale 30 (the examples sleep to the stamps) and the settings of each view's
-# calibration. Prints DEST. DEST: $MASKFARM_ORBSLAM2, or ~/.cache/maskfarm/orbslam2.
+# calibration. It also builds the server adapter (adapters/orbslam2, GPLv3) against that build,
+# into DEST/adapter-<hash of its sources>/, and writes
+#   DEST/maskfarm/server.json the adapter as the farm's server backend (masks as files, undilated)
+# Prints DEST. DEST: $MASKFARM_ORBSLAM2, or ~/.cache/maskfarm/orbslam2.
 # ORB-SLAM2 is GPLv3: it is built and run here, never copied into the project.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -35,4 +38,24 @@ for way in masks fill; do
 }
 JSON
 done
+# The adapter, built once per version of its sources (a clone's and another's may differ).
+sources=$(cat "$here/adapters/orbslam2/CMakeLists.txt" "$here/adapters/orbslam2/orbslam2_server.cc" | sha256sum | cut -c1-12)
+adapter="$dest/adapter-$sources"
+if [ ! -x "$adapter/orbslam2_server" ]; then
+  cmake -S "$here/adapters/orbslam2" -B "$adapter.partial" -DORB_SLAM2_ROOT="$dest" -DCMAKE_BUILD_TYPE=Release > "$dest/logs/adapter-$sources.log" 2>&1 &&
+    cmake --build "$adapter.partial" -j"$(nproc)" >> "$dest/logs/adapter-$sources.log" 2>&1 ||
+    { echo "orbslam2_kit: the adapter did not build: $dest/logs/adapter-$sources.log" >&2; exit 1; }
+  rm -rf "$adapter" && mv "$adapter.partial" "$adapter"
+fi
+cat > "$dest/maskfarm/server.json" <<JSON
+{
+  "backend": {
+    "type": "server",
+    "command": "$adapter/orbslam2_server $vocabulary auto rgbd",
+    "mask_files": true,
+    "mask_margin": 0
+  },
+  "run_timeout": 300
+}
+JSON
 echo "$dest"

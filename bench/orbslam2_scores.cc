@@ -1,8 +1,8 @@
-// Scores of temporal masks by an external SLAM run through maskfarm's own command backend, in
+// Scores of temporal masks by an external SLAM run through maskfarm's own command (or server) backend, in
 // the format of ../shared/refdata/orbslam2_scores/scores.jsonl (one line per sequence and mask,
 // three runs each): for every (sequence, mask) of a reference file, the sequence is rendered as
 // its name says (`<scenario>-<seed>`, as many frames as the mask: `maskfarm synth`), and the
-// config's command backend runs the mask `--runs` times (seeds 1..N), each run scored as the farm
+// config's command or server backend runs the mask `--runs` times (seeds 1..N), each run scored as the farm
 // scores runs. Used with the ORB-SLAM2 kit (bench/orbslam2_kit.sh) to make ORB-SLAM2 reference
 // scores and to compare two ways of masking (docs/orbslam2.md); `proxy_fidelity --against`
 // compares two such files.
@@ -14,6 +14,7 @@
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
 #include "slam_runner/command_backend.h"
+#include "slam_runner/server_backend.h"
 
 #include <nlohmann/json.hpp>
 
@@ -105,7 +106,7 @@ CommandBackendOptions BackendOptions(const FarmConfig& config, const std::string
   options.work_dir = work + "/runs";
   options.view.cache_dir = work + "/masked-m" + std::to_string(config.command.mask_margin);
   options.view.mask_margin = config.command.mask_margin;
-  options.view.mask_files = config.command.command.find("{masks}") != std::string::npos;
+  options.view.mask_files = config.command.MaskFiles();
   options.view.time_scale = config.command.time_scale;
   fs::create_directories(options.work_dir);
   return options;
@@ -117,7 +118,9 @@ int main(int argc, char** argv) {
   try {
     const Arguments a = Parse(std::vector<std::string>(argv + 1, argv + argc));
     const FarmConfig config = FarmConfig::FromFile(a.config);
-    if (config.backend != "command") throw std::invalid_argument(a.config + ": needs a command backend");
+    if (config.backend != "command" && config.backend != "server") {
+      throw std::invalid_argument(a.config + ": needs a command or server backend");
+    }
     std::vector<Item> items = ReadItems(a);
     std::map<std::string, Sequence> sequences;
     std::map<std::string, Trajectory> groundtruth;
@@ -134,14 +137,19 @@ int main(int argc, char** argv) {
       workers.emplace_back([&, w] {
         // A backend per sequence: its cache of masked images is keyed by frame names, which
         // sequences share.
-        std::map<std::string, std::unique_ptr<CommandBackend>> backends;
+        std::map<std::string, std::unique_ptr<SlamBackend>> backends;
         for (size_t i; (i = next++) < items.size();) {
           Item& item = items[i];
           const Sequence& sequence = sequences.at(item.sequence);
           auto& backend = backends[item.sequence];
           if (!backend) {
-            backend = std::make_unique<CommandBackend>(
-                BackendOptions(config, a.work + "/worker-" + std::to_string(w) + "/" + item.sequence));
+            const CommandBackendOptions options =
+                BackendOptions(config, a.work + "/worker-" + std::to_string(w) + "/" + item.sequence);
+            if (config.backend == "server") {
+              backend = std::make_unique<ServerBackend>(options);
+            } else {
+              backend = std::make_unique<CommandBackend>(options);
+            }
           }
           TemporalMask mask(sequence.Frames(), 1);
           SetColumnFromText(mask, 0, item.mask);

@@ -25,7 +25,8 @@ add_executable(maskfarm_tests
   file_digests_test.cc
   external_slam_test.cc
   euroc_test.cc
-  user_data_test.cc)
+  user_data_test.cc
+  orbslam2_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner maskfarm_annotator Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json
@@ -33,7 +34,8 @@ target_link_libraries(maskfarm_tests PRIVATE
 target_compile_definitions(maskfarm_tests PRIVATE
   MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MASKFARM_TEST_DATA_DIR="${CMAKE_BINARY_DIR}/test-data")
+  MASKFARM_TEST_DATA_DIR="${CMAKE_BINARY_DIR}/test-data"
+  MASKFARM_ORBSLAM2_KIT_FILE="${CMAKE_BINARY_DIR}/orbslam2-kit.txt")
 add_dependencies(maskfarm_tests maskfarm)
 add_test(NAME synthetic_test_data
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_test_data.sh $<TARGET_FILE:maskfarm>
@@ -42,7 +44,19 @@ set_tests_properties(synthetic_test_data PROPERTIES FIXTURES_SETUP synthetic_dat
 # --warn NoTests: a test name that matches nothing (CTest splits names at ";") fails instead of
 # passing silently.
 # A test that prints the marker of tests/skip.h is reported as skipped, not passed.
-catch_discover_tests(maskfarm_tests EXTRA_ARGS --warn NoTests PROPERTIES FIXTURES_REQUIRED synthetic_data
-                     SKIP_REGULAR_EXPRESSION "maskfarm test skipped:")
+catch_discover_tests(maskfarm_tests TEST_SPEC "~[orbslam2]" EXTRA_ARGS --warn NoTests
+                     PROPERTIES FIXTURES_REQUIRED synthetic_data SKIP_REGULAR_EXPRESSION "maskfarm test skipped:")
+# Real ORB-SLAM2 (tests/orbslam2_test.cc): built from ../shared/orbslam2 into the cache outside the
+# clone when the cache lacks it (about 10 minutes, once per machine), with the server adapter;
+# bench/orbslam2_kit.sh prints where, into orbslam2-kit.txt. Without the kit the file stays empty
+# and the tests say they are skipped (under CI=true they fail).
+add_test(NAME orbslam2_kit
+  COMMAND bash -c "rm -f '${CMAKE_BINARY_DIR}/orbslam2-kit.txt'; if [ -f '${PROJECT_SOURCE_DIR}/../shared/orbslam2/build.sh' ]; then bash '${PROJECT_SOURCE_DIR}/bench/orbslam2_kit.sh' > '${CMAKE_BINARY_DIR}/orbslam2-kit.txt'; else echo 'orbslam2_kit: no ../shared/orbslam2 here'; fi")
+set_tests_properties(orbslam2_kit PROPERTIES FIXTURES_SETUP orbslam2 TIMEOUT 2400)
+# (Registered by hand: a second catch_discover_tests of one target overwrites the first's list.)
+add_test(NAME orbslam2_labels_through_command_and_server
+  COMMAND maskfarm_tests "[orbslam2]" --warn NoTests)
+set_tests_properties(orbslam2_labels_through_command_and_server
+  PROPERTIES FIXTURES_REQUIRED "synthetic_data;orbslam2" SKIP_REGULAR_EXPRESSION "maskfarm test skipped:" TIMEOUT 1200)
 add_test(NAME demo_gate_fails_on_a_missing_scene
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_demo_report_test.sh ${PROJECT_SOURCE_DIR}/scripts/check_demo_report.sh)

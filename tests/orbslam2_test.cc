@@ -1,0 +1,92 @@
+// Real ORB-SLAM2 in the farm: built from ../shared/orbslam2 by the orbslam2_kit fixture
+// (bench/orbslam2_kit.sh, into the cache outside the clone), with the server adapter
+// (adapters/orbslam2). One test case, so that nothing here runs two ORB-SLAM2 jobs at once.
+#include "annotator/planned_run.h"
+#include "core/statistics.h"
+#include "db/database.h"
+#include "farm_fixture.h"
+#include "run_command.h"
+#include "skip.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace maskfarm;
+using namespace maskfarm_test;
+
+namespace {
+
+std::string KitDestination() {
+  std::ifstream in(MASKFARM_ORBSLAM2_KIT_FILE);
+  std::string dest;
+  std::getline(in, dest);
+  return dest;
+}
+
+// The kit's backend config (masks.json: rgbd_tum taking {masks}; server.json: the adapter) with
+// a small annotation around it.
+std::string FarmConfigWith(const std::string& backend_file) {
+  std::ifstream in(backend_file);
+  nlohmann::json config = nlohmann::json::parse(in);
+  config.update(nlohmann::json{{"samples", 4}, {"runs", 2}, {"k0", 10}, {"k1", 10}, {"refine_budget", 4},
+                               {"seed", 1}});
+  return config.dump();
+}
+
+// Median score of every run of an item, over the baseline and held-out runs.
+std::map<std::string, double> MedianScores(const std::string& db) {
+  std::map<std::string, std::vector<double>> scores;
+  for (const RunRecord& r : Database(db, Database::Mode::kReadOnly).Runs("late-mover-near")) {
+    if (r.kind == RunKind::kBaseline || r.kind == RunKind::kHeldOut) scores[r.item].push_back(r.score);
+  }
+  std::map<std::string, double> medians;
+  for (auto& [item, values] : scores) medians[item] = Median(values);
+  return medians;
+}
+
+}  // namespace
+
+TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command backend, and the server adapter scores as it does",
+          "[orbslam2]") {
+  const std::string dest = KitDestination();
+  if (dest.empty()) {
+    MASKFARM_SKIP("no ORB-SLAM2 kit (../shared/orbslam2) to build from");
+    return;
+  }
+  const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_test";
+  fs::remove_all(root);
+  fs::create_directories(root / "dataset");
+  synth::ScenarioOptions scene;
+  scene.name = "late-mover-near";
+  scene.seed = 9191;
+  scene.frames = 60;
+  RenderOnce(scene, root / "dataset" / "late-mover-near");
+
+  std::map<std::string, std::map<std::string, double>> medians;
+  for (const char* way : {"masks", "server"}) {
+    std::ofstream(root / (std::string(way) + ".json")) << FarmConfigWith(dest + "/maskfarm/" + way + ".json");
+    const std::string db = (root / (std::string(way) + ".sqlite")).string();
+    const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
+                                        (root / (std::string(way) + ".json")).string() + " --jobs 2 --quiet");
+    INFO(way << ": " << r.out);
+    REQUIRE(r.exit_code == 0);
+    const Database d(db, Database::Mode::kReadOnly);
+    REQUIRE(d.FindSequence("late-mover-near")->stage == SequenceStage::kLabelled);
+    REQUIRE(d.FindLabel("late-mover-near"));
+    int tracked_runs = 0;
+    for (const RunRecord& run : d.Runs("late-mover-near")) tracked_runs += run.tracked > 0;
+    REQUIRE(tracked_runs > 0);  // ORB-SLAM2 ran and tracked
+    medians[way] = MedianScores(db);
+  }
+  // The same SLAM two ways: never and always mask (baseline and held-out seeds, 4 runs each) score
+  // alike. ORB-SLAM2's own runs of one mask spread by 0.01-0.05 (its threads are not
+  // deterministic), hence the tolerance.
+  for (const char* item : {kNoMaskItem, kFullMaskItem}) {
+    INFO(item << ": command " << medians["masks"][item] << ", server " << medians["server"][item]);
+    REQUIRE(std::abs(medians["masks"][item] - medians["server"][item]) <= 0.05);
+  }
+}
