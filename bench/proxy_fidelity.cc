@@ -14,6 +14,10 @@
 // [--margin N] (its feature cache) [--seed N], then [maskfarm binary] [scores.jsonl].
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
+// --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
+// half, the others the tuning half; both halves are reported apart (bench/orbslam2_references.sh).
+// Each sequence's line also gives the reference's run-vs-run rho (its runs 1, 2, 3 ranked against
+// one another, min-max over the pairs): the ceiling no stand-in can beat.
 #include "annotator/run_scoring.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -28,6 +32,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
+#include <sstream>
+#include <set>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -57,6 +64,7 @@ class RunFigures {
 struct MaskScores {
   std::string name, mask;
   RunMedians orbslam2, orbvo;
+  std::vector<double> orbslam2_runs;  // each run's USM, in the file's order
 };
 
 // The median figures of every (sequence, mask) of a scores file (the shared format).
@@ -68,11 +76,13 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::string& pat
     if (line.empty()) continue;
     const auto j = nlohmann::json::parse(line);
     RunFigures runs;
+    std::vector<double> usms;
     for (const auto& run : j.at("runs")) {
       runs.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
                run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
+      usms.push_back(run.at("usm").get<double>());
     }
-    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}});
+    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}, usms});
   }
   return sequences;
 }
@@ -105,9 +115,7 @@ std::vector<double> Ranks(const std::vector<double>& values) {
   return ranks;
 }
 
-double Spearman(const std::vector<MaskScores>& masks) {
-  std::vector<double> a, b;
-  for (const auto& m : masks) a.push_back(m.orbslam2.usm), b.push_back(m.orbvo.usm);
+double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
   const std::vector<double> ra = Ranks(a), rb = Ranks(b);
   const double n = static_cast<double>(ra.size()), mean = (n - 1) / 2;
   double sab = 0, saa = 0, sbb = 0;
@@ -115,6 +123,30 @@ double Spearman(const std::vector<MaskScores>& masks) {
     sab += (ra[i] - mean) * (rb[i] - mean), saa += (ra[i] - mean) * (ra[i] - mean), sbb += (rb[i] - mean) * (rb[i] - mean);
   }
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+double Spearman(const std::vector<MaskScores>& masks) {
+  std::vector<double> a, b;
+  for (const auto& m : masks) a.push_back(m.orbslam2.usm), b.push_back(m.orbvo.usm);
+  return Spearman(a, b);
+}
+
+// The reference against itself: rho between its run i and run j over the masks, min and max over
+// the pairs (nothing when it has fewer than two runs of every mask).
+std::optional<std::pair<double, double>> RunVsRun(const std::vector<MaskScores>& masks) {
+  size_t runs = masks.front().orbslam2_runs.size();
+  for (const auto& m : masks) runs = std::min(runs, m.orbslam2_runs.size());
+  if (runs < 2) return std::nullopt;
+  std::pair<double, double> range{1.0, -1.0};
+  for (size_t i = 0; i < runs; ++i) {
+    for (size_t j = i + 1; j < runs; ++j) {
+      std::vector<double> a, b;
+      for (const auto& m : masks) a.push_back(m.orbslam2_runs[i]), b.push_back(m.orbslam2_runs[j]);
+      const double rho = Spearman(a, b);
+      range = {std::min(range.first, rho), std::max(range.second, rho)};
+    }
+  }
+  return range;
 }
 
 long Masked(const std::string& mask) { return std::count(mask.begin(), mask.end(), '1'); }
@@ -165,20 +197,30 @@ void PrintMasks(const std::vector<MaskScores>& masks) {
 }
 
 // One sequence's line (and its masks): rho, regret, never / always / oracle of both.
-void Report(const std::string& name, const std::vector<MaskScores>& masks, bool print_masks, std::vector<double>& rhos,
-            double& worst_regret) {
+struct Fidelity {
+  std::vector<double> rhos;
+  double worst_regret = 0;
+  void Add(double rho, double regret) { rhos.push_back(rho), worst_regret = std::max(worst_regret, regret); }
+};
+
+void Report(const std::string& name, const std::vector<MaskScores>& masks, bool print_masks, Fidelity& fidelity) {
   std::map<std::string, const MaskScores*> named;
   for (const auto& m : masks) named[m.name] = &m;
   const double rho = Spearman(masks), regret = Regret(masks);
-  rhos.push_back(rho);
-  worst_regret = std::max(worst_regret, regret);
+  fidelity.Add(rho, regret);
   auto both = [&](const char* key) {
     char text[64];
     std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
     return std::string(text);
   };
-  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s\n", name.c_str(),
-              rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str());
+  std::string ceiling;
+  if (const auto range = RunVsRun(masks)) {
+    char text[64];
+    std::snprintf(text, sizeof text, "; run-vs-run rho %.2f-%.2f", range->first, range->second);
+    ceiling = text;
+  }
+  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s\n", name.c_str(),
+              rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str(), ceiling.c_str());
   if (print_masks) PrintMasks(masks);
 }
 
@@ -190,6 +232,7 @@ int main(int argc, char** argv) {
   bool print_masks = false;
   uint64_t first_seed = 1;
   std::string against;  // a second scores file, compared with the first instead of orbvo
+  std::set<std::string> validation_seeds;  // --validation: the sequences of these scene seeds
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
   using Setter = std::function<void(const std::string&)>;
@@ -213,7 +256,11 @@ int main(int argc, char** argv) {
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }},
-      {"--against", [&](const std::string& v) { against = v; }}};
+      {"--against", [&](const std::string& v) { against = v; }},
+      {"--validation", [&](const std::string& v) {
+         std::stringstream in(v);
+         for (std::string seed; std::getline(in, seed, ',');) validation_seeds.insert(seed);
+       }}};
   while (!args.empty()) {
     if (args[0] == "--masks") {
       print_masks = true;
@@ -244,8 +291,10 @@ int main(int argc, char** argv) {
                                                         {"late-mover-102", "22fab63ae613cb28"},
                                                         {"static-dominant-103", "bf5be24e27687036"}};
   const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity";
-  std::vector<double> rhos;
-  double worst_regret = 0;
+  Fidelity all, tuning, validation;
+  const auto half = [&](const std::string& name) -> Fidelity& {
+    return validation_seeds.count(name.substr(name.rfind('-') + 1)) ? validation : tuning;
+  };
   std::printf("proxy_fidelity, orbvo lost rule %s, local map of %d keyframes, seeds %llu-%llu per mask:\n",
               LostRuleName(options.lost).c_str(), options.local_keyframes,
               static_cast<unsigned long long>(first_seed), static_cast<unsigned long long>(first_seed + 2));
@@ -256,7 +305,8 @@ int main(int argc, char** argv) {
           if (o.name == m.name) m.orbvo = o.orbslam2;
         }
       }
-      Report(name, masks, print_masks, rhos, worst_regret);
+      Report(name, masks, print_masks, all);
+      half(name).Add(all.rhos.back(), Regret(masks));
       continue;
     }
     const fs::path path = dir / name;
@@ -276,9 +326,17 @@ int main(int argc, char** argv) {
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
     for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
-    Report(name, masks, print_masks, rhos, worst_regret);
+    Report(name, masks, print_masks, all);
+    half(name).Add(all.rhos.back(), Regret(masks));
   }
-  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(rhos),
-              worst_regret);
+  if (!validation_seeds.empty()) {
+    for (const auto& [what, f] : {std::pair<const char*, const Fidelity*>{"tuning", &tuning}, {"validation", &validation}}) {
+      if (f->rhos.empty()) continue;
+      std::printf("proxy_fidelity: %s half (%zu sequences): median rho %.3f, worst regret %.3f\n", what, f->rhos.size(),
+                  Median(f->rhos), f->worst_regret);
+    }
+  }
+  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(all.rhos),
+              all.worst_regret);
   return 0;
 }

@@ -64,6 +64,29 @@ TEST_CASE("layout: each module includes only the modules the README allows", "[l
   }
 }
 
+TEST_CASE("layout: the GPL adapters are never part of maskfarm's build", "[layout]") {
+  // adapters/orbslam2 links ORB-SLAM2 (GPLv3): a project of its own, never added to maskfarm's
+  // CMake tree, and no maskfarm source includes from it.
+  std::ifstream root(fs::path(MASKFARM_SOURCE_DIR) / "CMakeLists.txt");
+  const std::string text((std::istreambuf_iterator<char>(root)), std::istreambuf_iterator<char>());
+  REQUIRE(text.find("adapters") == std::string::npos);
+  for (const auto& entry : fs::recursive_directory_iterator(MASKFARM_SOURCE_DIR)) {
+    const std::string path = entry.path().string();
+    if (!entry.is_regular_file() || path.find("/adapters/") != std::string::npos || path.find("/build") != std::string::npos ||
+        path.find("/.git/") != std::string::npos) {
+      continue;
+    }
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".cc" && ext != ".h") continue;
+    std::ifstream in(entry.path());
+    for (std::string line; std::getline(in, line);) {
+      INFO(path << ": " << line);
+      CHECK((line.rfind("#include", 0) != 0 || line.find("adapters/") == std::string::npos));
+    }
+  }
+  REQUIRE(fs::exists(fs::path(MASKFARM_SOURCE_DIR) / "adapters" / "orbslam2" / "COPYING"));
+}
+
 TEST_CASE("layout: every module folder is in the table, and no annotator or orbvo file exceeds 400 lines",
           "[layout]") {
   for (const auto& entry : fs::directory_iterator(MASKFARM_SOURCE_DIR)) {
