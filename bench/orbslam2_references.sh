@@ -6,8 +6,9 @@
 # tuning half, 304-305 the validation half that no tuning decision may look at
 # (build/bench/proxy_fidelity --validation ... reports the halves apart).
 #   bench/orbslam2_references.sh OUT_DIR [JOBS]
-# Writes OUT_DIR/masks.jsonl (the masks) and OUT_DIR/scores.jsonl. two-class is left out: the
-# format holds one class.
+# Writes OUT_DIR/masks.jsonl (the masks) and OUT_DIR/scores.jsonl; stopped, it resumes where it
+# was when run again (OUT_DIR/scores.jsonl.partial holds every mask done). About 1,425 runs: an
+# hour on 2 cores. two-class is left out: the format holds one class.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=$1 jobs=${2:-2}

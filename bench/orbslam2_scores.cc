@@ -122,6 +122,28 @@ int main(int argc, char** argv) {
       throw std::invalid_argument(a.config + ": needs a command or server backend");
     }
     std::vector<Item> items = ReadItems(a);
+    // Resumable: each finished mask is appended to OUT.partial at once; a run that is stopped
+    // and started again does only the masks that file lacks. OUT is written whole at the end.
+    const std::string partial_path = a.out + ".partial";
+    std::map<std::pair<std::string, std::string>, nlohmann::json> finished_before;
+    {
+      std::ifstream in(partial_path);
+      for (std::string line; std::getline(in, line);) {
+        if (line.empty()) continue;
+        const auto j = nlohmann::json::parse(line, nullptr, false);
+        if (!j.is_discarded() && j.contains("runs")) finished_before[{j.at("sequence"), j.at("mask_name")}] = j.at("runs");
+      }
+    }
+    std::vector<size_t> todo;
+    for (size_t i = 0; i < items.size(); ++i) {
+      const auto it = finished_before.find({items[i].sequence, items[i].mask_name});
+      if (it != finished_before.end()) {
+        items[i].runs = it->second;
+      } else {
+        todo.push_back(i);
+      }
+    }
+    std::ofstream partial(partial_path, std::ios::app);
     std::map<std::string, Sequence> sequences;
     std::map<std::string, Trajectory> groundtruth;
     for (const Item& item : items) {
@@ -138,8 +160,8 @@ int main(int argc, char** argv) {
         // A backend per sequence: its cache of masked images is keyed by frame names, which
         // sequences share.
         std::map<std::string, std::unique_ptr<SlamBackend>> backends;
-        for (size_t i; (i = next++) < items.size();) {
-          Item& item = items[i];
+        for (size_t t; (t = next++) < todo.size();) {
+          Item& item = items[todo[t]];
           const Sequence& sequence = sequences.at(item.sequence);
           auto& backend = backends[item.sequence];
           if (!backend) {
@@ -166,8 +188,11 @@ int main(int argc, char** argv) {
           const size_t finished = ++done;
           const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           std::lock_guard<std::mutex> lock(print);
-          std::fprintf(stderr, "orbslam2_scores: %zu/%zu masks, %.2f masks/s, ETA %.0f s\n", finished, items.size(),
-                       finished / seconds, (items.size() - finished) * seconds / finished);
+          partial << nlohmann::json{{"sequence", item.sequence}, {"mask_name", item.mask_name}, {"mask", item.mask},
+                                    {"runs", item.runs}}.dump()
+                  << std::endl;
+          std::fprintf(stderr, "orbslam2_scores: %zu/%zu masks, %.2f masks/s, ETA %.0f s\n", finished, todo.size(),
+                       finished / seconds, (todo.size() - finished) * seconds / finished);
         }
       });
     }
@@ -180,6 +205,8 @@ int main(int argc, char** argv) {
           << "\n";
     }
     if (!out) throw std::runtime_error(a.out + ": cannot write");
+    partial.close();
+    fs::remove(partial_path);
     std::fprintf(stderr, "orbslam2_scores: %zu masks x %d runs in %s\n", items.size(), a.runs, a.out.c_str());
     return 0;
   } catch (const std::exception& e) {
