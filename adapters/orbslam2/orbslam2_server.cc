@@ -20,6 +20,7 @@
 #include <System.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <future>
 #include <iostream>
@@ -168,8 +169,7 @@ class Server {
         slam_->SaveTrajectoryTUM(run.output);
       }
     } catch (const std::exception& e) {
-      Reset();  // the next run starts from nothing, whatever this one left
-      throw std::runtime_error(std::string(e.what()) + " (at " + at + ")");
+      throw std::runtime_error(std::string(e.what()) + " (at " + at + ")");  // and the server ends: main
     }
     Reset();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
       // keyframes behind, which is how a run ends here with a mutex "Invalid argument"): the
       // next run gets a new server, as a new process would be.
       std::cout << "maskfarm failed " << e.what() << std::endl;
-      return 1;
+      std::_Exit(1);  // no Shutdown(): it could wait for threads of a broken system forever
     }
   }
   return 0;
