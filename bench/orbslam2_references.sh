@@ -17,8 +17,10 @@ mkdir -p "$out/render"
 dest=$(bash "$here/bench/orbslam2_kit.sh")
 frames=120
 : > "$out/masks.jsonl"
-for scenario in inversion static-dominant late-mover late-mover-near static-start; do
-  for seed in 301 302 303 304 305; do
+# Seeds outer, halves alternating: a run stopped early has whole seeds of every scenario, of both
+# halves.
+for seed in 301 304 302 305 303; do
+  for scenario in inversion static-dominant late-mover late-mover-near static-start; do
     name="$scenario-$seed"
     dir="$out/render/$name"
     [ -f "$dir/synth.json" ] || "$maskfarm" synth --scenario "$scenario" --seed "$seed" --frames "$frames" --force --out "$dir" 2>/dev/null
