@@ -5,7 +5,6 @@
 #include "annotator/run_scoring.h"
 #include "core/content_hash.h"
 #include "dataset/frame_image.h"
-#include "dataset/semantic_masks.h"
 #include "dataset/stereo_rectification.h"
 #include "orbvo/feature_cache.h"
 
@@ -43,14 +42,15 @@ void CheckForConfig(const Sequence& s, const FarmConfig& config) {
 
 namespace {
 
-// Decodes every image and mask once (in parallel): a corrupt file stops the job before it starts.
+// Decodes every image once (in parallel): a corrupt file stops the job before it starts. The
+// masks are not decoded again: every job reaches here through maskfarm check (ChooseSequences),
+// which decoded each of them.
 void CheckImages(const Sequence& s) {
   tbb::parallel_for(0, s.Frames(), [&](int f) {
     const auto& frame = s.frames[static_cast<size_t>(f)];
     for (const std::string* path : {&frame.image, &frame.depth, &frame.right}) {
       if (!path->empty()) ReadFrameImage(*path, cv::IMREAD_UNCHANGED, s.calibration);
     }
-    for (int c = 0; c < s.Classes(); ++c) LoadClassMask(s, f, c);
   });
 }
 

@@ -37,8 +37,8 @@ void CheckForConfig(const Sequence& sequence, const FarmConfig& config);
 
 // Checks the sequence against the config (CheckForConfig), builds the feature
 // cache into `cache_dir` (unless it is there) when the backend is orbvo (which decodes every
-// image), or decodes every image and mask otherwise. Throws std::runtime_error naming the file
-// and the problem.
+// image), or decodes every image otherwise (the masks were decoded by maskfarm check, which every
+// job runs first). Throws std::runtime_error naming the file and the problem.
 PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std::string& cache_dir,
                          bool progress);
 

@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -203,11 +204,13 @@ struct Fidelity {
   void Add(double rho, double regret) { rhos.push_back(rho), worst_regret = std::max(worst_regret, regret); }
 };
 
-void Report(const std::string& name, const std::vector<MaskScores>& masks, bool print_masks, Fidelity& fidelity) {
+// Adds the sequence's rho and regret to each of `into` (all sequences, and its half).
+void Report(const std::string& name, const std::vector<MaskScores>& masks, bool print_masks,
+            std::initializer_list<Fidelity*> into) {
   std::map<std::string, const MaskScores*> named;
   for (const auto& m : masks) named[m.name] = &m;
   const double rho = Spearman(masks), regret = Regret(masks);
-  fidelity.Add(rho, regret);
+  for (Fidelity* fidelity : into) fidelity->Add(rho, regret);
   auto both = [&](const char* key) {
     char text[64];
     std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
@@ -305,8 +308,7 @@ int main(int argc, char** argv) {
           if (o.name == m.name) m.orbvo = o.orbslam2;
         }
       }
-      Report(name, masks, print_masks, all);
-      half(name).Add(all.rhos.back(), Regret(masks));
+      Report(name, masks, print_masks, {&all, &half(name)});
       continue;
     }
     const fs::path path = dir / name;
@@ -326,8 +328,7 @@ int main(int argc, char** argv) {
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
     for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
-    Report(name, masks, print_masks, all);
-    half(name).Add(all.rhos.back(), Regret(masks));
+    Report(name, masks, print_masks, {&all, &half(name)});
   }
   if (!validation_seeds.empty()) {
     for (const auto& [what, f] : {std::pair<const char*, const Fidelity*>{"tuning", &tuning}, {"validation", &validation}}) {

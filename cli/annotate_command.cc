@@ -2,6 +2,7 @@
 #include "annotator/shard_job.h"
 #include "cli/command_line.h"
 #include "core/usable_cpus.h"
+#include "dataset/sequence_check.h"
 
 #include <iostream>
 #include <sstream>
@@ -53,9 +54,6 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("sequences", po::value<std::string>(), "only these sequences, comma-separated")
       ("redo", po::value<std::string>(), "annotate these sequences again from scratch, comma-separated")
       ("cache", po::value<std::string>(), "folder of the feature caches (default: beside the database)")
-      ("min-gt-coverage", po::value<double>()->default_value(CheckOptions().min_groundtruth_coverage),
-       "a sequence whose ground truth covers a smaller share of its frames is skipped (maskfarm check)")
-      ("allow-dropped-frames", "annotate a sequence whose list has frames with no depth near them (the export maps rows to list lines)")
       ("no-runs", "advance the stages as far as the recorded runs allow; run no SLAM")
       ("step-seconds", po::value<double>()->default_value(0),
        "with --no-runs: still do a round of runs that takes at most this long here (by the recorded runs' median duration)")
@@ -64,6 +62,7 @@ int AnnotateCommand(const std::vector<std::string>& args) {
       ("shard", po::value<std::string>(), "I/N: do only shard I of the pending runs, into --db (needs --from)")
       ("from", po::value<std::string>(), "with --shard: the main database to read the plan from")
       ("quiet", "no progress on stderr");
+  AddCheckOptions(options);  // a sequence they make unusable is skipped
   po::positional_options_description positional;
   positional.add("dataset", 1);
   return RunCommand("annotate",
@@ -87,8 +86,7 @@ int AnnotateCommand(const std::vector<std::string>& args) {
                         for (const auto& s : SplitNames("redo", v["redo"].as<std::string>())) a.redo.insert(s);
                       }
                       a.progress = !v.count("quiet");
-                      a.check.min_groundtruth_coverage = v["min-gt-coverage"].as<double>();
-                      a.check.allow_dropped_frames = v.count("allow-dropped-frames") > 0;
+                      a.check = CheckOptionsFrom(v);
                       if (v.count("cache")) a.cache_dir = v["cache"].as<std::string>();
                       a.no_runs = v.count("no-runs") > 0;
                       a.step_seconds = v["step-seconds"].as<double>();

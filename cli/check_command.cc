@@ -12,22 +12,13 @@ int CheckCommand(const std::vector<std::string>& args) {
   options.add_options()
       ("dataset", po::value<std::string>()->required(), "dataset folder (or one sequence)")
       ("sequences", po::value<std::string>(), "only these sequences, comma-separated")
-      ("min-gt-coverage", po::value<double>()->default_value(CheckOptions().min_groundtruth_coverage),
-       "share of the frames the ground truth must cover (within 0.02 s)")
-      ("allow-dropped-frames", "frames left out of the list (no depth near them) are a warning, not a problem")
       ("json", "one JSON document on stdout instead of the report");
+  AddCheckOptions(options);
   po::positional_options_description positional;
   positional.add("dataset", 1);
   return RunCommand("check", "DATASET [--sequences a,b] [--json]", options, args,
                     [](const po::variables_map& v) {
-                      CheckOptions check;
-                      check.min_groundtruth_coverage = v["min-gt-coverage"].as<double>();
-                      check.allow_dropped_frames = v.count("allow-dropped-frames") > 0;
-                      try {
-                        check.Check();
-                      } catch (const std::invalid_argument& e) {
-                        throw po::error(std::string("--min-gt-coverage: ") + e.what());
-                      }
+                      const CheckOptions check = CheckOptionsFrom(v);
                       std::vector<std::string> names;
                       if (v.count("sequences")) names = SplitNames("sequences", v["sequences"].as<std::string>());
                       const DatasetScan scan = ScanDataset(v["dataset"].as<std::string>());

@@ -1,6 +1,7 @@
 #include "cli/command_line.h"
 
 #include "core/usage_error.h"
+#include "dataset/sequence_check.h"
 
 #include <iostream>
 #include <sstream>
@@ -56,6 +57,26 @@ std::vector<std::string> SplitNames(const std::string& option, const std::string
   }
   if (parts.empty()) throw po::error("--" + option + " '" + text + "' names no sequence");
   return parts;
+}
+
+void AddCheckOptions(po::options_description& options) {
+  options.add_options()
+      ("min-gt-coverage", po::value<double>()->default_value(CheckOptions().min_groundtruth_coverage),
+       "a sequence whose ground truth is within 0.02 s of a smaller share of its frames is unusable")
+      ("allow-dropped-frames",
+       "frames left out of the list (no depth near them) are a warning, not a problem (the export maps rows to list lines)");
+}
+
+CheckOptions CheckOptionsFrom(const po::variables_map& values) {
+  CheckOptions check;
+  check.min_groundtruth_coverage = values["min-gt-coverage"].as<double>();
+  check.allow_dropped_frames = values.count("allow-dropped-frames") > 0;
+  try {
+    check.Check();
+  } catch (const std::invalid_argument& e) {
+    throw po::error(std::string("--min-gt-coverage: ") + e.what());
+  }
+  return check;
 }
 
 int RunCommand(const std::string& name, const std::string& synopsis,

@@ -13,6 +13,8 @@
 
 namespace maskfarm {
 
+struct CheckOptions;  // dataset/sequence_check.h
+
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
@@ -50,6 +52,11 @@ auto ParseOption(const boost::program_options::variables_map& values, const std:
     throw boost::program_options::error("--" + name + ": " + e.what());
   }
 }
+
+// The options of what makes a sequence usable (maskfarm check's rules), shared by `check` and
+// `annotate`; CheckOptionsFrom throws a usage error for a value the rules refuse.
+void AddCheckOptions(boost::program_options::options_description& options);
+CheckOptions CheckOptionsFrom(const boost::program_options::variables_map& values);
 
 // Command implementations.
 int CheckCommand(const std::vector<std::string>& args);

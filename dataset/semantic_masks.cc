@@ -19,8 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool IsHidden(const fs::path& path) { return path.filename().string().rfind('.', 0) == 0; }
-
 // The files of a mask folder against the frames' stems: which frame each names (by stem.png).
 MaskFolder ScanMaskFolder(const fs::path& folder, const std::vector<std::string>& stems,
                           std::vector<std::string>& files) {

@@ -48,8 +48,7 @@ std::string FrameList(const Sequence& s) {
 // mask that cannot be read is a problem.
 void CheckMasks(const Sequence& s, SequenceCheck& check) {
   const int frames = s.Frames(), classes = s.Classes();
-  std::vector<int> present(static_cast<size_t>(frames * classes), 0);
-  std::vector<double> area(present.size(), 0.0);
+  std::vector<double> area(static_cast<size_t>(frames * classes), 0.0);  // 0: absent
   std::mutex mutex;
   std::string error;
   tbb::parallel_for(0, frames, [&](int f) {
@@ -59,7 +58,6 @@ void CheckMasks(const Sequence& s, SequenceCheck& check) {
         if (mask.empty()) continue;
         const size_t i = static_cast<size_t>(f * classes + c);
         area[i] = static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
-        present[i] = area[i] > 0;
       } catch (const std::exception& e) {
         const std::lock_guard<std::mutex> lock(mutex);
         if (error.empty()) error = e.what();
@@ -77,7 +75,7 @@ void CheckMasks(const Sequence& s, SequenceCheck& check) {
       cls.frames_with_file += s.mask_source == MaskSource::kClassFiles
                                   ? !s.mask_files[static_cast<size_t>(c)][file].empty()
                                   : !s.label_files[file].empty();
-      cls.frames_present += present[i];
+      cls.frames_present += area[i] > 0;
       total += area[i];
     }
     if (cls.frames_present > 0) cls.mean_area = total / cls.frames_present;

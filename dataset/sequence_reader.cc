@@ -38,6 +38,8 @@ Sequence ReadSequence(const std::string& directory) {
   throw std::runtime_error(directory + ": unknown layout");
 }
 
+bool IsHidden(const fs::path& path) { return path.filename().string().rfind('.', 0) == 0; }
+
 namespace {
 
 bool IsSequence(const fs::path& dir) {
@@ -48,8 +50,6 @@ bool IsSequence(const fs::path& dir) {
     return false;
   }
 }
-
-bool IsHidden(const fs::path& path) { return path.filename().string().rfind('.', 0) == 0; }
 
 // The folders in `dir`: real ones first, then links, each by name, so that a folder reached
 // both ways is found under its real name, the same on every file system.

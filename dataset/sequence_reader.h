@@ -3,6 +3,7 @@
 
 #include "dataset/sequence.h"
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ Trajectory ReadGroundTruth(const Sequence& sequence);
 Sequence ReadTumSequence(const std::string& directory, SequenceLayout layout);
 Sequence ReadKittiSequence(const std::string& directory);
 Sequence ReadEurocSequence(const std::string& directory);
+
+// A hidden file or folder (".name", as .ipynb_checkpoints): never a sequence, a class or a mask.
+bool IsHidden(const std::filesystem::path& path);
 
 // Semantic masks beside the frames (masks/<class>/<stem>.png or labels/ with classes.json); fills
 // classes, mask_source, mask_files / label_files, frames_without_masks. `stems` are the frames'

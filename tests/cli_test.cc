@@ -62,7 +62,8 @@ TEST_CASE("maskfarm help CMD, and every usage error exits 2", "[cli]") {
   for (const std::string& wrong :
        {"annotate " + data + " --db " + db + " --jobs -1", "annotate " + data + " --db " + db + " --from " + db + " --shard 4/4",
         "export --db " + db + " --out /tmp/x --format parquet", "slam --sequence " + data + "/late-mover --out /tmp/x --mode lidar",
-        "annotate " + data + " --db " + db + " --sequences nothere", "annotate " + data + " --db " + db + " --redo ,"}) {
+        "annotate " + data + " --db " + db + " --sequences nothere", "annotate " + data + " --db " + db + " --redo ,",
+        "annotate " + data + " --db " + db + " --min-gt-coverage 2", "check " + data + " --min-gt-coverage -1"}) {
     const Result r = Run(wrong);
     INFO(wrong << "\n" << r.out);
     REQUIRE(r.exit_code == 2);
