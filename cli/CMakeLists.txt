@@ -12,6 +12,7 @@ maskfarm_library(maskfarm_cli
   slurm_command.cc
   status_command.cc
   export_command.cc
+  frames_command.cc
   report_command.cc)
 target_link_libraries(maskfarm_cli
   PUBLIC Boost::program_options

@@ -41,6 +41,7 @@ const std::vector<Command>& Commands() {
       {"slurm", "annotate on a Slurm cluster: job arrays of shards, merged between stages", SlurmCommand},
       {"status", "per sequence: stage, runs done / total, failures, ETA", StatusCommand},
       {"export", "write the labels for training: JSON, CSV or NumPy", ExportCommand},
+      {"frames", "a sequence's frames with their files and class masks, as JSON (for predict.py)", FramesCommand},
       {"report", "tables and pictures of labels against the never/always-mask baselines", ReportCommand},
       {"config", "print or check a farm config", ConfigCommand},
       {"worker", "(internal) the process SLAM runs execute in", WorkerCommand},

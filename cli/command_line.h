@@ -71,6 +71,7 @@ int SlurmCommand(const std::vector<std::string>& args);
 int ConfigCommand(const std::vector<std::string>& args);
 int StatusCommand(const std::vector<std::string>& args);
 int ExportCommand(const std::vector<std::string>& args);
+int FramesCommand(const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
 int WorkerCommand(const std::vector<std::string>& args);
 

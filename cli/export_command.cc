@@ -15,6 +15,7 @@ int ExportCommand(const std::vector<std::string>& args) {
       ("format", po::value<std::string>()->default_value("json"), "json, csv or npy")
       ("training-index", "also write <sequence>.index.json: 49 past frames + frame k, per k >= 49")
       ("seed", po::value<unsigned long long>()->default_value(0), "seed of the training index")
+      ("classes", po::value<std::string>(), "the files' column order, comma-separated (default: every sequence's classes as they first appear)")
       ("dataset-root", po::value<std::string>(), "where the dataset is now, if it moved since annotate (image paths start there)");
   return RunCommand("export", "--db FILE --out DIR --format json|csv|npy", options, args,
                     [](const po::variables_map& v) {
@@ -23,6 +24,7 @@ int ExportCommand(const std::vector<std::string>& args) {
                       e.out = v["out"].as<std::string>();
                       e.training_index = v.count("training-index") > 0;
                       e.seed = v["seed"].as<unsigned long long>();
+                      if (v.count("classes")) e.classes = SplitNames("classes", v["classes"].as<std::string>());
                       if (v.count("dataset-root")) e.dataset_root = v["dataset-root"].as<std::string>();
                       const Database db(v["db"].as<std::string>(), Database::Mode::kReadOnly);
                       const int written = ExportLabels(db, e);

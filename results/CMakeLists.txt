@@ -3,6 +3,7 @@
 maskfarm_library(maskfarm_results
   results.cc
   label_export.cc
+  training_frames.cc
   report.cc)
 target_link_libraries(maskfarm_results
   PUBLIC maskfarm_db maskfarm_annotator

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace maskfarm {
 
@@ -17,10 +18,18 @@ struct ExportOptions {
   bool training_index = false;  // also <sequence>.index.json
   std::string dataset_root;     // where the data is now (default: where annotate found it)
   uint64_t seed = 0;            // of the training index
+  // The files' column order; a labelled sequence's class not in it is left out (and said), a
+  // class of it the sequence lacks is written as absent. Empty: every exported sequence's
+  // classes, in the order they first appear.
+  std::vector<std::string> classes;
+  void Check() const;  // throws UsageError: a --dataset-root that is no folder, a class named twice
 };
 
-// Writes every labelled sequence's files (each one whole or not at all); says on stderr which
-// sequences are skipped because they are not labelled yet. Returns the number written.
+// Writes every labelled sequence's files (each one whole or not at all) and export.json, what the
+// folder holds (docs/training.md); says on stderr which sequences are skipped because they are not
+// labelled yet. Reads every sequence's files before it writes any: throws, writing nothing, when
+// an image is missing, a folder no longer holds the frames that were annotated, or no sequence is
+// labelled. Returns the number written.
 int ExportLabels(const Database& db, const ExportOptions& options);
 
 }  // namespace maskfarm

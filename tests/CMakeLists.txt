@@ -26,6 +26,7 @@ add_executable(maskfarm_tests
   external_slam_test.cc
   euroc_test.cc
   user_data_test.cc
+  export_test.cc
   orbslam2_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth

@@ -63,9 +63,12 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   REQUIRE(exported.exit_code == 0);
   std::ifstream in(dir.root / "json" / "two-class.json");
   const auto j = nlohmann::json::parse(in);
-  REQUIRE(j["classes"] == nlohmann::json({"car", "person"}));
+  // One column order for the whole export: late-mover's "dynamic" first (sequences by name).
+  REQUIRE(j["classes"] == nlohmann::json({"dynamic", "car", "person"}));
+  REQUIRE(j["sequence_classes"] == nlohmann::json({"car", "person"}));
   REQUIRE(j["labels"].size() == 90);
-  REQUIRE(j["labels"][0].size() == 2);
+  REQUIRE(j["labels"][0].size() == 3);
+  REQUIRE(j["labels"][0][0].is_null());
   REQUIRE(j["stamps"].size() == 90);
   for (const char* what : {"label", "no_mask", "full_mask", "oracle"}) {
     REQUIRE(j["scores"][what]["runs"] == 2);  // held out
@@ -74,7 +77,7 @@ TEST_CASE("annotate labels every sequence and records every run", "[farm]") {
   REQUIRE(j["scores"]["label"]["in_sample"]["runs"] == 2);
   REQUIRE(RunMaskfarm("export --db " + dir.Db() + " --out " + (dir.root / "npy").string() +
                       " --format npy --training-index").exit_code == 0);
-  REQUIRE(fs::file_size(dir.root / "npy" / "two-class.npy") == 128 + 90 * 2);
+  REQUIRE(fs::file_size(dir.root / "npy" / "two-class.npy") == 128 + 90 * 3);
   const auto index = nlohmann::json::parse(std::ifstream(dir.root / "npy" / "two-class.index.json"));
   REQUIRE(index["samples"].size() == 90 - 49);
   REQUIRE(index["samples"][0].size() == 50);
