@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs exactly what maskfarm's build needs, from Debian 12 packages; with --tests, also what
-# the tests run for real (a single-node Slurm cluster: slurm-wlm and munge). Idempotent: packages
+# Installs exactly what maskfarm's build needs, from Debian 12 packages; with --training, also
+# what the training reference (training/) runs on: Debian's Python 3 with python3-torch,
+# python3-numpy and python3-pil; with --tests, all that and what the tests run for real (a
+# single-node Slurm cluster: slurm-wlm and munge). Idempotent: packages
 # that are already present are not downloaded again, and apt's index is refreshed only when needed.
 set -euo pipefail
 
@@ -14,7 +16,11 @@ packages=(
   libsqlite3-dev
   catch2
 )
-if [ "${1:-}" = "--tests" ]; then packages+=(slurm-wlm munge); fi
+training=(python3 python3-torch python3-numpy python3-pil)
+case "${1:-}" in
+  --tests) packages+=(slurm-wlm munge "${training[@]}") ;;
+  --training) packages+=("${training[@]}") ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

@@ -61,3 +61,15 @@ set_tests_properties(orbslam2_labels_through_command_and_server
   PROPERTIES FIXTURES_REQUIRED "synthetic_data;orbslam2" SKIP_REGULAR_EXPRESSION "maskfarm test skipped:" TIMEOUT 1200)
 add_test(NAME demo_gate_fails_on_a_missing_scene
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_demo_report_test.sh ${PROJECT_SOURCE_DIR}/scripts/check_demo_report.sh)
+# The training reference (training/, Debian's Python 3 with python3-torch): on a real export of
+# two small scenes the farm annotates first. Without torch the tests say they are skipped.
+set(MASKFARM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with Debian's python3-torch, numpy and PIL")
+add_test(NAME training_export
+  COMMAND bash ${PROJECT_SOURCE_DIR}/training/tests/make_export.sh $<TARGET_FILE:maskfarm> ${CMAKE_BINARY_DIR}/training-export)
+set_tests_properties(training_export PROPERTIES FIXTURES_SETUP training_export TIMEOUT 600)
+foreach(suite DatasetTest TrainingTest)
+  add_test(NAME training_${suite}
+    COMMAND ${MASKFARM_PYTHON} ${PROJECT_SOURCE_DIR}/training/tests/test_training.py -v ${suite})
+  set_tests_properties(training_${suite} PROPERTIES FIXTURES_REQUIRED training_export SKIP_RETURN_CODE 77 TIMEOUT 900
+    ENVIRONMENT "MASKFARM_TRAINING_EXPORT=${CMAKE_BINARY_DIR}/training-export;MASKFARM=$<TARGET_FILE:maskfarm>")
+endforeach()

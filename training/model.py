@@ -1,0 +1,63 @@
+"""The Temporal Masking Network (the paper, Sec. 3.1 and its supplementary), small enough to train
+from scratch on a CPU: a per-frame encoder of the image with the class masks as extra channels,
+an LSTM encoder over a sample's earlier rows, an LSTM decoder step on its last row, and one
+sigmoid per class for that row ("mask it"). The paper's encoder is a pretrained ResNet-50; no
+pretrained weights are reachable here, so this one is a four-layer CNN (docs/training.md).
+"""
+import torch
+from torch import nn
+
+
+class FrameEncoder(nn.Module):
+    """(N, 3 + C, 48, 64) uint8 -> (N, features)."""
+
+    def __init__(self, classes, features=64):
+        super().__init__()
+        channels = 3 + classes
+
+        def block(i, o, k):
+            return [nn.Conv2d(i, o, k, stride=2, padding=k // 2), nn.BatchNorm2d(o), nn.ReLU(inplace=True)]
+
+        self.layers = nn.Sequential(*block(channels, 16, 5), *block(16, 32, 3), *block(32, 64, 3),
+                                    *block(64, features, 3), nn.AdaptiveAvgPool2d(1), nn.Flatten())
+
+    def forward(self, images):
+        return self.layers(images.float() / 255.0)
+
+
+class TemporalMaskingNet(nn.Module):
+    def __init__(self, classes, features=64, hidden=64):
+        super().__init__()
+        self.classes = list(classes)
+        self.features, self.hidden = features, hidden
+        count = len(self.classes)
+        self.encoder = FrameEncoder(count, features)
+        step = features + 3 * count + 1  # image features, per class area and centre, age
+        self.temporal_encoder = nn.LSTM(step, hidden, batch_first=True)
+        self.temporal_decoder = nn.LSTM(step, hidden, batch_first=True)
+        self.head = nn.Linear(hidden, count)
+
+    def forward(self, images, stats, where, ages):
+        """images/stats: the batch's distinct frames; where (B, T): each sample's rows among them;
+        ages (B, T, 1). Returns (B, C) logits for each sample's last row."""
+        frames = torch.cat([self.encoder(images), stats], 1)
+        steps = torch.cat([frames[where], ages], 2)
+        _, state = self.temporal_encoder(steps[:, :-1])
+        out, _ = self.temporal_decoder(steps[:, -1:], state)
+        return self.head(out[:, 0])
+
+    def config(self):
+        return {"classes": self.classes, "features": self.features, "hidden": self.hidden}
+
+
+def save(model, path, extra):
+    torch.save({"config": model.config(), "state": model.state_dict(), **extra}, path)
+
+
+def load(path):
+    saved = torch.load(path, map_location="cpu")
+    config = saved["config"]
+    model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"])
+    model.load_state_dict(saved["state"])
+    model.eval()
+    return model, saved

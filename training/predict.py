@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""A temporal mask for a sequence the network never saw, from its frames and class masks alone
+(no ground truth, no SLAM run), in the format `maskfarm slam --mask` reads (docs/training.md).
+
+  predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--maskfarm BIN] [--draws 3] [--smooth 9] [--probabilities P.json]
+
+Each row k is decided from a sample of it as in training (49 earlier rows and k), averaged over
+`draws` seeded draws of the earlier rows; then each class's decisions are smoothed by a majority
+over `smooth` rows (a mask that flickers costs the SLAM more than it saves). A class of the
+sequence the model does not know is never masked, and said.
+"""
+import argparse
+import json
+import sys
+
+import numpy as np
+import torch
+
+import model as tmn
+from dataset import age_features, history_rows
+from frames import find_maskfarm, load_frames, sequence_frames
+
+
+def arguments(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("model")
+    p.add_argument("sequence")
+    p.add_argument("out")
+    p.add_argument("--maskfarm", help="the maskfarm binary (default: $MASKFARM, build/maskfarm, PATH)")
+    p.add_argument("--draws", type=int, default=3)
+    p.add_argument("--smooth", type=int, default=9, help="rows of the majority filter (1: none)")
+    p.add_argument("--threshold", type=float, default=0.5)
+    p.add_argument("--probabilities", help="also write the per-row probabilities here (JSON)")
+    args = p.parse_args(argv)
+    if args.draws < 1 or args.smooth < 1:
+        p.error("--draws and --smooth must be at least 1")
+    return args
+
+
+def probabilities(net, images, stats, stamps, draws):
+    """(rows, classes) mean sigmoid over `draws` samples of every row."""
+    rows = len(stamps)
+    out = np.zeros((rows, len(net.classes)), np.float32)
+    with torch.no_grad():
+        images_t, stats_t = torch.from_numpy(images), torch.from_numpy(stats)
+        for draw in range(draws):
+            rng = np.random.default_rng([draw, 7])
+            for start in range(0, rows, 64):
+                ks = range(start, min(rows, start + 64))
+                where = np.stack([history_rows(k, rng) for k in ks])
+                ages = np.stack([age_features(stamps, w) for w in where])
+                logits = net(images_t, stats_t, torch.from_numpy(where), torch.from_numpy(ages))
+                out[start:start + len(ks)] += torch.sigmoid(logits).numpy()
+    return out / draws
+
+
+def majority(bits, window):
+    if window <= 1:
+        return bits
+    half = window // 2
+    padded = np.pad(bits.astype(np.int32), (half, half), mode="edge")
+    sums = np.convolve(padded, np.ones(window, np.int32), mode="valid")
+    return (sums * 2 > window).astype(np.uint8)
+
+
+def main(argv):
+    args = arguments(argv)
+    net, saved = tmn.load(args.model)
+    frames = sequence_frames(find_maskfarm(args.maskfarm), args.sequence, net.classes)
+    images, stats, stamps = load_frames(frames["frames"], frames["class_info"])
+    p = probabilities(net, images, stats, stamps, args.draws)
+    columns = []
+    for name in frames["sequence_classes"]:
+        if name not in net.classes:
+            print(f"predict.py: {args.sequence}: class {name} is not one the model knows: never masked", file=sys.stderr)
+            columns.append(np.zeros(len(stamps), np.uint8))
+            continue
+        columns.append(majority(p[:, net.classes.index(name)] >= args.threshold, args.smooth))
+    with open(args.out, "w") as f:
+        f.write(json.dumps(["".join(str(int(b)) for b in c) for c in columns]) + "\n")
+    if args.probabilities:
+        with open(args.probabilities, "w") as f:
+            json.dump({"classes": net.classes, "rows": p.round(4).tolist()}, f)
+    masked = {n: int(c.sum()) for n, c in zip(frames["sequence_classes"], columns)}
+    print(f"predict.py: {args.sequence}: {len(stamps)} rows, masked per class {masked} -> {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,125 @@
+"""The training reference against a real export (training/tests/make_export.sh makes it; CTest
+passes its folder in MASKFARM_TRAINING_EXPORT and the binary in MASKFARM)."""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+
+try:
+    import numpy as np
+    import torch
+except ImportError as missing:  # reported as a skip by CTest (exit code 77); CI must have torch
+    print(f"maskfarm test skipped: {missing} (scripts/install-deps.sh --tests installs python3-torch)")
+    sys.exit(1 if os.environ.get("CI") == "true" else 77)
+
+import model as tmn
+from dataset import HISTORY, LabelDataset, SequenceBatches, collate_unique
+from train import weighted_loss
+
+DATA = os.environ.get("MASKFARM_TRAINING_EXPORT", "")
+EXPORT = os.path.join(DATA, "export")
+MASKFARM = os.environ.get("MASKFARM", "maskfarm")
+
+
+def setUpModule():
+    if not os.path.isfile(os.path.join(EXPORT, "export.json")):
+        raise RuntimeError(f"{EXPORT}/export.json: missing (CTest's fixture training_export makes it)")
+
+
+class DatasetTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dataset = LabelDataset([EXPORT], flip=True, seed=1)
+        with open(os.path.join(EXPORT, "two-class.json")) as f:
+            cls.two = json.load(f)
+
+    def test_samples_match_the_export(self):
+        d = self.dataset
+        self.assertEqual(d.classes, ["dynamic", "car", "person"])
+        self.assertEqual(len(d), 2 * 90)
+        two = [i for i, (s, _) in enumerate(d.items) if d.sequences[s].name == "two-class"]
+        for index in two[::7]:
+            sample = d[index]
+            k = d.items[index][1]
+            rows = sample["rows"].numpy()
+            self.assertEqual(sample["images"].shape, (HISTORY + 1, 3 + 3, 48, 64))
+            self.assertEqual(sample["images"].dtype, torch.uint8)
+            self.assertEqual(sample["stats"].shape, (HISTORY + 1, 9))
+            self.assertEqual(rows[-1], k)  # the 49 + 1 rule: earlier rows, then k
+            self.assertTrue((rows[:-1] <= k).all())
+            if k >= HISTORY:
+                self.assertEqual(len(set(rows[:-1])), HISTORY)
+                self.assertTrue((np.diff(rows[:-1]) > 0).all() and (rows[:-1] < k).all())
+            labels = self.two["labels"][k]
+            self.assertEqual(sample["target"].tolist(), [0.0, float(labels[1]), float(labels[2])])
+            # "dynamic" is absent from two-class: no loss on it; the others are evidence.
+            self.assertEqual(sample["weight"].tolist(), [0.0, 1.0, 1.0])
+            self.assertEqual(sample["ages"][-1, 0].item(), 0.0)
+
+    def test_flips_mirror_images_and_centres(self):
+        d = self.dataset
+        flipped = next(i for i in range(len(d)) if d.draw(i)[2])
+        s, rows, _ = d.draw(flipped)
+        sample = d[flipped]
+        original = torch.from_numpy(d.sequences[s].images[rows])
+        self.assertTrue(torch.equal(sample["images"], torch.flip(original, dims=[3])))
+        centres = d.sequences[s].stats[rows][:, 1::3]
+        self.assertTrue(np.allclose(sample["stats"][:, 1::3].numpy(), 1.0 - centres))
+
+    def test_batches_hold_one_sequence_and_each_frame_once(self):
+        d = self.dataset
+        for indices in list(SequenceBatches(d, 16, seed=2))[:4]:
+            self.assertEqual(len({d.items[i][0] for i in indices}), 1)
+            batch = collate_unique(d, indices)
+            self.assertEqual(batch["where"].shape, (len(indices), HISTORY + 1))
+            self.assertLessEqual(batch["images"].shape[0], 90 * 2)
+            for j, i in enumerate(indices):  # the batch's frames are the samples' frames
+                self.assertTrue(torch.equal(batch["images"][batch["where"][j]], d[i]["images"]))
+
+
+class TrainingTest(unittest.TestCase):
+    def test_a_few_steps_lower_the_loss(self):
+        torch.manual_seed(0)
+        d = LabelDataset([EXPORT], flip=False, seed=0)
+        batch = collate_unique(d, next(iter(SequenceBatches(d, 32, seed=0))))
+        net = tmn.TemporalMaskingNet(d.classes)
+        optimiser = torch.optim.Adam(net.parameters(), lr=3e-3)
+        losses = []
+        for _ in range(15):
+            loss, _ = weighted_loss(net(batch["images"], batch["stats"], batch["where"], batch["ages"]), batch)
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            losses.append(float(loss))
+        self.assertLess(losses[-1], 0.5 * losses[0], losses)
+
+    def test_train_and_predict_give_a_mask_maskfarm_slam_accepts(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            model_path = os.path.join(tmp, "model.pt")
+            subprocess.run([sys.executable, os.path.join(HERE, "..", "train.py"), EXPORT, "--out", model_path,
+                            "--epochs", "2", "--batch", "32", "--validation", "late-mover"], check=True)
+            saved = torch.load(model_path)
+            self.assertEqual(saved["validation_sequences"], ["late-mover"])
+            self.assertEqual(len(saved["curves"]["train"]), 2)
+            self.assertTrue(os.path.getsize(os.path.join(tmp, "model.loss.png")) > 0)
+            sequence = os.path.join(DATA, "dataset", "two-class")
+            mask = os.path.join(tmp, "mask.txt")
+            subprocess.run([sys.executable, os.path.join(HERE, "..", "predict.py"), model_path, sequence, mask,
+                            "--maskfarm", MASKFARM], check=True)
+            with open(mask) as f:
+                columns = json.loads(f.readline())
+            self.assertEqual(len(columns), 2)  # car, person: the sequence's own order
+            self.assertTrue(all(len(c) == 90 and set(c) <= {"0", "1"} for c in columns))
+            run = subprocess.run([MASKFARM, "slam", "--sequence", sequence, "--mask", mask, "--out",
+                                  os.path.join(tmp, "traj.txt"), "--json"], capture_output=True, text=True)
+            self.assertEqual(run.returncode, 0, run.stderr)
+            self.assertEqual(json.loads(run.stdout.splitlines()[-1])["frames"], 90)
+
+
+if __name__ == "__main__":
+    unittest.main()

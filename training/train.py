@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""Trains the Temporal Masking Network on `maskfarm export` folders (docs/training.md).
+
+  train.py EXPORT [EXPORT ...] --out MODEL.pt [--validation NAME,NAME] [--epochs 60] [--patience 8]
+
+Sequences are split, never rows: the validation sequences (default: every fifth by name, at least
+one) only judge the epochs, and the best epoch's weights are saved (early stopping). Progress on
+stderr; MODEL.pt holds the weights, the class order and the loss curves; MODEL.loss.png draws them.
+"""
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+import torch
+from torch import nn
+
+import model as tmn
+from dataset import LabelDataset, SequenceBatches, collate_unique
+from plot import plot_curves
+
+
+def arguments(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("exports", nargs="+", help="maskfarm export folders (with export.json)")
+    p.add_argument("--out", required=True, help="the model file to write")
+    p.add_argument("--classes", help="the model's class order, comma-separated (default: the exports')")
+    p.add_argument("--validation", help="sequences that only judge epochs, comma-separated")
+    p.add_argument("--epochs", type=int, default=60)
+    p.add_argument("--patience", type=int, default=8, help="epochs without a better validation loss")
+    p.add_argument("--batch", type=int, default=64)
+    p.add_argument("--lr", type=float, default=2e-3)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=0, help="torch threads (default: all cores)")
+    p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps (tests)")
+    args = p.parse_args(argv)
+    for name in ("epochs", "patience", "batch"):
+        if getattr(args, name) < 1:
+            p.error(f"--{name} must be at least 1")
+    return args
+
+
+def split(folders, classes, validation, seed):
+    everything = LabelDataset(folders, classes=classes, flip=False)
+    names = sorted(s.name for s in everything.sequences)
+    if validation:
+        held = validation.split(",")
+        unknown = [n for n in held if n not in names]
+        if unknown:
+            raise SystemExit(f"train.py: --validation: no sequence {unknown[0]} in the exports")
+    else:
+        held = names[::5] if len(names) > 1 else []
+    kept = [n for n in names if n not in held]
+    if not kept:
+        raise SystemExit("train.py: every sequence is a validation sequence: nothing to train on")
+    train = everything.subset(set(kept), flip=True, seed=seed)
+    valid = everything.subset(set(held), flip=False, seed=seed) if held else None
+    return train, valid, kept, held
+
+
+def weighted_loss(logits, batch):
+    loss = nn.functional.binary_cross_entropy_with_logits(logits, batch["target"], reduction="none")
+    weight = batch["weight"]
+    return (loss * weight).sum() / weight.sum().clamp(min=1.0), weight.sum()
+
+
+def run_epoch(net, dataset, optimiser, epoch, batch_size, seed, max_steps):
+    dataset.set_epoch(epoch)
+    batches = SequenceBatches(dataset, batch_size, shuffle=optimiser is not None, seed=seed)
+    net.train(optimiser is not None)
+    total, count, steps = 0.0, 0.0, 0
+    with torch.set_grad_enabled(optimiser is not None):
+        for indices in batches:
+            batch = collate_unique(dataset, indices)
+            logits = net(batch["images"], batch["stats"], batch["where"], batch["ages"])
+            loss, weight = weighted_loss(logits, batch)
+            if optimiser is not None:
+                optimiser.zero_grad()
+                loss.backward()
+                optimiser.step()
+            total += float(loss) * float(weight)
+            count += float(weight)
+            steps += 1
+            if max_steps and steps >= max_steps:
+                break
+    return total / max(count, 1.0), steps
+
+
+def main(argv):
+    args = arguments(argv)
+    torch.manual_seed(args.seed)
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    start = time.time()
+    train, valid, kept, held = split(args.exports, args.classes.split(",") if args.classes else None,
+                                     args.validation, args.seed)
+    print(f"train.py: {len(train)} samples of {len(kept)} sequences, validation {len(held)} sequences "
+          f"({', '.join(held) or 'none'}), classes {train.classes}; frames read in {time.time() - start:.0f} s",
+          file=sys.stderr)
+    net = tmn.TemporalMaskingNet(train.classes)
+    optimiser = torch.optim.Adam(net.parameters(), lr=args.lr)
+    curves = {"train": [], "validation": []}
+    best, best_epoch, best_state = float("inf"), -1, None
+    started = time.time()
+    for epoch in range(args.epochs):
+        train_loss, steps = run_epoch(net, train, optimiser, epoch, args.batch, args.seed, args.max_steps)
+        valid_loss = run_epoch(net, valid, None, 0, args.batch, args.seed, 0)[0] if valid else train_loss
+        curves["train"].append(train_loss)
+        curves["validation"].append(valid_loss)
+        if valid_loss < best:
+            best, best_epoch = valid_loss, epoch
+            best_state = {k: v.clone() for k, v in net.state_dict().items()}
+        rate = (time.time() - started) / (epoch + 1)
+        print(f"train.py: epoch {epoch + 1}/{args.epochs}: train loss {train_loss:.4f}, validation {valid_loss:.4f}"
+              f" (best {best:.4f} at {best_epoch + 1}); {rate:.1f} s/epoch, ETA {rate * (args.epochs - epoch - 1):.0f} s",
+              file=sys.stderr)
+        if args.max_steps or epoch - best_epoch >= args.patience:
+            break
+    net.load_state_dict(best_state)
+    seconds = time.time() - start
+    tmn.save(net, args.out, {"curves": curves, "best_epoch": best_epoch, "seconds": seconds,
+                             "train_sequences": kept, "validation_sequences": held, "exports": args.exports})
+    plot_curves(curves, best_epoch, args.out.rsplit(".", 1)[0] + ".loss.png")
+    print(json.dumps({"model": args.out, "epochs": len(curves["train"]), "best_epoch": best_epoch + 1,
+                      "validation_loss": best, "seconds": round(seconds, 1)}))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
