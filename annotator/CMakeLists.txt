@@ -7,6 +7,7 @@ maskfarm_library(maskfarm_annotator
   file_digests.cc
   prepared_sequence.cc
   sequence_state.cc
+  sequence_noise.cc
   stage.cc
   paper_stages.cc
   heldout_stage.cc

@@ -93,7 +93,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
                                               "mode", "run_timeout", "retries", "features", "lost",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
-                                              "method", "refine_budget", "max_planned_runs"};
+                                              "method", "refine_budget", "max_planned_runs", "noise"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -105,6 +105,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("thresholds")) c.thresholds = Get<std::vector<double>>(json, "thresholds", source);
   if (json.contains("sigma_a")) c.sigma_a = Get<double>(json, "sigma_a", source);
   if (json.contains("sigma_r")) c.sigma_r = Get<double>(json, "sigma_r", source);
+  if (json.contains("noise")) c.noise = Get<std::string>(json, "noise", source);
   if (json.contains("lambda") && !json.at("lambda").is_null()) c.lambda = Get<double>(json, "lambda", source);
   if (json.contains("seed")) {
     const nlohmann::json& seed = json.at("seed");
@@ -177,6 +178,8 @@ nlohmann::json FarmConfig::ToJson() const {
   j["eval_runs"] = eval_runs ? nlohmann::json(*eval_runs) : nlohmann::json(nullptr);
   // It changes no result: Hash leaves it out, so raising it never invalidates a database.
   j["max_planned_runs"] = max_planned_runs;
+  // Only when measured: orbvo's configs (and their hashes) stay what they were.
+  if (Noise() == "runs") j["noise"] = "runs";
   if (backend == "orbvo") {
     j["backend"] = "orbvo";
   } else {
@@ -212,6 +215,9 @@ void FarmConfig::Check() const {
   aggregation.noise = {sigma_a, sigma_r};
   aggregation.thresholds = thresholds;
   aggregation.Check();
+  if (!noise.empty() && noise != "fixed" && noise != "runs") {
+    throw std::invalid_argument("noise must be \"fixed\" or \"runs\", got '" + noise + "'");
+  }
   if (lambda && !(*lambda > 0 && std::isfinite(*lambda))) throw std::invalid_argument("lambda must be > 0");
   if (backend != "orbvo" && backend != "command" && backend != "server") {
     throw std::invalid_argument("backend must be \"orbvo\", \"command\" or \"server\", got '" + backend + "'");

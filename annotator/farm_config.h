@@ -39,6 +39,12 @@ struct FarmConfig {
   std::vector<double> thresholds;  // default 0.05, 0.10, ..., 0.95
   double sigma_a = 0.005;
   double sigma_r = 0.005;
+  // "fixed": σ_a as given; "runs": σ_a at least as given, raised to two standard errors of the
+  // difference of two masks' medians, as the sequence's sample runs spread (annotator/
+  // sequence_noise.h). Empty: the backend's default, "fixed" for orbvo (its runs of one mask
+  // spread by 0.000-0.008, measured), "runs" for the others (ORB-SLAM2's spread by 0.01-0.02).
+  std::string noise;
+  std::string Noise() const { return !noise.empty() ? noise : backend == "orbvo" ? "fixed" : "runs"; }
   std::optional<double> lambda;  // USM, 1/m; default 10, or 0.1 for KITTI
   uint64_t seed = 0;
   std::string backend = "orbvo";  // or "command" (a process per run), "server" (one per worker)

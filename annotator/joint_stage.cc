@@ -5,6 +5,7 @@
 // raw R), each class's candidates run with the winners decided before it applied, and each winner
 // fixed once chosen. The stage plans in rounds: one class per round.
 #include "aggregator/selection.h"
+#include "annotator/sequence_noise.h"
 #include "annotator/stage.h"
 
 #include <algorithm>
@@ -47,7 +48,7 @@ JointDecision Decide(const StageContext& context, const SequenceState& state) {
   d.winner_scores.assign(static_cast<size_t>(context.Classes()), 0.0);
   const auto scores = state.ItemScores();
   const auto recorded = state.RunKeys();
-  const NoiseModel noise{context.config.sigma_a, context.config.sigma_r};
+  const NoiseModel noise = SequenceNoise(context.config, state);
   for (int cls : DecisionOrder(state, context.Classes())) {
     std::vector<const CandidateRecord*> members;
     std::vector<double> values;

@@ -3,6 +3,7 @@
 #include "aggregator/normalized_r.h"
 #include "aggregator/r_matrix.h"
 #include "aggregator/selection.h"
+#include "annotator/sequence_noise.h"
 #include "annotator/stage.h"
 #include "sampler/mask_sampler.h"
 
@@ -15,9 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-AggregationOptions Aggregation(const FarmConfig& config) {
+AggregationOptions Aggregation(const FarmConfig& config, const SequenceState& state) {
   AggregationOptions a;
-  a.noise = {config.sigma_a, config.sigma_r};
+  a.noise = SequenceNoise(config, state);
   a.thresholds = config.thresholds;
   return a;
 }
@@ -129,7 +130,7 @@ DerivedRecords BuildCandidatesFromR(const StageContext& context, const SequenceS
   }
   const std::vector<double> values = state.MedianScores(RunKind::kSample, items);
   const FarmConfig& config = context.config;
-  const AggregationOptions aggregation = Aggregation(config);
+  const AggregationOptions aggregation = Aggregation(config, state);
   const Eigen::MatrixXd r = ComputeR(masks, values, aggregation.noise);
   const NormalizedR normalized = NormalizeColumns(r);
   const MinRuns min_runs = config.label_min_runs ? MinRuns{config.k0, config.k1} : MinRuns{};
@@ -171,7 +172,7 @@ DerivedRecords SelectLabel(const StageContext& context, const SequenceState& sta
     items.push_back(CandidateItem(r.class_index, r.index));
   }
   const std::vector<double> values = state.MedianScores(RunKind::kCandidate, items);
-  const auto winners = SelectPerClass(candidates, values, Aggregation(context.config).noise);
+  const auto winners = SelectPerClass(candidates, values, Aggregation(context.config, state).noise);
   DerivedRecords derived;
   LabelRecord& label = derived.label.emplace();
   label.sequence = context.Name();

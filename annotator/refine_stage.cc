@@ -10,6 +10,7 @@
 // same decisions and reaches the same label.
 #include "aggregator/aggregation_options.h"
 #include "aggregator/candidates.h"
+#include "annotator/sequence_noise.h"
 #include "annotator/stage.h"
 
 #include <algorithm>
@@ -217,7 +218,7 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
   const auto first = record.Scores(0, {r.label});
   if (!first) return r;
   double score = first->front(), anchor = score;  // anchor: the best score of a label taken
-  const NoiseModel noise{config.sigma_a, config.sigma_r};
+  const NoiseModel noise = SequenceNoise(config, state);
   // Coarse to fine: the first steps are long enough for one move to gain more than the noise
   // gate; splits (which open runs) only at steps of at least a shortest run.
   const int shortest = std::max(1, std::min(config.k0, config.k1));

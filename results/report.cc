@@ -62,6 +62,9 @@ std::string SequenceSection(const SequenceResults& r) {
                   100.0 * *r.oracle_agreement);
     md += line;
   }
+  std::snprintf(line, sizeof line, "noise: sigma_a %.4f (%s; the sample runs of one mask spread by %.4f, median)\n",
+                r.sigma_a, r.noise == "runs" ? "measured from the runs" : "fixed", r.run_spread);
+  md += line;
   md += "\nSLAM runs per stage:";
   for (const auto& [stage, runs] : r.stage_runs) md += " " + stage + " " + std::to_string(runs);
   return md + "\n";

@@ -2,6 +2,7 @@
 
 #include "annotator/farm_config.h"
 #include "annotator/planned_run.h"
+#include "annotator/sequence_noise.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
 
@@ -103,7 +104,10 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
   r.oracle = {ItemSummary{}, Summarise(held_out[kOracleItem])};
   r.oracle_mask = OracleOf(sequence, root);
   if (r.label && r.oracle_mask) r.oracle_agreement = FrameAgreement(ParseMaskLine(r.label->mask), *r.oracle_mask);
-  const FarmConfig config = FarmConfig::FromJson(nlohmann::json::parse(sequence.config_json), "database");
+  const nlohmann::json config_json = nlohmann::json::parse(sequence.config_json);
+  FarmConfig config = FarmConfig::FromJson(config_json, "database");
+  // Made before the key: every backend's σ_a was the config's.
+  if (!config_json.contains("noise")) config.noise = "fixed";
   r.total_known = !r.candidates.empty();
   // The refinement's budget is what it may use at most, so the total is an upper bound until the
   // sequence is labelled (then it is what was done).
@@ -112,6 +116,11 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
                  (config.method == "refined" ? static_cast<long>(config.RefineBudget()) : 0L) +
                  static_cast<long>(config.EvalRuns()) * (r.oracle_mask ? 4 : 3);
   r.runs_total = std::max(r.runs_total, r.runs_done);
+  SequenceState recorded;
+  recorded.runs = runs;
+  r.noise = config.Noise();
+  r.sigma_a = SequenceNoise(config, recorded).sigma_a;
+  r.run_spread = MeasureNoise(recorded, config.runs).run_spread;
   return r;
 }
 

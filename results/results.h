@@ -38,6 +38,10 @@ struct SequenceResults {
   long runs_done = 0, runs_total = 0, failures = 0;  // total: known once candidates exist
   bool total_known = false;
   double run_seconds = 0.0;  // summed over done runs
+  // The noise model the decisions used: "fixed" or "runs" (annotator/sequence_noise.h), the σ_a
+  // it came to, and the spread of the sample runs it was measured from.
+  std::string noise;
+  double sigma_a = 0.0, run_spread = 0.0;
 };
 
 // `dataset_root` re-points the records' relative paths (default: the dataset folder annotate found

@@ -1,6 +1,9 @@
 // The farm config read strictly: integers within their ranges (none wraps), no fraction for an
 // integer, one JSON value with no key twice, and a bound on the runs a config plans.
 #include "annotator/farm_config.h"
+#include "annotator/sequence_noise.h"
+
+#include <cmath>
 
 #include <catch2/catch.hpp>
 
@@ -71,4 +74,49 @@ TEST_CASE("config: a config that plans too many runs is refused with the count, 
   CHECK(Read(R"({"samples": 10, "runs": 2, "max_planned_runs": 5000})").Hash() ==
         Read(R"({"samples": 10, "runs": 2})").Hash());
   CHECK(Read(R"({"samples": 10, "runs": 2})").Hash() != Read(R"({"samples": 10, "runs": 3})").Hash());
+}
+
+TEST_CASE("noise: orbvo keeps the fixed sigma_a, an external SLAM's is measured from the sample runs", "[config]") {
+  const FarmConfig orbvo = Read("{}");
+  CHECK(orbvo.Noise() == "fixed");
+  CHECK_FALSE(orbvo.ToJson().contains("noise"));  // orbvo's configs and hashes stay as they were
+  const FarmConfig server = Read(R"({"backend": {"type": "server", "command": "slam"}})");
+  CHECK(server.Noise() == "runs");
+  CHECK(server.ToJson()["noise"] == "runs");
+  CHECK(Read(R"({"backend": {"type": "server", "command": "slam"}, "noise": "fixed"})").Noise() == "fixed");
+  CHECK(server.Hash() != Read(R"({"backend": {"type": "server", "command": "slam"}, "noise": "fixed"})").Hash());
+  CHECK_THAT(ErrorOf(R"({"noise": "measured"})"), Catch::Contains("noise must be \"fixed\" or \"runs\""));
+
+  // Three samples of 4 runs, their standard deviations 0, 0.0115 and 0.0231.
+  SequenceState state;
+  const std::vector<std::vector<double>> scores = {
+      {0.5, 0.5, 0.5, 0.5}, {0.49, 0.51, 0.49, 0.51}, {0.48, 0.52, 0.48, 0.52}};
+  for (size_t s = 0; s < scores.size(); ++s) {
+    for (size_t r = 0; r < scores[s].size(); ++r) {
+      RunRecord run;
+      run.kind = RunKind::kSample;
+      run.item = std::to_string(s);
+      run.repetition = static_cast<int>(r);
+      run.score = scores[s][r];
+      state.runs.push_back(run);
+    }
+  }
+  RunRecord baseline = state.runs.front();  // other kinds do not count
+  baseline.kind = RunKind::kBaseline;
+  baseline.score = 0.9;
+  state.runs.push_back(baseline);
+  const MeasuredNoise measured = MeasureNoise(state, 4);
+  CHECK(measured.samples == 3);
+  CHECK(measured.run_spread == Approx(std::sqrt(4 * 0.01 * 0.01 / 3)));  // the median: the middle sample's
+  CHECK(measured.sigma_a == Approx(2 * std::sqrt(2.0) * 1.2533 * measured.run_spread / 2));
+
+  FarmConfig runs = server;
+  runs.runs = 4;
+  CHECK(SequenceNoise(runs, state).sigma_a == Approx(measured.sigma_a));
+  runs.sigma_a = 0.5;  // the config's sigma_a is the floor
+  CHECK(SequenceNoise(runs, state).sigma_a == 0.5);
+  FarmConfig fixed = orbvo;
+  fixed.runs = 4;
+  CHECK(SequenceNoise(fixed, state).sigma_a == 0.005);
+  CHECK(SequenceNoise(runs, SequenceState{}).sigma_a == 0.5);  // no sample run yet: the config's
 }
