@@ -71,6 +71,6 @@ maskfarm_allow_links(maskfarm_dataset maskfarm_core maskfarm_evaluation)
 maskfarm_allow_links(maskfarm_orbvo maskfarm_core maskfarm_dataset)
 maskfarm_allow_links(maskfarm_slam_runner maskfarm_core maskfarm_evaluation maskfarm_dataset maskfarm_orbvo)
 maskfarm_allow_links(maskfarm_results maskfarm_core maskfarm_db maskfarm_dataset maskfarm_sampler
-                     maskfarm_annotator)
+                     maskfarm_aggregator maskfarm_annotator)
 maskfarm_allow_links(maskfarm_annotator maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db
                      maskfarm_evaluation maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner)

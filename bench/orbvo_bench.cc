@@ -1,7 +1,10 @@
-// orbvo frames per second per core, RGB-D 640x480, on the same sequence and mask: with the
-// shared feature cache (a run only selects, matches and estimates) and without it (the run also
-// detects and describes every frame, as a SLAM that owns its front end does). Target: >= 150
-// frames/s with the cache.
+// orbvo frames per second per core, RGB-D 640x480, with the shared feature cache (a run only
+// selects, matches and estimates) and without it (the run also detects and describes every frame,
+// as a SLAM that owns its front end does). Runs that track every frame and runs that lose
+// tracking are reported apart: a lost frame costs almost nothing, so a run that loses tracking
+// says little of the speed of one that does not (issue 24). Target: >= 2,000 frames/s/core on a
+// fully tracked run with the cache.
+//   orbvo_bench [WORK_DIR]
 #include "dataset/sequence_reader.h"
 #include "orbvo/orbvo.h"
 #include "synth/scenarios.h"
@@ -12,41 +15,69 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+
+namespace {
+
+using namespace maskfarm;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+Sequence Scene(const std::string& work, const std::string& scenario) {
+  const std::string dir = work + "/" + scenario;
+  if (!std::filesystem::exists(dir + "/synth.json")) {
+    synth::ScenarioOptions options;
+    options.name = scenario;
+    options.seed = 1;
+    synth::WriteSequence(synth::BuildScenario(options), dir, synth::WriteOptions{true, std::nullopt});
+  }
+  return ReadSequence(dir);
+}
+
+struct Tally {
+  long frames = 0, runs = 0;
+  double seconds = 0.0;
+  double Fps() const { return seconds > 0 ? static_cast<double>(frames) / seconds : 0.0; }
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  using namespace maskfarm;
-  const std::string dir = argc > 1 ? argv[1] : (std::filesystem::temp_directory_path() / "maskfarm_orbvo_bench").string();
-  if (!std::filesystem::exists(dir + "/synth.json")) {
-    synth::ScenarioOptions scenario;
-    scenario.name = "late-mover";
-    scenario.seed = 1;
-    synth::WriteSequence(synth::BuildScenario(scenario), dir, synth::WriteOptions{true, std::nullopt});
-  }
+  const std::string work = argc > 1 ? argv[1] : (std::filesystem::temp_directory_path() / "maskfarm_orbvo_bench").string();
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
-  const Sequence sequence = ReadSequence(dir);
-  const TemporalMask mask(sequence.Frames(), sequence.Classes(), 1);
-  using clock = std::chrono::steady_clock;
-
-  // Without the cache: detection and description are part of the run.
-  auto start = clock::now();
-  const FeatureCache fresh = FeatureCache::Build(sequence, FeatureCacheOptions{});
-  const RunResult first = RunOrbvo(fresh, sequence.calibration, mask, 1, OrbvoOptions{});
-  const double uncached = std::chrono::duration<double>(clock::now() - start).count();
-
-  // With the cache: every further run reuses it.
-  const int runs = 5;
-  start = clock::now();
-  int tracked = 0;
-  for (int r = 0; r < runs; ++r) {
-    tracked += RunOrbvo(fresh, sequence.calibration, mask, static_cast<uint64_t>(r), OrbvoOptions{}).TrackedFrames();
+  Tally tracked, lost, uncached;
+  for (const char* scenario : {"inversion", "late-mover-near", "late-mover"}) {
+    const Sequence sequence = Scene(work, scenario);
+    auto start = Clock::now();
+    const FeatureCache cache = FeatureCache::Build(sequence, FeatureCacheOptions{});
+    const double build = Seconds(start);
+    for (int all = 0; all <= 1; ++all) {
+      const TemporalMask mask(sequence.Frames(), sequence.Classes(), static_cast<uint8_t>(all));
+      for (uint64_t seed = 1; seed <= 3; ++seed) {
+        start = Clock::now();
+        const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, OrbvoOptions{});
+        const double seconds = Seconds(start);
+        const bool whole = run.TrackedFrames() == sequence.Frames();
+        Tally& t = whole ? tracked : lost;
+        t.frames += sequence.Frames();
+        t.seconds += seconds;
+        ++t.runs;
+        if (seed == 1) {  // the same run without the cache: the cache's build is its front end
+          uncached.frames += sequence.Frames();
+          uncached.seconds += seconds + build;
+          ++uncached.runs;
+        }
+        std::printf("  %-16s mask %-4s seed %llu: %3d/%d frames tracked, %.0f frames/s\n", scenario,
+                    all ? "all" : "none", static_cast<unsigned long long>(seed), run.TrackedFrames(),
+                    sequence.Frames(), sequence.Frames() / seconds);
+      }
+    }
   }
-  const double cached = std::chrono::duration<double>(clock::now() - start).count() / runs;
-  const double fps_cached = sequence.Frames() / cached, fps_uncached = sequence.Frames() / uncached;
-  std::printf("orbvo RGB-D 640x480, %d frames, one core: with cache %.0f frames/s, without %.0f "
-              "frames/s (ratio %.1fx); %d/%d frames tracked per run; cache %.1f MB -> %s\n",
-              sequence.Frames(), fps_cached, fps_uncached, fps_cached / fps_uncached,
-              tracked / runs, sequence.Frames(), fresh.Bytes() / 1e6,
-              fps_cached >= 2000 ? "within target" : "MISSES target");
-  (void)first;
+  std::printf("orbvo RGB-D 640x480, one core, with the cache: fully tracked runs %.0f frames/s (%ld runs), "
+              "runs that lose tracking %.0f frames/s (%ld runs); without the cache %.0f frames/s; "
+              "target >= 2000 on fully tracked runs: %s\n",
+              tracked.Fps(), tracked.runs, lost.Fps(), lost.runs, uncached.Fps(),
+              tracked.Fps() >= 2000 ? "met" : "MISSED");
   return 0;
 }

@@ -7,5 +7,5 @@ maskfarm_library(maskfarm_results
   report.cc)
 target_link_libraries(maskfarm_results
   PUBLIC maskfarm_db maskfarm_annotator
-  PRIVATE maskfarm_core maskfarm_dataset maskfarm_sampler ${MASKFARM_OPENCV_LIBS} nlohmann_json::nlohmann_json)
+  PRIVATE maskfarm_core maskfarm_dataset maskfarm_sampler maskfarm_aggregator ${MASKFARM_OPENCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(maskfarm_results PRIVATE ${OpenCV_INCLUDE_DIRS})

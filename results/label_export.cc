@@ -55,8 +55,9 @@ nlohmann::json FormatNote(const std::string& absent) {
                      "(drop the features on its pixels: the SLAM does better without them), 0 = keep "
                      "them, " + absent + " = the sequence has no such class"},
           {"informative", "a class with informative false has a label that is not evidence (why_not: "
-                          "absent, never present in the masks, or no evidence: masking it never changed "
-                          "a score); leave it out of the loss"},
+                          "absent, never present in the masks, or no evidence: masking it on some frames "
+                          "and not others never changed a sampled score, nor, for a sequence of one class, "
+                          "did masking it always); leave it out of the loss"},
           {"sample", "a training sample for row k >= 49: 49 earlier rows and row k (the paper's 50 "
                      "frames; <sequence>.index.json lists them when written); its target is labels[k]"}};
 }

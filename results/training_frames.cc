@@ -1,5 +1,6 @@
 #include "results/training_frames.h"
 
+#include "aggregator/aggregation_options.h"
 #include "dataset/semantic_masks.h"
 #include "dataset/sequence_reader.h"
 
@@ -96,9 +97,16 @@ TrainingFrames LoadTrainingFrames(const SequenceResults& results, const std::vec
   const Sequence sequence = ReadSequence(results.root);
   CheckSameFrames(results, sequence);
   TrainingFrames out = ReadTrainingFrames(sequence, classes);
-  // A constant column of R: masking the class never changed a sampled score.
+  // A constant column of R: masking the class on some frames and not others never changed a
+  // sampled score. With one class the label still rests on evidence when never and always
+  // masking differ (the fallback between them was chosen on their runs); with several, always
+  // masking masks the others too and says nothing of this one.
+  const auto& never = results.no_mask.in_sample.usm;
+  const auto& always = results.full_mask.in_sample.usm;
+  const bool baselines_differ = results.sequence.classes.size() == 1 && never && always &&
+                                NoiseModel{results.sigma_a, 0.005}.Significant(*never, *always);
   for (ExportedClass& c : out.classes) {
-    if (!c.informative) continue;
+    if (!c.informative || baselines_differ) continue;
     for (const RColumnRecord& r : results.r) {
       if (r.class_index == c.column && !r.informative) {
         c.informative = false;

@@ -26,7 +26,7 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"orbvo", {"core", "dataset"}},
       {"slam_runner", {"core", "evaluation", "dataset", "orbvo"}},
       {"annotator", {"core", "sampler", "aggregator", "db", "evaluation", "dataset", "orbvo", "slam_runner"}},
-      {"results", {"core", "db", "dataset", "sampler", "annotator"}},
+      {"results", {"core", "db", "dataset", "sampler", "aggregator", "annotator"}},
       {"cli", {"core", "sampler", "evaluation", "synth", "dataset", "orbvo", "slam_runner", "annotator", "results"}},
   };
   return allowed;

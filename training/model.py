@@ -15,8 +15,11 @@ class FrameEncoder(nn.Module):
         super().__init__()
         channels = 3 + classes
 
+        # Group norm, not batch norm: a batch holds the samples of one sequence, and batch
+        # statistics would make the features relative to that sequence (measured: a network
+        # with batch norm that fit its training scenes predicted 0 everywhere in eval mode).
         def block(i, o, k):
-            return [nn.Conv2d(i, o, k, stride=2, padding=k // 2), nn.BatchNorm2d(o), nn.ReLU(inplace=True)]
+            return [nn.Conv2d(i, o, k, stride=2, padding=k // 2), nn.GroupNorm(4, o), nn.ReLU(inplace=True)]
 
         self.layers = nn.Sequential(*block(channels, 16, 5), *block(16, 32, 3), *block(32, 64, 3),
                                     *block(64, features, 3), nn.AdaptiveAvgPool2d(1), nn.Flatten())

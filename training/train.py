@@ -2,6 +2,7 @@
 """Trains the Temporal Masking Network on `maskfarm export` folders (docs/training.md).
 
   train.py EXPORT [EXPORT ...] --out MODEL.pt [--validation NAME,NAME] [--epochs 60] [--patience 8]
+           [--batch 64] [--max-seconds S]
 
 Sequences are split, never rows: the validation sequences (default: every fifth by name, at least
 one) only judge the epochs, and the best epoch's weights are saved (early stopping). Progress on
@@ -33,6 +34,7 @@ def arguments(argv):
     p.add_argument("--lr", type=float, default=2e-3)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=0, help="torch threads (default: all cores)")
+    p.add_argument("--max-seconds", type=float, default=0, help="no epoch starts after this many seconds of training")
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps (tests)")
     args = p.parse_args(argv)
     for name in ("epochs", "patience", "batch"):
@@ -116,6 +118,10 @@ def main(argv):
               f" (best {best:.4f} at {best_epoch + 1}); {rate:.1f} s/epoch, ETA {rate * (args.epochs - epoch - 1):.0f} s",
               file=sys.stderr)
         if args.max_steps or epoch - best_epoch >= args.patience:
+            break
+        if args.max_seconds and time.time() - started + rate > args.max_seconds:
+            print(f"train.py: stopped after epoch {epoch + 1}: the next would end past --max-seconds "
+                  f"{args.max_seconds:.0f}", file=sys.stderr)
             break
     net.load_state_dict(best_state)
     seconds = time.time() - start

@@ -97,6 +97,12 @@ class TrainingTest(unittest.TestCase):
             optimiser.step()
             losses.append(float(loss))
         self.assertLess(losses[-1], 0.5 * losses[0], losses)
+        # What predict.py sees: the same batch in eval mode fits as well (batch statistics, as
+        # batch norm's, would make the network fit its batches and nothing else).
+        net.eval()
+        with torch.no_grad():
+            loss, _ = weighted_loss(net(batch["images"], batch["stats"], batch["where"], batch["ages"]), batch)
+        self.assertLess(float(loss), 0.5 * losses[0], (float(loss), losses))
 
     def test_train_and_predict_give_a_mask_maskfarm_slam_accepts(self):
         with tempfile.TemporaryDirectory() as tmp:
