@@ -23,9 +23,9 @@ double StandardDeviation(const std::vector<double>& values) {
 
 }  // namespace
 
-MeasuredNoise MeasureNoise(const SequenceState& state, int runs) {
+MeasuredNoise MeasureNoise(const std::vector<RunRecord>& runs, int repetitions) {
   std::map<std::string, std::vector<double>> scores;
-  for (const RunRecord& run : state.runs) {
+  for (const RunRecord& run : runs) {
     if (run.kind == RunKind::kSample) scores[run.item].push_back(run.score);
   }
   std::vector<double> spreads;
@@ -36,14 +36,18 @@ MeasuredNoise MeasureNoise(const SequenceState& state, int runs) {
   noise.samples = static_cast<int>(spreads.size());
   if (spreads.empty()) return noise;
   noise.run_spread = Median(spreads);
-  noise.sigma_a = 2.0 * std::sqrt(2.0) * 1.2533 * noise.run_spread / std::sqrt(static_cast<double>(runs));
+  noise.sigma_a = 2.0 * std::sqrt(2.0) * 1.2533 * noise.run_spread / std::sqrt(static_cast<double>(repetitions));
+  return noise;
+}
+
+NoiseModel SequenceNoise(const FarmConfig& config, const MeasuredNoise& measured) {
+  NoiseModel noise{config.sigma_a, config.sigma_r};
+  if (config.Noise() == "runs") noise.sigma_a = std::max(noise.sigma_a, measured.sigma_a);
   return noise;
 }
 
 NoiseModel SequenceNoise(const FarmConfig& config, const SequenceState& state) {
-  NoiseModel noise{config.sigma_a, config.sigma_r};
-  if (config.Noise() == "runs") noise.sigma_a = std::max(noise.sigma_a, MeasureNoise(state, config.runs).sigma_a);
-  return noise;
+  return SequenceNoise(config, MeasureNoise(state.runs, config.runs));
 }
 
 }  // namespace maskfarm

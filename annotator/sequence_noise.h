@@ -7,6 +7,9 @@
 #include "aggregator/aggregation_options.h"
 #include "annotator/farm_config.h"
 #include "annotator/sequence_state.h"
+#include "db/database.h"
+
+#include <vector>
 
 namespace maskfarm {
 
@@ -16,11 +19,13 @@ struct MeasuredNoise {
   double sigma_a = 0.0;     // what that makes of σ_a (before the config's floor)
 };
 
-// Two standard errors of the difference of two masks' medians over `runs` runs:
-// 2 · √2 · 1.2533 · spread / √runs (1.2533: a median's standard error over a mean's).
-MeasuredNoise MeasureNoise(const SequenceState& state, int runs);
+// Two standard errors of the difference of two masks' medians over `repetitions` runs:
+// 2 · √2 · 1.2533 · spread / √repetitions (1.2533: a median's standard error over a mean's).
+MeasuredNoise MeasureNoise(const std::vector<RunRecord>& runs, int repetitions);
 
-// The noise model the sequence's decisions use. Before any sample has two runs, the config's.
+// The noise model the sequence's decisions use, from what its recorded runs measure. Before any
+// sample has two runs, the config's.
+NoiseModel SequenceNoise(const FarmConfig& config, const MeasuredNoise& measured);
 NoiseModel SequenceNoise(const FarmConfig& config, const SequenceState& state);
 
 }  // namespace maskfarm

@@ -43,9 +43,12 @@ nlohmann::json Scores(const MaskSummaries& m) {
 }
 
 // What the files say of themselves (docs/training.md): the meaning of a row, of 1 and of a
-// sample, where a reader would otherwise have to guess. `absent` is how the format writes a
-// class the sequence does not have.
-nlohmann::json FormatNote(const std::string& absent) {
+// sample, where a reader would otherwise have to guess, and how the format writes a class the
+// sequence does not have.
+nlohmann::json FormatNote(LabelFormat format) {
+  const std::string absent = format == LabelFormat::kJson  ? "null"
+                             : format == LabelFormat::kNpy ? "-1"
+                                                           : "an empty field";
   return {{"name", "maskfarm labels"},
           {"version", 2},
           {"rows", "one per frame the sequence kept, in order; frames the list holds but the sequence "
@@ -207,7 +210,7 @@ void ExportSequence(const ExportedSequence& e, const ExportOptions& options) {
   if (r.oracle.held_out.runs > 0) scores["oracle"] = Scores(r.oracle);
   std::vector<std::string> names;
   for (const ExportedClass& c : e.training.classes) names.push_back(c.name);
-  nlohmann::json meta = {{"format", FormatNote(options.format == LabelFormat::kJson ? "null" : "-1 (npy), empty (csv)")},
+  nlohmann::json meta = {{"format", FormatNote(options.format)},
                          {"sequence", s.name},
                          {"classes", names},
                          {"sequence_classes", s.classes},
@@ -271,7 +274,7 @@ nlohmann::json ExportManifest(const std::vector<ExportedSequence>& exported, con
                          {"files", ExportFiles(e.results.sequence.name, options)},
                          {"informative", informative}});
   }
-  return {{"format", FormatNote(options.format == LabelFormat::kJson ? "null" : "-1 (npy), empty (csv)")},
+  return {{"format", FormatNote(options.format)},
           {"label_format", std::string(NameOf(kFormatNames, options.format))},
           {"classes", classes},
           {"sequences", sequences}};

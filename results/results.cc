@@ -116,11 +116,10 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
                  (config.method == "refined" ? static_cast<long>(config.RefineBudget()) : 0L) +
                  static_cast<long>(config.EvalRuns()) * (r.oracle_mask ? 4 : 3);
   r.runs_total = std::max(r.runs_total, r.runs_done);
-  SequenceState recorded;
-  recorded.runs = runs;
+  const MeasuredNoise measured = MeasureNoise(runs, config.runs);
   r.noise = config.Noise();
-  r.sigma_a = SequenceNoise(config, recorded).sigma_a;
-  r.run_spread = MeasureNoise(recorded, config.runs).run_spread;
+  r.sigma_a = SequenceNoise(config, measured).sigma_a;
+  r.run_spread = measured.run_spread;
   return r;
 }
 

@@ -105,7 +105,7 @@ TEST_CASE("noise: orbvo keeps the fixed sigma_a, an external SLAM's is measured 
   baseline.kind = RunKind::kBaseline;
   baseline.score = 0.9;
   state.runs.push_back(baseline);
-  const MeasuredNoise measured = MeasureNoise(state, 4);
+  const MeasuredNoise measured = MeasureNoise(state.runs, 4);
   CHECK(measured.samples == 3);
   CHECK(measured.run_spread == Approx(std::sqrt(4 * 0.01 * 0.01 / 3)));  // the median: the middle sample's
   CHECK(measured.sigma_a == Approx(2 * std::sqrt(2.0) * 1.2533 * measured.run_spread / 2));

@@ -125,12 +125,18 @@ class LabelDataset(Dataset):
         images = torch.from_numpy(data.images[rows])
         stats = torch.from_numpy(data.stats[rows].copy())
         if flip:
-            images = torch.flip(images, dims=[3])
-            stats[:, 1::3] = 1.0 - stats[:, 1::3]
+            images, stats = mirrored(images, stats)
         k = rows[-1]
         return {"images": images, "stats": stats, "ages": torch.from_numpy(age_features(data.stamps, rows)),
                 "target": torch.from_numpy(data.targets[k]), "weight": torch.from_numpy(data.weights[k]),
                 "sequence": s, "rows": torch.from_numpy(rows), "flip": flip}
+
+
+def mirrored(images, stats):
+    """Frames flipped left to right: the images and masks, and the centres of the classes."""
+    stats = stats.clone()
+    stats[:, 1::3] = 1.0 - stats[:, 1::3]
+    return torch.flip(images, dims=[3]), stats
 
 
 def age_features(stamps, rows):
@@ -175,8 +181,7 @@ def collate_unique(dataset, indices):
     images = torch.from_numpy(images)
     stats = torch.from_numpy(stats.copy())
     if flips.any():
-        images[flips] = torch.flip(images[flips], dims=[3])
-        stats[flips, 1::3] = 1.0 - stats[flips, 1::3]
+        images[flips], stats[flips] = mirrored(images[flips], stats[flips])
     ages = np.stack([age_features(dataset.sequences[s].stamps, rows) for s, rows, _ in draws])
     targets = np.stack([dataset.sequences[s].targets[rows[-1]] for s, rows, _ in draws])
     weights = np.stack([dataset.sequences[s].weights[rows[-1]] for s, rows, _ in draws])

@@ -13,7 +13,6 @@ import json
 import sys
 import time
 
-import numpy as np
 import torch
 from torch import nn
 
