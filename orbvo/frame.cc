@@ -15,7 +15,9 @@ void FeatureGrid::Build(const FrameFeatures& frame, const std::vector<uint32_t>&
   for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
   items_.resize(selected.size());
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (uint32_t i : selected) items_[fill[static_cast<size_t>(CellOf(frame.x[i], frame.y[i]))]++] = i;
+  for (uint32_t i : selected) {
+    items_[fill[static_cast<size_t>(CellOf(frame.x[i], frame.y[i]))]++] = {frame.x[i], frame.y[i], i, frame.octave[i]};
+  }
 }
 
 int FeatureGrid::CellOf(float x, float y) const { return GridCell(x, y, kCell, cols_, rows_); }

@@ -16,6 +16,14 @@
 
 namespace maskfarm {
 
+// A selected feature as the grid holds it: where it is and its level beside its pool index, so a
+// search reads one contiguous cell instead of three pool arrays per candidate.
+struct GridFeature {
+  float x, y;
+  uint32_t index;  // into the frame's pool
+  int octave;
+};
+
 // The selected features of the current frame, indexed on a coarse grid for projection search.
 class FeatureGrid {
  public:
@@ -23,17 +31,20 @@ class FeatureGrid {
 
   void Build(const FrameFeatures& frame, const std::vector<uint32_t>& selected, int width, int height);
 
-  // Calls visit(i) for every feature in the cells that a square of `radius` around (x, y) touches.
+  // Calls visit(feature) for every feature in the cells that a square of `radius` around (x, y)
+  // touches.
   template <typename Visit>
   void ForEachNear(double x, double y, double radius, Visit visit) const {
     const int x0 = std::max(0, static_cast<int>((x - radius) / kCell));
     const int x1 = std::min(cols_ - 1, static_cast<int>((x + radius) / kCell));
     const int y0 = std::max(0, static_cast<int>((y - radius) / kCell));
     const int y1 = std::min(rows_ - 1, static_cast<int>((y + radius) / kCell));
+    if (x0 > x1) return;  // the square is beside the image
     for (int cy = y0; cy <= y1; ++cy) {
-      for (int cx = x0; cx <= x1; ++cx) {
-        const size_t c = static_cast<size_t>(cy * cols_ + cx);
-        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) visit(items_[k]);
+      // The cells of a row are contiguous: one range from the first to the last.
+      const size_t row = static_cast<size_t>(cy * cols_);
+      for (uint32_t k = start_[row + static_cast<size_t>(x0)]; k < start_[row + static_cast<size_t>(x1) + 1]; ++k) {
+        visit(items_[k]);
       }
     }
   }
@@ -41,7 +52,8 @@ class FeatureGrid {
  private:
   int CellOf(float x, float y) const;
   int cols_ = 0, rows_ = 0;
-  std::vector<uint32_t> start_, items_;
+  std::vector<uint32_t> start_;
+  std::vector<GridFeature> items_;
 };
 
 struct Frame {

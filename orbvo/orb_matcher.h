@@ -55,11 +55,11 @@ BestTwoMatches SearchInArea(const Frame& frame, const Eigen::Vector2d& uv, doubl
                             const uint8_t* descriptor, Skip skip) {
   const FrameFeatures& f = *frame.features;
   BestTwoMatches match;
-  frame.grid.ForEachNear(uv.x(), uv.y(), radius, [&](uint32_t i) {
-    if (skip(i) || std::abs(static_cast<int>(f.octave[i]) - octave) > 1) return;
-    const double dx = f.x[i] - uv.x(), dy = f.y[i] - uv.y();
-    if (dx * dx + dy * dy > radius * radius) return;
-    match.Offer(HammingDistance(descriptor, f.Descriptor(i)), i, f.octave[i]);
+  frame.grid.ForEachNear(uv.x(), uv.y(), radius, [&](const GridFeature& g) {
+    if (std::abs(g.octave - octave) > 1) return;
+    const double dx = g.x - uv.x(), dy = g.y - uv.y();
+    if (dx * dx + dy * dy > radius * radius || skip(g.index)) return;
+    match.Offer(HammingDistance(descriptor, f.Descriptor(g.index)), g.index, g.octave);
   });
   return match;
 }

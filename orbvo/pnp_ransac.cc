@@ -44,12 +44,6 @@ Eigen::Isometry3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
   return PoseFromRotationTranslation(r, tvec);
 }
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
 Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d phi = delta.tail<3>();
@@ -57,6 +51,65 @@ Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {
   if (angle > 1e-12) t.linear() = Eigen::AngleAxisd(angle, phi / angle).toRotationMatrix();
   t.translation() = delta.head<3>();
   return t;
+}
+
+// The Gauss-Newton system of a pose update delta = (translation, rotation), applied on the left,
+// as the rows of the weighted Jacobian A (each row times the square root of its weight) and the
+// weighted errors b: H = A^T A and g = A^T b then come from dot products over whole columns,
+// several times faster than summing an outer product per observation.
+class NormalEquations {
+ public:
+  explicit NormalEquations(size_t observations) : a_(3 * observations, 6), b_(3 * observations) {}
+
+  void Clear() { rows_ = 0; }
+  void Add(const double (&j)[6], double error, double sqrt_weight) {
+    for (int c = 0; c < 6; ++c) a_(rows_, c) = sqrt_weight * j[c];
+    b_(rows_) = sqrt_weight * error;
+    ++rows_;
+  }
+  Eigen::Matrix<double, 6, 1> Solve() const {
+    // Dot products of A's columns, each contiguous: a general matrix product would first repack A.
+    Eigen::Matrix<double, 6, 6> h;
+    Eigen::Matrix<double, 6, 1> g;
+    for (int r = 0; r < 6; ++r) {
+      const auto column = a_.col(r).head(rows_);
+      for (int c = r; c < 6; ++c) h(r, c) = h(c, r) = column.dot(a_.col(c).head(rows_));
+      g(r) = column.dot(b_.head(rows_));
+    }
+    h.diagonal().array() += 1e-6;
+    return -h.ldlt().solve(g);
+  }
+
+ private:
+  Eigen::Matrix<double, Eigen::Dynamic, 6> a_;
+  Eigen::VectorXd b_;
+  Eigen::Index rows_ = 0;
+};
+
+// One observation of the point p (camera frame) in the normal equations, with its Huber weight.
+// The Jacobian rows are d(u, v, disparity)/d(delta) of p' = p + t + phi x p, written out (the
+// product of the projection's 3x3 Jacobian with [I, -[p]x], whose zeros cost most of the time).
+void AddObservation(const PnpCorrespondences& data, const PinholeIntrinsics& camera, size_t i,
+                    const Eigen::Vector3d& p, double huber, NormalEquations& normal) {
+  const double inv_z = 1.0 / p.z();
+  const double x = p.x() * inv_z, y = p.y() * inv_z;
+  const double eu = camera.fx * x + camera.cx - data.pixel[i].x();
+  const double ev = camera.fy * y + camera.cy - data.pixel[i].y();
+  const bool stereo = data.disparity[i] >= 0;
+  const double ed = stereo ? data.bf * inv_z - data.disparity[i] : 0.0;
+  const double info = 1.0 / data.scale2[i];
+  const double norm = std::sqrt((eu * eu + ev * ev + ed * ed) * info);
+  const double sqrt_weight = std::sqrt(info * (norm <= huber ? 1.0 : huber / norm));
+  const double fx = camera.fx, fy = camera.fy;
+  const double ju[6] = {fx * inv_z, 0.0, -fx * x * inv_z, -fx * x * y, fx * (1.0 + x * x), -fx * y};
+  const double jv[6] = {0.0, fy * inv_z, -fy * y * inv_z, -fy * (1.0 + y * y), fy * x * y, fy * x};
+  normal.Add(ju, eu, sqrt_weight);
+  normal.Add(jv, ev, sqrt_weight);
+  if (stereo) {
+    const double bf = data.bf;
+    const double jd[6] = {0.0, 0.0, -bf * inv_z * inv_z, -bf * y * inv_z, bf * x * inv_z, 0.0};
+    normal.Add(jd, ed, sqrt_weight);
+  }
 }
 
 }  // namespace
@@ -131,33 +184,19 @@ void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                 const PnpOptions& options, PnpResult& result) {
   const double threshold2 = options.threshold_px * options.threshold_px;
   const double huber = std::sqrt(threshold2);
+  NormalEquations normal(data.Size());
   for (int round = 0; round < 2; ++round) {
     for (int it = 0; it < options.refine_iterations; ++it) {
-      Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-      Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+      normal.Clear();
+      const Eigen::Matrix3d rotation = result.world_to_camera.linear();
+      const Eigen::Vector3d translation = result.world_to_camera.translation();
       for (size_t i = 0; i < data.Size(); ++i) {
         if (!result.inlier[i]) continue;
-        const Eigen::Vector3d p = result.world_to_camera * data.world[i];
+        const Eigen::Vector3d p = rotation * data.world[i] + translation;
         if (p.z() <= 1e-6) continue;
-        const bool stereo = data.disparity[i] >= 0;
-        const double inv_z = 1.0 / p.z();
-        Eigen::Vector3d e;
-        e.head<2>() = camera.Project(p) - data.pixel[i];
-        e.z() = stereo ? data.bf * inv_z - data.disparity[i] : 0.0;
-        Eigen::Matrix3d jp;
-        jp << camera.fx * inv_z, 0, -camera.fx * p.x() * inv_z * inv_z, 0, camera.fy * inv_z,
-            -camera.fy * p.y() * inv_z * inv_z, 0, 0, stereo ? -data.bf * inv_z * inv_z : 0.0;
-        Eigen::Matrix<double, 3, 6> jx;
-        jx << Eigen::Matrix3d::Identity(), -Skew(p);
-        const Eigen::Matrix<double, 3, 6> j = jp * jx;
-        const double info = 1.0 / data.scale2[i];
-        const double norm = std::sqrt(e.squaredNorm() * info);
-        const double weight = info * (norm <= huber ? 1.0 : huber / norm);
-        h.noalias() += weight * j.transpose() * j;
-        g.noalias() += weight * j.transpose() * e;
+        AddObservation(data, camera, i, p, huber, normal);
       }
-      h.diagonal().array() += 1e-6;
-      const Eigen::Matrix<double, 6, 1> delta = -h.ldlt().solve(g);
+      const Eigen::Matrix<double, 6, 1> delta = normal.Solve();
       if (!delta.allFinite()) return;
       result.world_to_camera = ExpSe3(delta) * result.world_to_camera;
       if (delta.norm() < 1e-9) break;
