@@ -17,6 +17,7 @@ maskfarm_library(maskfarm_annotator
   frame_protocol.cc
   run_protocol.cc
   run_executor.cc
+  run_order.cc
   worker.cc
   job_input.cc
   shard_job.cc

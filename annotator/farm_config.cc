@@ -93,7 +93,8 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
                                               "sigma_a", "sigma_r", "lambda", "seed", "backend",
                                               "mode", "run_timeout", "retries", "features", "lost",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
-                                              "method", "refine_budget", "max_planned_runs", "noise"};
+                                              "method", "refine_budget", "max_planned_runs", "noise",
+                                              "share_prefixes"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -129,6 +130,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("max_planned_runs")) {
     c.max_planned_runs = GetWhole(json, "max_planned_runs", source, 1, std::numeric_limits<long long>::max());
   }
+  if (json.contains("share_prefixes")) c.share_prefixes = Get<bool>(json, "share_prefixes", source);
   if (json.contains("max_failure_rate")) {
     c.max_failure_rate = Get<double>(json, "max_failure_rate", source);
   }
@@ -178,6 +180,7 @@ nlohmann::json FarmConfig::ToJson() const {
   j["eval_runs"] = eval_runs ? nlohmann::json(*eval_runs) : nlohmann::json(nullptr);
   // It changes no result: Hash leaves it out, so raising it never invalidates a database.
   j["max_planned_runs"] = max_planned_runs;
+  if (!share_prefixes) j["share_prefixes"] = false;  // the same: left out of the hash
   // Only when measured: orbvo's configs (and their hashes) stay what they were.
   if (Noise() == "runs") j["noise"] = "runs";
   if (backend == "orbvo") {
@@ -266,6 +269,7 @@ std::string FarmConfig::Hash() const {
                 static_cast<unsigned long long>(StableHash(kConfigFormat + [&] {
                   nlohmann::json j = ToJson();
                   j.erase("max_planned_runs");
+                  j.erase("share_prefixes");
                   return j.dump();
                 }())));
   return text;

@@ -74,6 +74,10 @@ struct FarmConfig {
   // typo (runs 1e5) should not start a job of years. Raise it to confirm. Not part of the hash:
   // raising it never invalidates a database.
   static constexpr long long kDefaultMaxPlannedRuns = 1000000;
+  // orbvo's workers share the work of runs whose masks begin alike (orbvo/shared_prefixes.h).
+  // Results are the same bit for bit either way, so it is not part of the hash; off is for
+  // measuring what sharing saves.
+  bool share_prefixes = true;
   long long max_planned_runs = kDefaultMaxPlannedRuns;
   int RefineBudget() const { return refine_budget.value_or(samples * runs); }
   long long PlannedRunsAtLeast() const;

@@ -1,6 +1,7 @@
 #include "annotator/run_executor.h"
 
 #include "annotator/progress.h"
+#include "annotator/run_order.h"
 #include "annotator/run_protocol.h"
 #include "core/usable_cpus.h"
 
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -112,11 +114,19 @@ void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const st
                          : config_.backend == "server" ? 2 * config_.run_timeout + 60.0
                                                        : config_.run_timeout + 60.0;
   std::vector<int> attempts(runs.size(), 0);
-  // A few tasks ahead of the workers, not all: a task carries its mask (700 kB at 10^5 frames).
-  size_t submitted = 0;
+  // Each worker's lane in the order that shares the most work (annotator/run_order.h), two tasks
+  // ahead of it, not all: a task carries its mask (700 kB at 10^5 frames).
+  std::vector<std::deque<size_t>> lanes = RunLanes(runs, workers_);
+  std::vector<size_t> lane_of(runs.size(), 0), in_flight(lanes.size(), 0);
   auto submit_more = [&] {
-    for (; submitted < runs.size() && pool_->Pending() < 2 * workers_; ++submitted) {
-      pool_->Submit({submitted, TaskMessage(runs[submitted]), timeout});
+    for (size_t lane = 0; lane < lanes.size(); ++lane) {
+      if (lanes[lane].empty() && in_flight[lane] < 2) StealHalf(lanes, lane);
+      for (; !lanes[lane].empty() && in_flight[lane] < 2; ++in_flight[lane]) {
+        const size_t id = lanes[lane].front();
+        lanes[lane].pop_front();
+        lane_of[id] = lane;
+        pool_->Submit({id, TaskMessage(runs[id]), timeout, static_cast<int>(lane)});
+      }
     }
   };
   submit_more();
@@ -128,9 +138,10 @@ void WorkerRunExecutor::operator()(const std::vector<PlannedRun>& runs, const st
     const bool failed =
         result.status == RunStatus::kCrashed || result.status == RunStatus::kTimeout;
     if (failed && attempt <= config_.retries) {
-      pool_->Submit({outcome->id, TaskMessage(run), timeout});
+      pool_->Submit({outcome->id, TaskMessage(run), timeout, static_cast<int>(lane_of[outcome->id])});
       continue;
     }
+    --in_flight[lane_of[outcome->id]];
     if (result.frames == 0) result.frames = prepared_.sequence.Frames();
     CopyKey(run, prepared_.sequence.name, attempt, result);
     record(result);

@@ -26,7 +26,10 @@ std::unique_ptr<SlamBackend> MakeBackend(const Sequence& sequence, const FarmCon
     orbvo.lost = ParseLostRule(config.lost);
     FeatureCacheOptions cache;
     cache.mode = mode;
-    auto backend = std::make_unique<OrbvoBackend>(orbvo, cache);
+    // A worker's runs come in the order that shares the most work (run_order.h).
+    std::optional<SharedPrefixOptions> sharing;
+    if (config.share_prefixes) sharing = SharedPrefixOptions{};
+    auto backend = std::make_unique<OrbvoBackend>(orbvo, cache, sharing);
     backend->SetCache(sequence,
                       std::make_shared<const FeatureCache>(FeatureCache::Load(worker.cache)));
     return backend;

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -113,11 +114,16 @@ size_t WorkerPool::Pending() const {
 }
 
 void WorkerPool::Dispatch() {
-  for (Worker& w : workers_) {
+  for (size_t i = 0; i < workers_.size(); ++i) {
+    Worker& w = workers_[i];
     if (queue_.empty()) return;
     if (w.task) continue;
-    w.task = std::move(queue_.front());
-    queue_.pop_front();
+    auto task = std::find_if(queue_.begin(), queue_.end(), [&](const WorkerTask& t) {
+      return t.worker < 0 || static_cast<size_t>(t.worker) == i;
+    });
+    if (task == queue_.end()) task = std::prev(queue_.end());
+    w.task = std::move(*task);
+    queue_.erase(task);
     w.started = std::chrono::steady_clock::now();
     w.outbox = Frame(w.task->payload);
     Flush(w);

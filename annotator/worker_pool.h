@@ -19,6 +19,10 @@ struct WorkerTask {
   uint64_t id = 0;
   std::string payload;     // the task message (JSON)
   double timeout_seconds = 600.0;
+  // The worker (0 .. workers-1) that should do it, or -1 for any: a worker keeps what its runs
+  // left behind (orbvo's shared prefixes), so runs that share work go to one worker. A free worker
+  // with nothing of its own queued takes the newest task of another, not to idle.
+  int worker = -1;
 };
 
 struct WorkerOutcome {

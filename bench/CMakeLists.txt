@@ -39,3 +39,8 @@ add_executable(orbslam2_scores orbslam2_scores.cc)
 target_link_libraries(orbslam2_scores PRIVATE maskfarm_annotator maskfarm_dataset maskfarm_slam_runner nlohmann_json::nlohmann_json)
 target_compile_definitions(orbslam2_scores PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
 add_dependencies(orbslam2_scores maskfarm)
+
+add_executable(paper_scale paper_scale.cc)
+target_link_libraries(paper_scale PRIVATE maskfarm_db)
+target_compile_definitions(paper_scale PRIVATE MASKFARM_BINARY="$<TARGET_FILE:maskfarm>")
+add_dependencies(paper_scale maskfarm)

@@ -18,6 +18,7 @@ maskfarm_library(maskfarm_orbvo
   initialization.cc
   local_mapping.cc
   tracking.cc
+  shared_prefixes.cc
   orbvo.cc)
 target_link_libraries(maskfarm_orbvo
   PUBLIC maskfarm_core maskfarm_dataset Eigen3::Eigen ${MASKFARM_OPENCV_LIBS}

@@ -14,7 +14,8 @@ RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration, co
     throw std::invalid_argument("the temporal mask has " + std::to_string(mask.frames) +
                                 " frames, the sequence " + std::to_string(cache.Frames()));
   }
-  return Tracking(cache, calibration, seed, options).Run(mask);
+  const CameraModel camera = CameraModel::Of(calibration, cache, options.th_depth);
+  return Tracking(cache, camera, seed, options).Run(mask);
 }
 
 }  // namespace maskfarm

@@ -10,30 +10,46 @@
 
 namespace maskfarm {
 
-Tracking::Tracking(const FeatureCache& cache, const Calibration& calibration, uint64_t seed,
-                   const OrbvoOptions& options)
+Tracking::Tracking(const FeatureCache& cache, const CameraModel& camera, uint64_t seed, const OrbvoOptions& options)
     : cache_(cache),
       options_(options),
-      camera_(CameraModel::Of(calibration, cache, options.th_depth)),
+      camera_(camera),
       matcher_(camera_, options),
       pose_estimator_(camera_, cache.Mode() == SensorMode::kMono, seed),
       local_mapping_(camera_, options, cache.Mode() == SensorMode::kMono),
-      mono_initializer_(camera_, options) {}
+      mono_initializer_(camera_, options) {
+  result_.frames.resize(static_cast<size_t>(cache_.Frames()));
+}
 
 RunResult Tracking::Run(const TemporalMask& mask) {
   const auto start = std::chrono::steady_clock::now();
-  result_.frames.resize(static_cast<size_t>(cache_.Frames()));
-  for (int f = 0; f < cache_.Frames(); ++f) {
-    frame_.id = f;
-    frame_.features = &cache_.Frame(f);
-    SelectFeatures(*frame_.features, cache_.Cells(), mask.ClassBits(f), options_.features, frame_.selected);
-    Track();
-    if (failed_) break;
-  }
+  for (int f = 0; f < cache_.Frames() && !failed_; ++f) TrackFrame(f, mask.ClassBits(f));
+  RunResult result = Finish();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+void Tracking::TrackFrame(int frame, uint32_t applied_classes) {
+  frame_.id = frame;
+  frame_.features = &cache_.Frame(frame);
+  SelectFeatures(*frame_.features, cache_.Cells(), applied_classes, options_.features, frame_.selected);
+  Track();
+}
+
+RunResult Tracking::Finish() {
   if (failed_) result_.frames.assign(result_.frames.size(), FrameResult{});
   result_.map_resets = map_resets_;
-  result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return std::move(result_);
+}
+
+size_t Tracking::Bytes() const {
+  size_t bytes = sizeof(Tracking) + result_.frames.capacity() * sizeof(FrameResult) +
+                 first_stage_feature_.capacity() * sizeof(int) + frame_.selected.capacity() * sizeof(uint32_t);
+  for (const Keyframe& keyframe : local_mapping_.Map().Keyframes()) {
+    bytes += sizeof(Keyframe) + keyframe.points.capacity() * sizeof(MapPoint) +
+             keyframe.features.capacity() * sizeof(KeyframeFeature);
+  }
+  return bytes;
 }
 
 void Tracking::MarkTracked(int frame, const Eigen::Isometry3d& world_to_camera) {

@@ -33,12 +33,23 @@ namespace maskfarm {
 
 struct Calibration;
 
+// A copy of a Tracking is a snapshot of the run between two frames: it goes on exactly as the
+// original would (the cache, camera and options it refers to must outlive both). Shared prefixes
+// (shared_prefixes.h) resume runs from such copies.
 class Tracking {
  public:
-  Tracking(const FeatureCache& cache, const Calibration& calibration, uint64_t seed, const OrbvoOptions& options);
+  Tracking(const FeatureCache& cache, const CameraModel& camera, uint64_t seed, const OrbvoOptions& options);
 
   // Every frame of the cache, each with the features the mask leaves it.
   RunResult Run(const TemporalMask& mask);
+
+  // Frame by frame: TrackFrame for frames 0, 1, ... in order, with the classes masked on each,
+  // until the last frame or Failed(); then Finish() once. Run() is these.
+  void TrackFrame(int frame, uint32_t applied_classes);
+  bool Failed() const { return failed_; }
+  RunResult Finish();
+  // Roughly the memory a copy takes.
+  size_t Bytes() const;
 
  private:
   bool Mono() const { return cache_.Mode() == SensorMode::kMono; }
@@ -63,7 +74,7 @@ class Tracking {
 
   const FeatureCache& cache_;
   const OrbvoOptions& options_;
-  const CameraModel camera_;
+  const CameraModel& camera_;
   OrbMatcher matcher_;
   PoseEstimator pose_estimator_;
   LocalMapping local_mapping_;
@@ -72,7 +83,7 @@ class Tracking {
 
   Frame frame_;
   std::vector<int> first_stage_feature_;  // per pool feature: the frame whose first stage matched it
-  std::vector<Match> matches_;            // those of the frame's pose
+  std::vector<Match> matches_;            // those of the frame's pose (set and read within a frame)
 
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();  // world to camera, last tracked
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();

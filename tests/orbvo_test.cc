@@ -1,6 +1,7 @@
 #include "dataset/sequence_reader.h"
 #include "orbvo/feature_selection.h"
 #include "orbvo/orbvo.h"
+#include "orbvo/shared_prefixes.h"
 #include "annotator/run_scoring.h"
 #include "test_data.h"
 
@@ -287,4 +288,89 @@ TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset
   REQUIRE(too_late.TrackedFrames() == 0);
   REQUIRE(OrbvoOptions::LostRule::kReinit == ParseLostRule("reinit"));
   REQUIRE_THROWS_WITH(ParseLostRule("never"), "unknown lost rule 'never' (relocalize or reinit)");
+}
+
+namespace {
+
+// Same tracked frames, the same poses bit for bit, the same resets.
+bool SameRun(const RunResult& a, const RunResult& b) {
+  if (a.frames.size() != b.frames.size() || a.map_resets != b.map_resets) return false;
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    if (a.frames[i].tracked != b.frames[i].tracked ||
+        a.frames[i].camera_to_world.matrix() != b.frames[i].camera_to_world.matrix()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TemporalMask Flipped(TemporalMask mask, int cls, int from, int to) {
+  for (int f = from; f < to; ++f) mask.Set(f, cls, mask.At(f, cls) ^ 1);
+  return mask;
+}
+
+}  // namespace
+
+TEST_CASE("runs that share a prefix give RunOrbvo's results bit for bit, and share the work", "[orbvo]") {
+  const Fixture f("two-class", "rgbd");
+  const TemporalMask oracle = f.Oracle();
+  const int frames = f.sequence.Frames();
+  // Masks as the refinement makes them: the same but for one window, late or early.
+  const std::vector<std::pair<TemporalMask, uint64_t>> runs = {
+      {oracle, 3},
+      {oracle, 3},
+      {Flipped(oracle, 0, frames - 40, frames - 20), 3},
+      {Flipped(oracle, 0, 30, 50), 3},
+      {Flipped(oracle, 1, frames / 2, frames / 2 + 20), 3},
+      {oracle, 4},
+      {Flipped(oracle, 0, frames - 40, frames - 20), 4}};
+  for (const SharedPrefixOptions& sharing : {SharedPrefixOptions{}, SharedPrefixOptions{7, 1}}) {
+    SharedPrefixRuns shared(f.cache, f.sequence.calibration, OrbvoOptions{}, sharing);
+    for (const auto& [mask, seed] : runs) {
+      INFO("seed " << seed << ", checkpoints every " << sharing.checkpoint_frames);
+      REQUIRE(SameRun(shared.Run(mask, seed), RunOrbvo(f.cache, f.sequence.calibration, mask, seed, OrbvoOptions{})));
+    }
+    const SharedPrefixStats& stats = shared.Stats();
+    REQUIRE(stats.runs == 7);
+    REQUIRE(stats.same_runs == 1);  // the oracle again on seed 3, right after itself
+    if (sharing.max_bytes > 1) {
+      // Two late windows: most of their runs came from snapshots.
+      REQUIRE(stats.frames_tracked < stats.frames - 2 * (frames - 60));
+      REQUIRE(stats.bytes > 0);
+    } else {
+      REQUIRE(stats.frames_tracked == stats.frames - frames);  // no room for a snapshot: only the repeat is saved
+      REQUIRE(stats.bytes == 0);
+    }
+  }
+}
+
+TEST_CASE("a mask's bits on frames where its class has no feature change nothing: the same run", "[orbvo]") {
+  // two-class with its second class out of the first 60 frames (no mask file: absent there).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "maskfarm_absent_class";
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(SyntheticSequence("two-class", "rgbd"), dir, std::filesystem::copy_options::recursive);
+  const Sequence original = ReadSequence(dir.string());
+  for (int frame = 0; frame < 60; ++frame) std::filesystem::remove(original.mask_files[1][static_cast<size_t>(frame)]);
+  const Fixture f(dir.string());
+  SharedPrefixRuns shared(f.cache, f.sequence.calibration, OrbvoOptions{});
+  const TemporalMask oracle = f.Oracle();
+  TemporalMask absent_flipped = oracle;
+  int absent = 0;
+  for (int frame = 0; frame < f.sequence.Frames(); ++frame) {
+    for (int c = 0; c < f.sequence.Classes(); ++c) {
+      if (shared.ClassesPresent(frame) >> c & 1) continue;
+      absent_flipped.Set(frame, c, oracle.At(frame, c) ^ 1);
+      ++absent;
+    }
+  }
+  INFO(absent << " (frame, class) pairs without a feature of the class");
+  REQUIRE(absent >= 60);
+  const RunResult a = shared.Run(oracle, 5);
+  const RunResult b = shared.Run(absent_flipped, 5);
+  REQUIRE(shared.Stats().same_runs == 1);
+  REQUIRE(SameRun(a, b));
+  REQUIRE(SameRun(b, RunOrbvo(f.cache, f.sequence.calibration, absent_flipped, 5, OrbvoOptions{})));
+  // ... and a bit where the class is present is another run.
+  REQUIRE(!SameRun(a, RunOrbvo(f.cache, f.sequence.calibration, Flipped(oracle, 1, 60, 100), 5, OrbvoOptions{})));
+  std::filesystem::remove_all(dir);
 }
