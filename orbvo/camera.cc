@@ -13,7 +13,10 @@ CameraModel CameraModel::Of(const Calibration& calibration, const FeatureCache& 
   camera.pinhole = {calibration.fx, calibration.fy, calibration.cx, calibration.cy};
   camera.width = calibration.width;
   camera.height = calibration.height;
-  for (int l = 0; l < 16; ++l) camera.scale2[l] = std::pow(cache.ScaleFactor(), 2 * l);
+  for (int l = 0; l < 16; ++l) {
+    camera.scale2[l] = std::pow(cache.ScaleFactor(), 2 * l);
+    camera.scale[l] = std::sqrt(camera.scale2[l]);
+  }
   // A real stereo rig's baseline; for RGB-D a virtual one of 8 cm, as ORB-SLAM2's Kinect settings.
   camera.bf = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0
                                     ? calibration.baseline
@@ -21,15 +24,6 @@ CameraModel CameraModel::Of(const Calibration& calibration, const FeatureCache& 
   camera.close_depth = th_depth > 0 ? th_depth * camera.bf / camera.pinhole.fx
                                     : std::numeric_limits<double>::infinity();
   return camera;
-}
-
-std::optional<Eigen::Vector2d> CameraModel::ProjectIntoImage(const Eigen::Isometry3d& world_to_camera,
-                                                             const Eigen::Vector3d& world) const {
-  const Eigen::Vector3d p = world_to_camera * world;
-  if (p.z() < 0.05) return std::nullopt;
-  const Eigen::Vector2d uv = pinhole.Project(p);
-  if (uv.x() < 0 || uv.y() < 0 || uv.x() >= width || uv.y() >= height) return std::nullopt;
-  return uv;
 }
 
 }  // namespace maskfarm

@@ -27,6 +27,7 @@ struct CameraModel {
   double bf = 0.0;              // fx * baseline: a real stereo rig's, or a virtual 8 cm for RGB-D
   double close_depth = 0.0;     // metres: ORB-SLAM2's ThDepth (infinite without th_depth)
   double scale2[16] = {};       // per pyramid level: (scale factor^level)^2, ORB-SLAM2's mvLevelSigma2
+  double scale[16] = {};        // per pyramid level: sqrt(scale2), a search window's factor
 
   // th_depth: in baselines, as ORB-SLAM2's settings give ThDepth; 0 for none.
   static CameraModel Of(const Calibration& calibration, const FeatureCache& cache, double th_depth);
@@ -38,7 +39,14 @@ struct CameraModel {
   // Where a world point falls in the image from `world_to_camera`, if in front of the camera and
   // inside the image (ORB-SLAM2's Frame::isInFrustum, without its viewing-angle test).
   std::optional<Eigen::Vector2d> ProjectIntoImage(const Eigen::Isometry3d& world_to_camera,
-                                                  const Eigen::Vector3d& world) const;
+                                                  const Eigen::Vector3d& world) const {
+    // Inline: every search projects the whole local map, thousands of points a frame.
+    const Eigen::Vector3d p = world_to_camera.linear() * world + world_to_camera.translation();
+    if (p.z() < 0.05) return std::nullopt;
+    const Eigen::Vector2d uv = pinhole.Project(p);
+    if (uv.x() < 0 || uv.y() < 0 || uv.x() >= width || uv.y() >= height) return std::nullopt;
+    return uv;
+  }
   // ORB-SLAM2's 95 % reprojection bound at a pyramid level (chi-square, 2 degrees of freedom).
   double ReprojectionBound2(int octave) const { return 5.991 * scale2[octave]; }
 };

@@ -36,7 +36,7 @@ void OrbMatcher::SearchLocalPoints(const Frame& frame, LocalMap& map, const Eige
       if (point.matched_frame == frame.id) continue;
       const std::optional<Eigen::Vector2d> uv = camera_.ProjectIntoImage(guess, point.position);
       if (!uv) continue;
-      const double radius = options_.match_radius * radius_factor * std::sqrt(camera_.scale2[point.octave]);
+      const double radius = options_.match_radius * radius_factor * camera_.scale[point.octave];
       const BestTwoMatches match = SearchInArea(frame, *uv, radius, point.octave, point.descriptor.data(), taken);
       const bool accepted =
           options_.ratio_same_level
@@ -54,7 +54,7 @@ void OrbMatcher::SearchByProjection(const Frame& frame, const std::vector<MapPoi
   for (MapPoint* point : points) {
     const std::optional<Eigen::Vector2d> uv = camera_.ProjectIntoImage(guess, point->position);
     if (!uv) continue;
-    const double level_radius = radius * std::sqrt(camera_.scale2[point->octave]);
+    const double level_radius = radius * camera_.scale[point->octave];
     const BestTwoMatches match = SearchInArea(frame, *uv, level_radius, point->octave, point->descriptor.data(),
                                               [](uint32_t) { return false; });
     if (match.best <= kOrbThHigh) claims_.Claim(match, *point, false);

@@ -54,36 +54,45 @@ Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {
 }
 
 // The Gauss-Newton system of a pose update delta = (translation, rotation), applied on the left,
-// as the rows of the weighted Jacobian A (each row times the square root of its weight) and the
-// weighted errors b: H = A^T A and g = A^T b then come from dot products over whole columns,
-// several times faster than summing an outer product per observation.
+// from the rows of the weighted Jacobian A (each row times the square root of its weight) and the
+// weighted errors b: H = A^T A and g = A^T b as dot products over the columns of blocks of rows
+// small enough to stay in the first-level cache, several times faster than summing an outer
+// product per observation.
 class NormalEquations {
  public:
-  explicit NormalEquations(size_t observations) : a_(3 * observations, 6), b_(3 * observations) {}
-
-  void Clear() { rows_ = 0; }
-  void Add(const double (&j)[6], double error, double sqrt_weight) {
-    for (int c = 0; c < 6; ++c) a_(rows_, c) = sqrt_weight * j[c];
-    b_(rows_) = sqrt_weight * error;
-    ++rows_;
+  void Clear() {
+    rows_ = 0;
+    h_.setZero();
+    g_.setZero();
   }
-  Eigen::Matrix<double, 6, 1> Solve() const {
-    // Dot products of A's columns, each contiguous: a general matrix product would first repack A.
-    Eigen::Matrix<double, 6, 6> h;
-    Eigen::Matrix<double, 6, 1> g;
-    for (int r = 0; r < 6; ++r) {
-      const auto column = a_.col(r).head(rows_);
-      for (int c = r; c < 6; ++c) h(r, c) = h(c, r) = column.dot(a_.col(c).head(rows_));
-      g(r) = column.dot(b_.head(rows_));
-    }
+  void Add(const double (&j)[6], double error, double sqrt_weight) {
+    for (int c = 0; c < 6; ++c) block_(rows_, c) = sqrt_weight * j[c];
+    block_(rows_, 6) = sqrt_weight * error;
+    if (++rows_ == kBlock) Reduce();
+  }
+  Eigen::Matrix<double, 6, 1> Solve() {
+    Reduce();
+    Eigen::Matrix<double, 6, 6> h = h_.selfadjointView<Eigen::Upper>();
     h.diagonal().array() += 1e-6;
-    return -h.ldlt().solve(g);
+    return -h.ldlt().solve(g_);
   }
 
  private:
-  Eigen::Matrix<double, Eigen::Dynamic, 6> a_;
-  Eigen::VectorXd b_;
+  static constexpr Eigen::Index kBlock = 256;  // 14 kB of rows
+
+  void Reduce() {
+    for (int r = 0; r < 6; ++r) {
+      const auto column = block_.col(r).head(rows_);
+      for (int c = r; c < 6; ++c) h_(r, c) += column.dot(block_.col(c).head(rows_));
+      g_(r) += column.dot(block_.col(6).head(rows_));
+    }
+    rows_ = 0;
+  }
+
+  Eigen::Matrix<double, kBlock, 7> block_;  // the rows of A, then b, column-major
   Eigen::Index rows_ = 0;
+  Eigen::Matrix<double, 6, 6> h_ = Eigen::Matrix<double, 6, 6>::Zero();  // upper triangle
+  Eigen::Matrix<double, 6, 1> g_ = Eigen::Matrix<double, 6, 1>::Zero();
 };
 
 // One observation of the point p (camera frame) in the normal equations, with its Huber weight.
@@ -184,7 +193,7 @@ void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                 const PnpOptions& options, PnpResult& result) {
   const double threshold2 = options.threshold_px * options.threshold_px;
   const double huber = std::sqrt(threshold2);
-  NormalEquations normal(data.Size());
+  NormalEquations normal;
   for (int round = 0; round < 2; ++round) {
     for (int it = 0; it < options.refine_iterations; ++it) {
       normal.Clear();
@@ -199,7 +208,7 @@ void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
       const Eigen::Matrix<double, 6, 1> delta = normal.Solve();
       if (!delta.allFinite()) return;
       result.world_to_camera = ExpSe3(delta) * result.world_to_camera;
-      if (delta.norm() < 1e-9) break;
+      if (delta.norm() < 1e-6) break;
     }
     result.inliers = CountInliers(data, camera, result.world_to_camera, threshold2, &result.inlier);
   }
