@@ -31,8 +31,6 @@
 
 namespace maskfarm {
 
-struct Calibration;
-
 // A copy of a Tracking is a snapshot of the run between two frames: it goes on exactly as the
 // original would (the cache, camera and options it refers to must outlive both). Shared prefixes
 // (shared_prefixes.h) resume runs from such copies.

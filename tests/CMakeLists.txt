@@ -22,6 +22,7 @@ add_executable(maskfarm_tests
   job_edges_test.cc
   config_test.cc
   worker_pool_test.cc
+  run_order_test.cc
   file_digests_test.cc
   external_slam_test.cc
   euroc_test.cc

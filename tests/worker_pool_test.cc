@@ -76,3 +76,40 @@ TEST_CASE("frames: whole, partial and malformed", "[workers]") {
   buffer = "12a\nabc";
   REQUIRE_THROWS_WITH(TakeFrame(buffer, payload), Catch::Contains("malformed frame header"));
 }
+
+namespace {
+
+// Answers every task with its own process id: which worker did it.
+const char* kPidWorker = R"(
+while read -r length <&3; do
+  dd bs=1 count="$length" <&3 >/dev/null 2>&1
+  pid="$$"
+  printf '%s\n%s' "${#pid}" "$pid" >&4
+done)";
+
+}  // namespace
+
+TEST_CASE("worker pool: a task for a worker goes to that worker; a free worker with none of its own takes another's",
+          "[workers]") {
+  WorkerPool pool = ShellWorkers(kPidWorker, 2);
+  std::string pid_of[2];
+  for (uint64_t round = 0; round < 3; ++round) {  // both free at every submission: no timing involved
+    for (int w = 0; w < 2; ++w) pool.Submit({2 * round + w, "{}", 30.0, w});
+    for (int done = 0; done < 2; ++done) {
+      const auto outcome = pool.Next();
+      REQUIRE(outcome);
+      REQUIRE(outcome->answered);
+      std::string& pid = pid_of[outcome->id % 2];
+      if (pid.empty()) pid = outcome->reply;
+      REQUIRE(outcome->reply == pid);
+    }
+  }
+  REQUIRE(pid_of[0] != pid_of[1]);
+  // Two tasks for worker 0: it takes the first, worker 1 (idle, nothing of its own) the second.
+  pool.Submit({10, "{}", 30.0, 0});
+  pool.Submit({11, "{}", 30.0, 0});
+  std::string by[2];
+  while (auto outcome = pool.Next()) by[outcome->id - 10] = outcome->reply;
+  REQUIRE(by[0] == pid_of[0]);
+  REQUIRE(by[1] == pid_of[1]);
+}
