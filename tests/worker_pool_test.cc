@@ -89,7 +89,7 @@ done)";
 
 }  // namespace
 
-TEST_CASE("worker pool: a task for a worker goes to that worker; a free worker with none of its own takes another's",
+TEST_CASE("worker pool: a task for a worker goes to that worker, and a free worker with none of its own takes another's",
           "[workers]") {
   WorkerPool pool = ShellWorkers(kPidWorker, 2);
   std::string pid_of[2];
