@@ -5,17 +5,6 @@
 
 namespace maskfarm {
 
-namespace {
-
-// A mask frame by frame (the classes masked on each), the order in which a run reads it.
-std::vector<uint32_t> FrameMajor(const TemporalMask& mask) {
-  std::vector<uint32_t> frames(static_cast<size_t>(mask.frames));
-  for (int f = 0; f < mask.frames; ++f) frames[static_cast<size_t>(f)] = mask.ClassBits(f);
-  return frames;
-}
-
-}  // namespace
-
 std::vector<std::deque<size_t>> RunLanes(const std::vector<PlannedRun>& runs, size_t workers) {
   std::map<uint64_t, size_t> lane_of_seed;
   for (const PlannedRun& run : runs) lane_of_seed.emplace(run.seed, 0);
@@ -23,7 +12,7 @@ std::vector<std::deque<size_t>> RunLanes(const std::vector<PlannedRun>& runs, si
   for (auto& [seed, lane] : lane_of_seed) lane = next++ % std::max<size_t>(1, workers);
   std::map<const TemporalMask*, std::vector<uint32_t>> frame_major;  // repetitions share a mask
   for (const PlannedRun& run : runs) {
-    if (run.mask && !frame_major.count(run.mask.get())) frame_major[run.mask.get()] = FrameMajor(*run.mask);
+    if (run.mask && !frame_major.count(run.mask.get())) frame_major[run.mask.get()] = run.mask->FrameBits();
   }
   static const std::vector<uint32_t> kNoMask;
   auto key = [&](size_t i) -> const std::vector<uint32_t>& {

@@ -83,4 +83,10 @@ bool ColumnRespectsRuns(const TemporalMask& mask, int cls, int k0, int k1) {
   return true;
 }
 
+std::vector<uint32_t> TemporalMask::FrameBits() const {
+  std::vector<uint32_t> per_frame(static_cast<size_t>(frames));
+  for (int f = 0; f < frames; ++f) per_frame[static_cast<size_t>(f)] = ClassBits(f);
+  return per_frame;
+}
+
 }  // namespace maskfarm

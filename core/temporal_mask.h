@@ -27,6 +27,8 @@ struct TemporalMask {
     for (int c = 0; c < classes; ++c) bits_set |= static_cast<uint32_t>(At(frame, c)) << c;
     return bits_set;
   }
+  // ClassBits of every frame, in frame order: the order in which a SLAM run reads the mask.
+  std::vector<uint32_t> FrameBits() const;
   const uint8_t* Column(int cls) const { return bits.data() + static_cast<size_t>(cls) * frames; }
   uint8_t* Column(int cls) { return bits.data() + static_cast<size_t>(cls) * frames; }
 

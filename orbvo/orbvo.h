@@ -30,6 +30,9 @@ namespace maskfarm {
 
 struct Calibration;
 
+// Throws std::invalid_argument when `mask` has another number of frames than the cache.
+void CheckMaskFrames(const TemporalMask& mask, const FeatureCache& cache);
+
 // Runs orbvo over a feature cache: frame f with the classes mask.At(f, c) masked. Throws
 // std::invalid_argument for options that fail Check() or a mask of another length.
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration, const TemporalMask& mask,

@@ -208,7 +208,7 @@ void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
       const Eigen::Matrix<double, 6, 1> delta = normal.Solve();
       if (!delta.allFinite()) return;
       result.world_to_camera = ExpSe3(delta) * result.world_to_camera;
-      if (delta.norm() < 1e-6) break;
+      if (delta.norm() < options.refine_tolerance) break;
     }
     result.inliers = CountInliers(data, camera, result.world_to_camera, threshold2, &result.inlier);
   }

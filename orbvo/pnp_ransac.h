@@ -38,6 +38,10 @@ struct PnpOptions {
   double threshold_px = 2.5;  // inlier reprojection error at pyramid level 0
   double confidence = 0.995;  // stop sampling once an all-inlier sample is this likely
   int refine_iterations = 8;
+  // A refinement round stops once an update moves the pose less than this (metres and radians
+  // together: a micrometre, a microradian, far below any ATE; 1e-9 before 2026-12-17 cost two to
+  // three more iterations of a reweighting that converges linearly, and changed no figure).
+  double refine_tolerance = 1e-6;
 };
 
 struct PnpResult {

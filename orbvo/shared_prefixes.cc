@@ -1,5 +1,6 @@
 #include "orbvo/shared_prefixes.h"
 
+#include "orbvo/orbvo.h"
 #include "orbvo/tracking.h"
 
 #include <algorithm>
@@ -31,16 +32,13 @@ SharedPrefixRuns::SharedPrefixRuns(const FeatureCache& cache, const Calibration&
 SharedPrefixRuns::~SharedPrefixRuns() = default;
 
 std::vector<uint32_t> SharedPrefixRuns::Applied(const TemporalMask& mask) const {
-  std::vector<uint32_t> applied(present_.size());
-  for (size_t f = 0; f < applied.size(); ++f) applied[f] = mask.ClassBits(static_cast<int>(f)) & present_[f];
+  std::vector<uint32_t> applied = mask.FrameBits();
+  for (size_t f = 0; f < applied.size(); ++f) applied[f] &= present_[f];
   return applied;
 }
 
 RunResult SharedPrefixRuns::Run(const TemporalMask& mask, uint64_t seed) {
-  if (mask.frames != cache_.Frames()) {
-    throw std::invalid_argument("the temporal mask has " + std::to_string(mask.frames) + " frames, the sequence " +
-                                std::to_string(cache_.Frames()));
-  }
+  CheckMaskFrames(mask, cache_);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<uint32_t> applied = Applied(mask);
   Path& path = paths_[seed];

@@ -118,7 +118,9 @@ SequenceResults LoadResults(const Database& db, const SequenceRecord& sequence,
   r.runs_total = std::max(r.runs_total, r.runs_done);
   const MeasuredNoise measured = MeasureNoise(runs, config.runs);
   r.noise = config.Noise();
-  r.sigma_a = SequenceNoise(config, measured).sigma_a;
+  const NoiseModel decisions = SequenceNoise(config, measured);
+  r.sigma_a = decisions.sigma_a;
+  r.sigma_r = decisions.sigma_r;
   r.run_spread = measured.run_spread;
   return r;
 }

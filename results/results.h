@@ -39,9 +39,9 @@ struct SequenceResults {
   bool total_known = false;
   double run_seconds = 0.0;  // summed over done runs
   // The noise model the decisions used: "fixed" or "runs" (annotator/sequence_noise.h), the σ_a
-  // it came to, and the spread of the sample runs it was measured from.
+  // it came to, the config's σ_r, and the spread of the sample runs σ_a was measured from.
   std::string noise;
-  double sigma_a = 0.0, run_spread = 0.0;
+  double sigma_a = 0.0, sigma_r = 0.0, run_spread = 0.0;
 };
 
 // `dataset_root` re-points the records' relative paths (default: the dataset folder annotate found

@@ -104,7 +104,7 @@ TrainingFrames LoadTrainingFrames(const SequenceResults& results, const std::vec
   const auto& never = results.no_mask.in_sample.usm;
   const auto& always = results.full_mask.in_sample.usm;
   const bool baselines_differ = results.sequence.classes.size() == 1 && never && always &&
-                                NoiseModel{results.sigma_a, 0.005}.Significant(*never, *always);
+                                NoiseModel{results.sigma_a, results.sigma_r}.Significant(*never, *always);
   for (ExportedClass& c : out.classes) {
     if (!c.informative || baselines_differ) continue;
     for (const RColumnRecord& r : results.r) {
