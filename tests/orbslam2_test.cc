@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -37,15 +38,25 @@ std::string FarmConfigWith(const std::string& backend_file) {
   return config.dump();
 }
 
-// Median score of every run of an item, over the baseline and held-out runs.
-std::map<std::string, double> MedianScores(const std::string& db) {
+// Scores of every run of an item, over the baseline and held-out runs.
+std::map<std::string, std::vector<double>> ItemScores(const std::string& db) {
   std::map<std::string, std::vector<double>> scores;
   for (const RunRecord& r : Database(db, Database::Mode::kReadOnly).Runs("late-mover-near")) {
     if (r.kind == RunKind::kBaseline || r.kind == RunKind::kHeldOut) scores[r.item].push_back(r.score);
   }
-  std::map<std::string, double> medians;
-  for (auto& [item, values] : scores) medians[item] = Median(values);
-  return medians;
+  return scores;
+}
+
+// Whether half the runs of one way or the other lie within tolerance of the other way's median.
+// ORB-SLAM2's runs of one mask are not one value: under load some unmasked runs follow the mover
+// further (0.23 against 0.33), so a median of four lands on either mode, and two medians can
+// differ by more than the runs of the one outcome they share.
+bool ShareTypicalRun(const std::vector<double>& a, const std::vector<double>& b, double tolerance) {
+  auto half_near = [tolerance](const std::vector<double>& runs, double median) {
+    const auto near = std::count_if(runs.begin(), runs.end(), [&](double s) { return std::abs(s - median) <= tolerance; });
+    return 2 * near >= static_cast<long>(runs.size());
+  };
+  return half_near(a, Median(b)) || half_near(b, Median(a));
 }
 
 }  // namespace
@@ -66,7 +77,7 @@ TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command
   scene.frames = 60;
   RenderOnce(scene, root / "dataset" / "late-mover-near");
 
-  std::map<std::string, std::map<std::string, double>> medians;
+  std::map<std::string, std::map<std::string, std::vector<double>>> scores;
   for (const char* way : {"masks", "server"}) {
     std::ofstream(root / (std::string(way) + ".json")) << FarmConfigWith(dest + "/maskfarm/" + way + ".json");
     const std::string db = (root / (std::string(way) + ".sqlite")).string();
@@ -80,13 +91,24 @@ TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command
     int tracked_runs = 0;
     for (const RunRecord& run : d.Runs("late-mover-near")) tracked_runs += run.tracked > 0;
     REQUIRE(tracked_runs > 0);  // ORB-SLAM2 ran and tracked
-    medians[way] = MedianScores(db);
+    scores[way] = ItemScores(db);
   }
-  // The same SLAM two ways: never and always mask (baseline and held-out seeds, 4 runs each) score
-  // alike. ORB-SLAM2's own runs of one mask spread by 0.01-0.05 (its threads are not
-  // deterministic), hence the tolerance.
+  // The same SLAM two ways: never and always mask (baseline and held-out seeds, 4 runs each)
+  // score alike, and in both ways the masks take ORB-SLAM2 off the mover (0.33 against 0.77 here).
+  for (const char* way : {"masks", "server"}) {
+    INFO(way << ": never " << Median(scores[way][kNoMaskItem]) << ", always " << Median(scores[way][kFullMaskItem]));
+    REQUIRE(Median(scores[way][kFullMaskItem]) > Median(scores[way][kNoMaskItem]) + 0.2);
+  }
   for (const char* item : {kNoMaskItem, kFullMaskItem}) {
-    INFO(item << ": command " << medians["masks"][item] << ", server " << medians["server"][item]);
-    REQUIRE(std::abs(medians["masks"][item] - medians["server"][item]) <= 0.05);
+    std::ostringstream runs;
+    for (const char* way : {"masks", "server"}) {
+      runs << way << ":";
+      for (double s : scores[way][item]) runs << " " << s;
+      runs << "  ";
+    }
+    INFO(item << ": " << runs.str());
+    REQUIRE(scores["masks"][item].size() == 4);
+    REQUIRE(scores["server"][item].size() == 4);
+    REQUIRE(ShareTypicalRun(scores["masks"][item], scores["server"][item], 0.03));
   }
 }
