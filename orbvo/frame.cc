@@ -16,7 +16,12 @@ void FeatureGrid::Build(const FrameFeatures& frame, const std::vector<uint32_t>&
   items_.resize(selected.size());
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
   for (uint32_t i : selected) {
-    items_[fill[static_cast<size_t>(CellOf(frame.x[i], frame.y[i]))]++] = {frame.x[i], frame.y[i], i, frame.octave[i]};
+    GridFeature& g = items_[fill[static_cast<size_t>(CellOf(frame.x[i], frame.y[i]))]++];
+    g.x = frame.x[i];
+    g.y = frame.y[i];
+    g.index = i;
+    g.octave = frame.octave[i];
+    std::memcpy(g.descriptor, frame.Descriptor(i), sizeof(g.descriptor));
   }
 }
 

@@ -16,12 +16,13 @@
 
 namespace maskfarm {
 
-// A selected feature as the grid holds it: where it is and its level beside its pool index, so a
-// search reads one contiguous cell instead of three pool arrays per candidate.
+// A selected feature as the grid holds it: where it is, its level and its descriptor beside its
+// pool index, so a search reads one contiguous cell instead of four pool arrays per candidate.
 struct GridFeature {
   float x, y;
   uint32_t index;  // into the frame's pool
   int octave;
+  uint8_t descriptor[32];
 };
 
 // The selected features of the current frame, indexed on a coarse grid for projection search.

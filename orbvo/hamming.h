@@ -25,13 +25,14 @@ struct BestTwoMatches {
   int best_level = -1, second_level = -1;
 
   void Offer(int distance, uint32_t candidate, int level = -1) {
+    if (distance >= second) return;  // most offers (best <= second)
     if (distance < best) {
       second = best;
       second_level = best_level;
       best = distance;
       best_level = level;
       index = candidate;
-    } else if (distance < second) {
+    } else {
       second = distance;
       second_level = level;
     }

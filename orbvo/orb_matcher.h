@@ -50,16 +50,21 @@ class FeatureClaims {
 // `uv` and at most a pyramid level from `octave`, leaving out those `skip` rejects (the grid
 // search of ORB-SLAM2's Frame::GetFeaturesInArea with its level bounds). The frame's grid must be
 // built.
+//
+// Every feature of the cells is compared and one outside the circle, the levels or `skip` offers
+// the distance 256, which changes nothing: most of a cell's features are outside, and branching
+// on each of them cost more (mispredicted) than the four popcounts of its distance.
 template <typename Skip>
 BestTwoMatches SearchInArea(const Frame& frame, const Eigen::Vector2d& uv, double radius, int octave,
                             const uint8_t* descriptor, Skip skip) {
-  const FrameFeatures& f = *frame.features;
   BestTwoMatches match;
+  const double r2 = radius * radius;
   frame.grid.ForEachNear(uv.x(), uv.y(), radius, [&](const GridFeature& g) {
-    if (std::abs(g.octave - octave) > 1) return;
     const double dx = g.x - uv.x(), dy = g.y - uv.y();
-    if (dx * dx + dy * dy > radius * radius || skip(g.index)) return;
-    match.Offer(HammingDistance(descriptor, f.Descriptor(g.index)), g.index, g.octave);
+    const int candidate = (static_cast<unsigned>(g.octave - octave + 1) <= 2u) & (dx * dx + dy * dy <= r2) &
+                          !skip(g.index);
+    // + 256 unless a candidate, without a branch: (1 - 1) & 256 = 0, (0 - 1) & 256 = 256.
+    match.Offer(HammingDistance(descriptor, g.descriptor) + ((candidate - 1) & 256), g.index, g.octave);
   });
   return match;
 }
