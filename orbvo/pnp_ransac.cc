@@ -65,9 +65,10 @@ class NormalEquations {
     h_.setZero();
     g_.setZero();
   }
-  void Add(const double (&j)[6], double error, double sqrt_weight) {
-    for (int c = 0; c < 6; ++c) block_(rows_, c) = sqrt_weight * j[c];
-    block_(rows_, 6) = sqrt_weight * error;
+  // A row of A (already weighted) and its weighted error.
+  void Add(const float (&j)[6], float error) {
+    for (int c = 0; c < 6; ++c) block_(rows_, c) = j[c];
+    block_(rows_, 6) = error;
     if (++rows_ == kBlock) Reduce();
   }
   Eigen::Matrix<double, 6, 1> Solve() {
@@ -78,7 +79,7 @@ class NormalEquations {
   }
 
  private:
-  static constexpr Eigen::Index kBlock = 256;  // 14 kB of rows
+  static constexpr Eigen::Index kBlock = 256;  // 7 kB of rows
 
   void Reduce() {
     for (int r = 0; r < 6; ++r) {
@@ -89,7 +90,10 @@ class NormalEquations {
     rows_ = 0;
   }
 
-  Eigen::Matrix<double, kBlock, 7> block_;  // the rows of A, then b, column-major
+  // The rows of A, then b, column-major, in single precision: a block's sums take half the
+  // vector operations, and the step only steers the iteration, whose errors and Jacobian are
+  // evaluated in double (its fixed point, g = 0, moves by far less than a micrometre).
+  Eigen::Matrix<float, kBlock, 7> block_;
   Eigen::Index rows_ = 0;
   Eigen::Matrix<double, 6, 6> h_ = Eigen::Matrix<double, 6, 6>::Zero();  // upper triangle
   Eigen::Matrix<double, 6, 1> g_ = Eigen::Matrix<double, 6, 1>::Zero();
@@ -109,15 +113,17 @@ void AddObservation(const PnpCorrespondences& data, const PinholeIntrinsics& cam
   const double info = 1.0 / data.scale2[i];
   const double norm = std::sqrt((eu * eu + ev * ev + ed * ed) * info);
   const double sqrt_weight = std::sqrt(info * (norm <= huber ? 1.0 : huber / norm));
-  const double fx = camera.fx, fy = camera.fy;
-  const double ju[6] = {fx * inv_z, 0.0, -fx * x * inv_z, -fx * x * y, fx * (1.0 + x * x), -fx * y};
-  const double jv[6] = {0.0, fy * inv_z, -fy * y * inv_z, -fy * (1.0 + y * y), fy * x * y, fy * x};
-  normal.Add(ju, eu, sqrt_weight);
-  normal.Add(jv, ev, sqrt_weight);
+  // The rows in single precision (the block's), times the square root of the weight.
+  const float fx = static_cast<float>(camera.fx * sqrt_weight), fy = static_cast<float>(camera.fy * sqrt_weight);
+  const float xf = static_cast<float>(x), yf = static_cast<float>(y), izf = static_cast<float>(inv_z);
+  const float ju[6] = {fx * izf, 0.0f, -fx * xf * izf, -fx * xf * yf, fx * (1.0f + xf * xf), -fx * yf};
+  const float jv[6] = {0.0f, fy * izf, -fy * yf * izf, -fy * (1.0f + yf * yf), fy * xf * yf, fy * xf};
+  normal.Add(ju, static_cast<float>(sqrt_weight * eu));
+  normal.Add(jv, static_cast<float>(sqrt_weight * ev));
   if (stereo) {
-    const double bf = data.bf;
-    const double jd[6] = {0.0, 0.0, -bf * inv_z * inv_z, -bf * y * inv_z, bf * x * inv_z, 0.0};
-    normal.Add(jd, ed, sqrt_weight);
+    const float bf = static_cast<float>(data.bf * sqrt_weight);
+    const float jd[6] = {0.0f, 0.0f, -bf * izf * izf, -bf * yf * izf, bf * xf * izf, 0.0f};
+    normal.Add(jd, static_cast<float>(sqrt_weight * ed));
   }
 }
 
