@@ -4,16 +4,16 @@
 # the kit's ORB-SLAM2 behind the server backend (bench/orbslam2_kit.sh builds both), with the
 # paper's 10 runs per mask, and prints per scene the held-out median USM of never / always / the
 # label / the oracle, the label's margin over the better baseline and its gap to the best of them.
-#   bench/orbslam2_labels.sh OUT_DIR [JOBS] [SAMPLES]
+#   bench/orbslam2_labels.sh OUT_DIR [JOBS] [SAMPLES] [SCENES]
+# SCENES: a quoted list of scenarios (default "late-mover-near two-class inversion").
 # Stopped, it resumes where it was when run again (the farm's database is OUT_DIR/labels.sqlite).
 # About 1,300 runs of 120 frames: an hour on 2 cores.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-out=$1 jobs=${2:-2} samples=${3:-20}
+out=$1 jobs=${2:-2} samples=${3:-20} scenes=${4:-late-mover-near two-class inversion}
 mf="$here/build/maskfarm"
 dest=$(bash "$here/bench/orbslam2_kit.sh")
 mkdir -p "$out/dataset"
-scenes="late-mover-near two-class inversion"
 for scenario in $scenes; do
   dir="$out/dataset/$scenario-9191"
   [ -f "$dir/synth.json" ] ||

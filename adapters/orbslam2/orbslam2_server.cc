@@ -12,7 +12,8 @@
 // The vocabulary is loaded and ORB-SLAM2's threads started once (at the first run with "auto");
 // between runs the system is reset as a fresh one starts: map, keyframe database, local mapping,
 // loop closing, and the tracker's motion model and relocalisation counter, which ORB-SLAM2's own
-// Reset() keeps. No frame waits for its stamp. Masks come from the view (VIEW/masks/<rgb file>,
+// Reset() keeps (and, after ORB-SLAM2's own reset within a run, the motion model, where the
+// examples crash). No frame waits for its stamp. Masks come from the view (VIEW/masks/<rgb file>,
 // nonzero = drop features there), as the kit's masked examples take them.
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -47,6 +48,7 @@ struct VelocityOf { using type = cv::Mat ORB_SLAM2::Tracking::*; friend type Get
 struct LastRelocOf { using type = unsigned int ORB_SLAM2::Tracking::*; friend type Get(LastRelocOf); };
 struct LastFrameOf { using type = ORB_SLAM2::Frame ORB_SLAM2::Tracking::*; friend type Get(LastFrameOf); };
 struct NewKeyFramesOf { using type = bool (ORB_SLAM2::LocalMapping::*)(); friend type Get(NewKeyFramesOf); };
+struct ResetRequestedOf { using type = bool ORB_SLAM2::System::*; friend type Get(ResetRequestedOf); };
 template struct Expose<TrackerOf, &ORB_SLAM2::System::mpTracker>;
 template struct Expose<LocalMapperOf, &ORB_SLAM2::System::mpLocalMapper>;
 template struct Expose<LoopCloserOf, &ORB_SLAM2::System::mpLoopCloser>;
@@ -54,6 +56,7 @@ template struct Expose<VelocityOf, &ORB_SLAM2::Tracking::mVelocity>;
 template struct Expose<LastRelocOf, &ORB_SLAM2::Tracking::mnLastRelocFrameId>;
 template struct Expose<LastFrameOf, &ORB_SLAM2::Tracking::mLastFrame>;
 template struct Expose<NewKeyFramesOf, &ORB_SLAM2::LocalMapping::CheckNewKeyFrames>;
+template struct Expose<ResetRequestedOf, &ORB_SLAM2::System::mbReset>;
 
 struct Frame {
   double stamp = 0;
@@ -223,6 +226,7 @@ class Server {
       const auto start = std::chrono::steady_clock::now();
       Track(in, frames[i].stamp);
       tracking += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if ((*slam_).*Get(ResetRequestedOf())) ForgetMotionModel();
     }
     return tracking;
   }
@@ -246,6 +250,17 @@ class Server {
     while (!mapping->AcceptKeyFrames() || (mapping->*has_new)() || closing->isRunningGBA()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+  }
+
+  // ORB-SLAM2 resets itself when tracking is lost soon after initialisation ("Track lost soon
+  // after initialisation, reseting..."; the reset happens at the next frame) but keeps its motion
+  // model. The frame after the new map then tracks with the motion model from a last frame that
+  // has no reference keyframe, and Tracking::UpdateLastFrame dereferences it: the examples crash
+  // there (SIGSEGV in KeyFrame::GetPose, seen with the kit's rgbd_tum on two-class's masks). With
+  // the motion model gone, the new map is tracked as the first one is, from its reference keyframe.
+  void ForgetMotionModel() {
+    ORB_SLAM2::Tracking* tracker = (*slam_).*Get(TrackerOf());
+    tracker->*Get(VelocityOf()) = cv::Mat();
   }
 
   // As a new process starts: ORB-SLAM2's Reset (map, database, local mapping, loop closing, frame
