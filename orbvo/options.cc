@@ -26,6 +26,7 @@ void OrbvoOptions::Check() const {
   if (th_depth < 0) throw std::invalid_argument("orbvo th_depth must be >= 0");
   if (!(match_radius > 0)) throw std::invalid_argument("orbvo match_radius must be > 0");
   if (!(match_ratio > 0 && match_ratio <= 1)) throw std::invalid_argument("orbvo match_ratio must be in (0, 1]");
+  if (!(first_stage_tolerance > 0)) throw std::invalid_argument("orbvo first_stage_tolerance must be > 0");
 }
 
 }  // namespace maskfarm

@@ -30,6 +30,11 @@ struct OrbvoOptions {
   // matched by descriptor (TrackReferenceKeyFrame); only from that pose the local map. false: the
   // local map straight from the prediction (orbvo before 2026-12-15; docs/orbvo.md).
   bool two_stage_tracking = true;
+  // The first stage's pose (motion model, reference keyframe) only places the local-map search's
+  // windows (10 px and more) and starts the final refinement, which stops at pnp.refine_tolerance:
+  // its own refinement stops at updates under this (metres and radians: a millimetre, a quarter
+  // pixel at 2 m).
+  double first_stage_tolerance = 1e-3;
   // The local-map search: window in pixels at level 0, Hamming bound (of 256 bits; ORB-SLAM2's
   // TH_HIGH) and best / second-best ratio (ORB-SLAM2's 0.8), the ratio applied only against a
   // runner-up on the same pyramid level, as ORB-SLAM2's (false: against any runner-up).

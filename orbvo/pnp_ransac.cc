@@ -38,10 +38,15 @@ int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera
   return count;
 }
 
+// The pose of a rotation vector and a translation (solveP3P's), through Eigen's angle-axis rather
+// than cv::Rodrigues, whose matrices cost more than the conversion (a P3P sample gives up to four).
 Eigen::Isometry3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  return PoseFromRotationTranslation(r, tvec);
+  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const double angle = r.norm();
+  if (angle > 0) pose.linear() = Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  return pose;
 }
 
 Eigen::Isometry3d ExpSe3(const Eigen::Matrix<double, 6, 1>& delta) {

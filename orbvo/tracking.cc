@@ -170,7 +170,7 @@ bool Tracking::TrackWithMotionModel(const Eigen::Isometry3d& predicted, std::vec
     if (static_cast<int>(matches.size()) >= kMinMatches) break;
   }
   return static_cast<int>(matches.size()) >= kMinMatches &&
-         EstimateFromMatches(matches, pose, options_.pnp, kMinInliers);
+         EstimateFromMatches(matches, pose, FirstStagePnp(), kMinInliers);
 }
 
 // ORB-SLAM2's TrackReferenceKeyFrame (15 matches, 10 inliers), which matches the reference
@@ -182,7 +182,13 @@ bool Tracking::TrackReferenceKeyFrame(std::vector<Match>& matches, PnpResult& po
   matches.clear();
   matcher_.SearchByDescriptor(frame_, map, map.Newest().id, 0.7, matches);
   return static_cast<int>(matches.size()) >= kMinMatches &&
-         EstimateFromMatches(matches, pose, options_.pnp, kMinInliers);
+         EstimateFromMatches(matches, pose, FirstStagePnp(), kMinInliers);
+}
+
+PnpOptions Tracking::FirstStagePnp() const {
+  PnpOptions pnp = options_.pnp;
+  pnp.refine_tolerance = options_.first_stage_tolerance;
+  return pnp;
 }
 
 // ORB-SLAM2's TrackLocalMap: the first stage's inliers, and the local map's other points searched

@@ -60,6 +60,8 @@ class Tracking {
   bool TrackLocalMapFromPrediction(const Eigen::Isometry3d& predicted, PnpResult& estimate);
   bool TrackInTwoStages(const Eigen::Isometry3d& predicted, PnpResult& estimate);
   bool TrackWithMotionModel(const Eigen::Isometry3d& predicted, std::vector<Match>& matches, PnpResult& pose);
+  // The refinement options of the first stage (first_stage_tolerance).
+  PnpOptions FirstStagePnp() const;
   bool TrackReferenceKeyFrame(std::vector<Match>& matches, PnpResult& pose);
   bool TrackLocalMap(std::vector<Match>& first, const PnpResult& first_pose, PnpResult& estimate);
   std::vector<MapPoint*> LastFramePoints();
