@@ -21,11 +21,15 @@ double SquaredError(const PnpCorrespondences& data, const PinholeIntrinsics& cam
   return e2;
 }
 
+// Without flags, counting stops once even every remaining observation could not bring the count
+// above `to_beat` (a RANSAC hypothesis that cannot win; most of P3P's up to four solutions).
 int CountInliers(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
-                 const Eigen::Isometry3d& pose, double threshold2, std::vector<uint8_t>* flags) {
+                 const Eigen::Isometry3d& pose, double threshold2, std::vector<uint8_t>* flags, int to_beat = -1) {
   int count = 0;
   if (flags) flags->assign(data.Size(), 0);
+  const int n = static_cast<int>(data.Size());
   for (size_t i = 0; i < data.Size(); ++i) {
+    if (!flags && count + (n - static_cast<int>(i)) <= to_beat) return count;
     const Eigen::Vector3d p = pose * data.world[i];
     if (p.z() <= 1e-6) continue;
     // chi-square(3)/chi-square(2) = 7.81/5.99: the extra coordinate gets a proportionally larger gate.
@@ -115,7 +119,7 @@ void AddObservation(const PnpCorrespondences& data, const PinholeIntrinsics& cam
   const double ev = camera.fy * y + camera.cy - data.pixel[i].y();
   const bool stereo = data.disparity[i] >= 0;
   const double ed = stereo ? data.bf * inv_z - data.disparity[i] : 0.0;
-  const double info = 1.0 / data.scale2[i];
+  const double info = data.information[i];
   const double norm = std::sqrt((eu * eu + ev * ev + ed * ed) * info);
   const double sqrt_weight = std::sqrt(info * (norm <= huber ? 1.0 : huber / norm));
   // The rows in single precision (the block's), times the square root of the weight.
@@ -178,7 +182,7 @@ PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics
       const Eigen::Isometry3d pose = FromRvecTvec(rvecs[static_cast<size_t>(s)],
                                                   tvecs[static_cast<size_t>(s)]);
       if (!pose.matrix().allFinite()) continue;
-      const int inliers = CountInliers(data, camera, pose, threshold2, nullptr);
+      const int inliers = CountInliers(data, camera, pose, threshold2, nullptr, best.inliers);
       if (inliers > best.inliers) {
         best.inliers = inliers;
         best.world_to_camera = pose;

@@ -23,12 +23,14 @@ struct PnpCorrespondences {
   std::vector<Eigen::Vector2d> pixel;
   std::vector<double> disparity;  // bf / measured depth, or < 0 when the observation has no depth
   std::vector<double> scale2;     // (pyramid scale of the observation)^2: the error budget grows with it
+  std::vector<double> information;  // 1 / scale2, the weight of its squared error in the refinement
   double bf = 0.0;
   void Clear() {
     world.clear();
     pixel.clear();
     disparity.clear();
     scale2.clear();
+    information.clear();
   }
   size_t Size() const { return world.size(); }
 };

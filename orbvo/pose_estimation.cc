@@ -15,6 +15,7 @@ void PoseEstimator::Correspond(const Frame& frame, const std::vector<Match>& mat
     const float z = f.depth[m.feature];
     correspondences_.disparity.push_back(!mono_ && z > 0 ? camera_.bf / z : -1.0);
     correspondences_.scale2.push_back(camera_.scale2[f.octave[m.feature]]);
+    correspondences_.information.push_back(1.0 / correspondences_.scale2.back());
   }
 }
 
