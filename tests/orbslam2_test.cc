@@ -112,3 +112,41 @@ TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command
     REQUIRE(ShareTypicalRun(scores["masks"][item], scores["server"][item], 0.03));
   }
 }
+
+// ORB-SLAM2 resets itself when it loses a young map and keeps its motion model; the frame after
+// the new map then crashes it (adapters/orbslam2, ForgetMotionModel). Two-class's masks leave few
+// features and lose young maps often: before the adapter forgot the motion model, 10 of 12 sample
+// runs of this scene and config crashed, with the server and with the kit's rgbd_tum alike.
+TEST_CASE("ORB-SLAM2's own reset within a run does not crash the server adapter", "[orbslam2]") {
+  const std::string dest = KitDestination();
+  if (dest.empty()) {
+    MASKFARM_SKIP("no ORB-SLAM2 kit (../shared/orbslam2) to build from");
+    return;
+  }
+  const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_reset_test";
+  fs::remove_all(root);
+  fs::create_directories(root / "dataset");
+  synth::ScenarioOptions scene;
+  scene.name = "two-class";
+  scene.seed = 9191;
+  scene.frames = 120;
+  RenderOnce(scene, root / "dataset" / "two-class");
+  std::ifstream in(dest + "/maskfarm/server.json");
+  nlohmann::json config = nlohmann::json::parse(in);
+  config.update(nlohmann::json{{"samples", 6}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0}, {"seed", 1}});
+  std::ofstream(root / "farm.json") << config.dump();
+  const std::string db = (root / "labels.sqlite").string();
+  const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
+                                      (root / "farm.json").string() + " --jobs 2 --quiet");
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  int samples = 0;
+  for (const RunRecord& run : Database(db, Database::Mode::kReadOnly).Runs("two-class")) {
+    if (run.kind != RunKind::kSample) continue;
+    ++samples;
+    INFO("sample " << run.item << ": " << run.stderr_tail);
+    // Ended, whether or not it tracked (a mask may lose ORB-SLAM2 for good): not crashed.
+    CHECK((run.status == RunStatus::kOk || run.status == RunStatus::kLost));
+  }
+  REQUIRE(samples == 6);
+}
