@@ -59,6 +59,18 @@ bool ShareTypicalRun(const std::vector<double>& a, const std::vector<double>& b,
   return half_near(a, Median(b)) || half_near(b, Median(a));
 }
 
+// A fresh folder `root` with ROOT/dataset/SCENARIO rendered at scene seed 9191 (no reference,
+// tuning or test scene of the benches uses it).
+void RenderScene(const fs::path& root, const std::string& scenario, int frames) {
+  fs::remove_all(root);
+  fs::create_directories(root / "dataset");
+  synth::ScenarioOptions scene;
+  scene.name = scenario;
+  scene.seed = 9191;
+  scene.frames = frames;
+  RenderOnce(scene, root / "dataset" / scenario);
+}
+
 }  // namespace
 
 TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command backend, and the server adapter scores as it does",
@@ -69,13 +81,7 @@ TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command
     return;
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_test";
-  fs::remove_all(root);
-  fs::create_directories(root / "dataset");
-  synth::ScenarioOptions scene;
-  scene.name = "late-mover-near";
-  scene.seed = 9191;
-  scene.frames = 60;
-  RenderOnce(scene, root / "dataset" / "late-mover-near");
+  RenderScene(root, "late-mover-near", 60);
 
   std::map<std::string, std::map<std::string, std::vector<double>>> scores;
   for (const char* way : {"masks", "server"}) {
@@ -124,13 +130,7 @@ TEST_CASE("ORB-SLAM2's own reset within a run does not crash the server adapter"
     return;
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_reset_test";
-  fs::remove_all(root);
-  fs::create_directories(root / "dataset");
-  synth::ScenarioOptions scene;
-  scene.name = "two-class";
-  scene.seed = 9191;
-  scene.frames = 120;
-  RenderOnce(scene, root / "dataset" / "two-class");
+  RenderScene(root, "two-class", 120);
   std::ifstream in(dest + "/maskfarm/server.json");
   nlohmann::json config = nlohmann::json::parse(in);
   config.update(nlohmann::json{{"samples", 6}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0}, {"seed", 1}});
