@@ -51,21 +51,31 @@ class FeatureClaims {
 // search of ORB-SLAM2's Frame::GetFeaturesInArea with its level bounds). The frame's grid must be
 // built.
 //
-// Every feature of the cells is compared and one outside the circle, the levels or `skip` offers
-// the distance 256, which changes nothing: most of a cell's features are outside, and branching
-// on each of them cost more (mispredicted) than the four popcounts of its distance.
+// In two passes: the features of the cells a window touches are sifted without a branch on each
+// (most are outside the circle or the levels, and branching on each was mispredicted more than it
+// saved), then the candidates' distances are offered in the same order, so the result is that of
+// one pass over the candidates.
 template <typename Skip>
 BestTwoMatches SearchInArea(const Frame& frame, const Eigen::Vector2d& uv, double radius, int octave,
                             const uint8_t* descriptor, Skip skip) {
+  constexpr int kBuffer = 64;
+  const GridFeature* candidates[kBuffer];
+  int count = 0;
   BestTwoMatches match;
+  const auto offer = [&] {
+    for (int k = 0; k < count; ++k) {
+      match.Offer(HammingDistance(descriptor, candidates[k]->descriptor), candidates[k]->index, candidates[k]->octave);
+    }
+    count = 0;
+  };
   const double r2 = radius * radius;
   frame.grid.ForEachNear(uv.x(), uv.y(), radius, [&](const GridFeature& g) {
     const double dx = g.x - uv.x(), dy = g.y - uv.y();
-    const int candidate = (static_cast<unsigned>(g.octave - octave + 1) <= 2u) & (dx * dx + dy * dy <= r2) &
-                          !skip(g.index);
-    // + 256 unless a candidate, without a branch: (1 - 1) & 256 = 0, (0 - 1) & 256 = 256.
-    match.Offer(HammingDistance(descriptor, g.descriptor) + ((candidate - 1) & 256), g.index, g.octave);
+    candidates[count] = &g;
+    count += (static_cast<unsigned>(g.octave - octave + 1) <= 2u) & (dx * dx + dy * dy <= r2) & !skip(g.index);
+    if (count == kBuffer) offer();
   });
+  offer();
   return match;
 }
 
