@@ -120,8 +120,14 @@ void AddObservation(const PnpCorrespondences& data, const PinholeIntrinsics& cam
   const bool stereo = data.disparity[i] >= 0;
   const double ed = stereo ? data.bf * inv_z - data.disparity[i] : 0.0;
   const double info = data.information[i];
-  const double norm = std::sqrt((eu * eu + ev * ev + ed * ed) * info);
-  const double sqrt_weight = std::sqrt(info * (norm <= huber ? 1.0 : huber / norm));
+  // Within the Huber threshold (most observations) the weight is the information, whose square
+  // root is the correspondence's: no square root here, whose latency stalled the loop.
+  const double norm2 = (eu * eu + ev * ev + ed * ed) * info;
+  double sqrt_weight = data.sqrt_information[i];
+  if (norm2 > huber * huber) {
+    const double norm = std::sqrt(norm2);
+    if (norm > huber) sqrt_weight = std::sqrt(info * (huber / norm));
+  }
   // The rows in single precision (the block's), times the square root of the weight.
   const float fx = static_cast<float>(camera.fx * sqrt_weight), fy = static_cast<float>(camera.fy * sqrt_weight);
   const float xf = static_cast<float>(x), yf = static_cast<float>(y), izf = static_cast<float>(inv_z);

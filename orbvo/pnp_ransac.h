@@ -24,6 +24,7 @@ struct PnpCorrespondences {
   std::vector<double> disparity;  // bf / measured depth, or < 0 when the observation has no depth
   std::vector<double> scale2;     // (pyramid scale of the observation)^2: the error budget grows with it
   std::vector<double> information;  // 1 / scale2, the weight of its squared error in the refinement
+  std::vector<double> sqrt_information;  // its square root, the weight of a row within the Huber threshold
   double bf = 0.0;
   void Clear() {
     world.clear();
@@ -31,6 +32,7 @@ struct PnpCorrespondences {
     disparity.clear();
     scale2.clear();
     information.clear();
+    sqrt_information.clear();
   }
   size_t Size() const { return world.size(); }
 };

@@ -1,5 +1,7 @@
 #include "orbvo/pose_estimation.h"
 
+#include <cmath>
+
 namespace maskfarm {
 
 PoseEstimator::PoseEstimator(const CameraModel& camera, bool mono, uint64_t seed)
@@ -16,6 +18,7 @@ void PoseEstimator::Correspond(const Frame& frame, const std::vector<Match>& mat
     correspondences_.disparity.push_back(!mono_ && z > 0 ? camera_.bf / z : -1.0);
     correspondences_.scale2.push_back(camera_.scale2[f.octave[m.feature]]);
     correspondences_.information.push_back(1.0 / correspondences_.scale2.back());
+    correspondences_.sqrt_information.push_back(std::sqrt(correspondences_.information.back()));
   }
 }
 
