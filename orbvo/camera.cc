@@ -16,6 +16,8 @@ CameraModel CameraModel::Of(const Calibration& calibration, const FeatureCache& 
   for (int l = 0; l < 16; ++l) {
     camera.scale2[l] = std::pow(cache.ScaleFactor(), 2 * l);
     camera.scale[l] = std::sqrt(camera.scale2[l]);
+    camera.information[l] = 1.0 / camera.scale2[l];
+    camera.sqrt_information[l] = std::sqrt(camera.information[l]);
   }
   // A real stereo rig's baseline; for RGB-D a virtual one of 8 cm, as ORB-SLAM2's Kinect settings.
   camera.bf = calibration.fx * (cache.Mode() == SensorMode::kStereo && calibration.baseline > 0

@@ -28,6 +28,8 @@ struct CameraModel {
   double close_depth = 0.0;     // metres: ORB-SLAM2's ThDepth (infinite without th_depth)
   double scale2[16] = {};       // per pyramid level: (scale factor^level)^2, ORB-SLAM2's mvLevelSigma2
   double scale[16] = {};        // per pyramid level: sqrt(scale2), a search window's factor
+  double information[16] = {};       // per pyramid level: 1 / scale2, a squared error's weight
+  double sqrt_information[16] = {};  // per pyramid level: sqrt(information), a Jacobian row's
 
   // th_depth: in baselines, as ORB-SLAM2's settings give ThDepth; 0 for none.
   static CameraModel Of(const Calibration& calibration, const FeatureCache& cache, double th_depth);

@@ -23,8 +23,10 @@ struct PnpCorrespondences {
   std::vector<Eigen::Vector2d> pixel;
   std::vector<double> disparity;  // bf / measured depth, or < 0 when the observation has no depth
   std::vector<double> scale2;     // (pyramid scale of the observation)^2: the error budget grows with it
-  std::vector<double> information;  // 1 / scale2, the weight of its squared error in the refinement
-  std::vector<double> sqrt_information;  // its square root, the weight of a row within the Huber threshold
+  // 1 / scale2, the weight of its squared error in the refinement, and its square root, the weight
+  // of a Jacobian row within the Huber threshold (from the camera's per-level tables).
+  std::vector<double> information;
+  std::vector<double> sqrt_information;
   double bf = 0.0;
   void Clear() {
     world.clear();

@@ -1,7 +1,5 @@
 #include "orbvo/pose_estimation.h"
 
-#include <cmath>
-
 namespace maskfarm {
 
 PoseEstimator::PoseEstimator(const CameraModel& camera, bool mono, uint64_t seed)
@@ -16,9 +14,10 @@ void PoseEstimator::Correspond(const Frame& frame, const std::vector<Match>& mat
     correspondences_.pixel.emplace_back(f.x[m.feature], f.y[m.feature]);
     const float z = f.depth[m.feature];
     correspondences_.disparity.push_back(!mono_ && z > 0 ? camera_.bf / z : -1.0);
-    correspondences_.scale2.push_back(camera_.scale2[f.octave[m.feature]]);
-    correspondences_.information.push_back(1.0 / correspondences_.scale2.back());
-    correspondences_.sqrt_information.push_back(std::sqrt(correspondences_.information.back()));
+    const int octave = f.octave[m.feature];
+    correspondences_.scale2.push_back(camera_.scale2[octave]);
+    correspondences_.information.push_back(camera_.information[octave]);
+    correspondences_.sqrt_information.push_back(camera_.sqrt_information[octave]);
   }
 }
 
