@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The paper's loop closed on our scenes (issue 23; the paper's Table 1): renders training scenes
-# (all five scenarios, scene seeds 61 and 62), annotates them with the farm (embedded SLAM), trains
-# the Temporal Masking Network on the labels (training/train.py; late-mover-62 and
-# static-dominant-62 are the validation split of early stopping, so that both switching scenarios
-# keep two training scenes), then on scenes of seed 71 that no training or validation scene used,
+# (all five scenarios, scene seeds 61-64), annotates them with the farm (embedded SLAM), trains
+# the Temporal Masking Network on the labels (training/train.py; late-mover-62, static-dominant-62,
+# inversion-64 and late-mover-near-64 are the validation split of early stopping, so that every
+# scenario keeps three or four training scenes), then on scenes of seed 71 that no training or validation scene used,
 # predicts masks from the frames and class masks alone (training/predict.py) and scores them with
 # `maskfarm slam --mask` on SLAM seeds 1001-1005, which no annotation used, against never mask,
 # always mask, the farm's own label for that scene (annotated as the training scenes are; the
@@ -22,14 +22,14 @@ step() { echo "learned_masks: $1 took $(($(date +%s) - $2)) s" >&2; }
 
 start=$(date +%s)
 for scenario in $scenarios; do
-  for seed in 61 62; do
+  for seed in 61 62 63 64; do
     [ -f "$out/train/$scenario-$seed/synth.json" ] ||
       "$mf" synth --out "$out/train/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
   done
   [ -f "$out/test/$scenario-71/synth.json" ] ||
     "$mf" synth --out "$out/test/$scenario-71" --scenario "$scenario" --seed 71 --force >/dev/null 2>&1
 done
-step "rendering 15 scenes" "$start"
+step "rendering 25 scenes" "$start"
 
 # The demo's settings, scaled down a little more: labels to learn from, in minutes.
 cat > "$out/farm.json" <<'JSON'
@@ -38,15 +38,16 @@ JSON
 start=$(date +%s)
 "$mf" annotate "$out/train" --db "$out/train.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
 "$mf" annotate "$out/test" --db "$out/test.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
-step "annotating 10 training and 5 test scenes" "$start"
+step "annotating 20 training and 5 test scenes" "$start"
 
 start=$(date +%s)
 rm -rf "$out/export" "$out/test-export"
 "$mf" export --db "$out/train.sqlite" --out "$out/export" 2>/dev/null
 "$mf" export --db "$out/test.sqlite" --out "$out/test-export" 2>/dev/null
-# The paper's 40-60 epochs with early stopping, within a budget of 10 minutes on 2 cores.
-"$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" --validation late-mover-62,static-dominant-62 \
-  --epochs 60 --patience 8 --batch 128 --max-seconds 600
+# The paper's 40-60 epochs with early stopping, within a budget of 15 minutes on 2 cores.
+"$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" \
+  --validation late-mover-62,static-dominant-62,inversion-64,late-mover-near-64 \
+  --epochs 60 --patience 8 --batch 128 --max-seconds 900
 step "training" "$start"
 
 start=$(date +%s)

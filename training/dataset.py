@@ -1,7 +1,10 @@
 """The labels of one or more `maskfarm export` folders as training samples (docs/training.md).
 
 A sample is the paper's: for a row k (a frame the sequence kept), 49 earlier rows and row k, in
-time order; its target is the label of row k, one 0/1 per class ("1: mask the class"), and its
+time order. The paper draws the 49 from all earlier rows; here, by default, the 16 rows just
+before k are always among them and the other 33 are drawn from the rest (`RECENT`; 0 is the
+paper's way): drawn from 300 rows, the paper's 49 leave on average one row in six of the last
+second, and the network switched too late (docs/training.md). Its target is the label of row k, one 0/1 per class ("1: mask the class"), and its
 weight is 1 for a class whose label is evidence and 0 for one that is not (absent from the
 sequence, never present, or no evidence: the export's `informative`). Rows k < 49 have fewer
 earlier rows than 49: all of them, the first repeated in front. With `flip`, half the samples are
@@ -15,9 +18,10 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
-from frames import load_frames
+from frames import CENTRE_X, STATS_PER_CLASS, load_frames
 
 HISTORY = 49  # earlier rows per sample; a sample is HISTORY + 1 rows
+RECENT = 16  # of them, the rows just before the last, always in (0: the paper's uniform draw)
 
 
 def read_export(folder):
@@ -47,10 +51,12 @@ def read_export(folder):
     return manifest, sequences
 
 
-def history_rows(k, rng):
-    """The rows of the sample of row k: HISTORY earlier rows (distinct, sorted) and k."""
+def history_rows(k, rng, recent=RECENT):
+    """The rows of the sample of row k: HISTORY earlier rows (distinct, sorted) and k; the last
+    `recent` of them are the rows just before k, the others drawn from the rows before those."""
     if k >= HISTORY:
-        earlier = np.sort(rng.choice(k, HISTORY, replace=False))
+        far = np.sort(rng.choice(k - recent, HISTORY - recent, replace=False))
+        earlier = np.concatenate([far, np.arange(k - recent, k)])
     else:
         earlier = np.concatenate([np.zeros(HISTORY - k, np.int64), np.arange(k)])
     return np.append(earlier, k)
@@ -79,7 +85,7 @@ class LabelDataset(Dataset):
     """Samples of the exports' rows. `classes`: the model's order (default: the exports' classes
     as they first appear); `sequences`: only these names."""
 
-    def __init__(self, folders, classes=None, sequences=None, flip=True, seed=0):
+    def __init__(self, folders, classes=None, sequences=None, flip=True, seed=0, recent=RECENT):
         loaded = []
         order = list(classes or [])
         for folder in folders:
@@ -94,12 +100,13 @@ class LabelDataset(Dataset):
         self.items = [(s, k) for s, data in enumerate(self.sequences) for k in range(len(data.stamps))]
         self.flip = flip
         self.seed = seed
+        self.recent = recent
         self.epoch = 0
 
     def subset(self, names, flip, seed=0):
         """The samples of these sequences only, sharing the frames already read."""
         part = LabelDataset.__new__(LabelDataset)
-        part.classes, part.flip, part.seed, part.epoch = self.classes, flip, seed, 0
+        part.classes, part.flip, part.seed, part.epoch, part.recent = self.classes, flip, seed, 0, self.recent
         part.sequences = [data for data in self.sequences if data.name in names]
         part.items = [(s, k) for s, data in enumerate(part.sequences) for k in range(len(data.stamps))]
         return part
@@ -115,7 +122,7 @@ class LabelDataset(Dataset):
         """The sample's sequence, rows and flip, without its tensors."""
         s, k = self.items[index]
         rng = np.random.default_rng([self.seed, self.epoch, s, k])
-        rows = history_rows(k, rng)
+        rows = history_rows(k, rng, self.recent)
         flip = bool(self.flip and rng.random() < 0.5)
         return s, rows, flip
 
@@ -133,9 +140,9 @@ class LabelDataset(Dataset):
 
 
 def mirrored(images, stats):
-    """Frames flipped left to right: the images and masks, and the centres of the classes."""
+    """Frames flipped left to right: the images, motion and masks, and the centres of the classes."""
     stats = stats.clone()
-    stats[:, 1::3] = 1.0 - stats[:, 1::3]
+    stats[:, CENTRE_X::STATS_PER_CLASS] = 1.0 - stats[:, CENTRE_X::STATS_PER_CLASS]
     return torch.flip(images, dims=[3]), stats
 
 

@@ -1,17 +1,35 @@
 """Reading the frames a training run or a prediction needs, as small tensors.
 
-A frame becomes its RGB image and one channel per class of the model's class order (1 where the
-class is), both at a small size (the network is trained from scratch on a CPU), and per class three
-numbers: the class's area and the centre of its pixels, from the full-size mask.
+A frame becomes its RGB image, its motion (how much each pixel changed since the row before) and
+one channel per class of the model's class order (1 where the class is), all at a small size (the
+network is trained from scratch on a CPU), and per class five numbers: the class's area and the
+centre of its pixels, from the full-size mask, and how fast the image moves on the class's pixels
+and off them (the median normal flow, pixels per row at the motion's size: the change of a pixel
+over its gradient, where the gradient is strong enough to say; texture-rich and plain surfaces
+moving alike give alike figures, where the change alone would not).
+
+Why the motion: what decides a label is whether a class moves against the scene, and a single
+frame cannot show that. An object that walks with the camera stays put in the image while the room
+behind it slides by; one that stands still slides with the room. The paper's network sees frames
+one at a time through a pretrained ResNet-50 and must infer this from its features over time; a
+small CNN trained from scratch on a few scenes did not (docs/training.md), so each frame carries
+its difference to the row before, as two-stream action networks carry optical flow.
 """
 import json
 import os
 import subprocess
 
 import numpy as np
-from PIL import Image
+from PIL import Image, ImageFilter
 
 WIDTH, HEIGHT = 64, 48  # the network's input size (the paper's ResNet-50 takes 224 x 224)
+MOTION_WIDTH, MOTION_HEIGHT = 160, 120  # where the motion is measured: fine enough for texture
+MOTION_GAIN = 4.0  # grey-level change x gain, clipped to 255, in the motion channel
+IMAGE_CHANNELS = 4  # RGB and motion, before the class channels
+STATS_PER_CLASS = 5  # area, centre x, centre y, motion on the class, motion off it
+CENTRE_X = 1  # the offset of centre x within a class's stats (mirrored by flips)
+STRONG_GRADIENT = 2.0  # grey levels per pixel: weaker gradients say nothing of the flow
+FLOW_PIXELS = 20  # fewer strong pixels than this: no flow (0)
 
 
 def read_mask(path, label_ids):
@@ -27,32 +45,67 @@ def read_mask(path, label_ids):
     return values != 0
 
 
-def frame_tensors(rgb_path, mask_paths, label_ids):
-    """(3 + C, HEIGHT, WIDTH) uint8 and (3 C,) float32 for one frame."""
+def grey(rgb):
+    """The grey image at the motion's size, a little blurred (the flow is a derivative), float32."""
+    small = rgb.convert("L").resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)
+    return np.asarray(small.filter(ImageFilter.GaussianBlur(1.0)), np.float32)
+
+
+class Motion:
+    """What changed between a row and the one before it (nothing, for a first row)."""
+
+    def __init__(self, current, previous):
+        if previous is None:
+            previous = current
+        self.change = current - previous
+        gy, gx = np.gradient((current + previous) / 2)
+        self.gradient = np.hypot(gx, gy)
+        self.strong = self.gradient > STRONG_GRADIENT
+
+    def channel(self):
+        """|change| x gain at the network's size, uint8 (1, HEIGHT, WIDTH)."""
+        scaled = np.minimum(np.abs(self.change) * MOTION_GAIN, 255).astype(np.uint8)
+        return np.asarray(Image.fromarray(scaled).resize((WIDTH, HEIGHT), Image.BOX), np.uint8)[None]
+
+    def flow(self, where):
+        """The median normal flow over `where`'s strong pixels, pixels per row."""
+        pixels = self.strong & where
+        if pixels.sum() < FLOW_PIXELS:
+            return 0.0
+        return float(np.median(np.abs(self.change[pixels]) / self.gradient[pixels]))
+
+
+def frame_tensors(rgb_path, mask_paths, label_ids, previous_grey):
+    """(IMAGE_CHANNELS + C, HEIGHT, WIDTH) uint8, (STATS_PER_CLASS C,) float32 and the frame's grey
+    image (the next row's previous) for one frame."""
     rgb = Image.open(rgb_path).convert("RGB")
     small = np.asarray(rgb.resize((WIDTH, HEIGHT), Image.BILINEAR), dtype=np.uint8).transpose(2, 0, 1)
-    channels, stats = [small], []
+    current = grey(rgb)
+    motion = Motion(current, previous_grey)
+    channels, stats = [small, motion.channel()], []
     for path, ids in zip(mask_paths, label_ids):
         mask = read_mask(path, ids)
         if mask is None:
             channels.append(np.zeros((1, HEIGHT, WIDTH), np.uint8))
-            stats += [0.0, 0.5, 0.5]
+            stats += [0.0, 0.5, 0.5, 0.0, motion.flow(np.ones(current.shape, bool))]
             continue
         resized = Image.fromarray(mask.astype(np.uint8) * 255).resize((WIDTH, HEIGHT), Image.BOX)
         channels.append(np.asarray(resized, dtype=np.uint8)[None])
+        on = np.asarray(Image.fromarray(mask.astype(np.uint8) * 255).resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128
         ys, xs = np.nonzero(mask)
-        area = mask.mean()
-        stats += [float(area), float(xs.mean() / mask.shape[1]) if len(xs) else 0.5,
-                  float(ys.mean() / mask.shape[0]) if len(ys) else 0.5]
-    return np.concatenate(channels, 0), np.asarray(stats, np.float32)
+        stats += [float(mask.mean()), float(xs.mean() / mask.shape[1]) if len(xs) else 0.5,
+                  float(ys.mean() / mask.shape[0]) if len(ys) else 0.5,
+                  motion.flow(on), motion.flow(~on)]
+    return np.concatenate(channels, 0), np.asarray(stats, np.float32), current
 
 
 def load_frames(rows, class_info):
-    """Every row of a sequence: images (T, 3 + C, H, W) uint8, stats (T, 3 C) float32, stamps (T,)."""
+    """Every row of a sequence, in order (the motion is to the row before): images
+    (T, IMAGE_CHANNELS + C, H, W) uint8, stats (T, STATS_PER_CLASS C) float32, stamps (T,)."""
     label_ids = [c.get("label_ids", []) for c in class_info]
-    images, stats = [], []
+    images, stats, previous = [], [], None
     for row in rows:
-        image, stat = frame_tensors(row["rgb"], row["masks"], label_ids)
+        image, stat, previous = frame_tensors(row["rgb"], row["masks"], label_ids, previous)
         images.append(image)
         stats.append(stat)
     stamps = np.asarray([row["stamp"] for row in rows], np.float64)

@@ -7,13 +7,16 @@ pretrained weights are reachable here, so this one is a four-layer CNN (docs/tra
 import torch
 from torch import nn
 
+from dataset import RECENT
+from frames import IMAGE_CHANNELS, STATS_PER_CLASS
+
 
 class FrameEncoder(nn.Module):
-    """(N, 3 + C, 48, 64) uint8 -> (N, features)."""
+    """(N, IMAGE_CHANNELS + C, 48, 64) uint8 -> (N, features)."""
 
     def __init__(self, classes, features=64):
         super().__init__()
-        channels = 3 + classes
+        channels = IMAGE_CHANNELS + classes
 
         # Group norm, not batch norm: a batch holds the samples of one sequence, and batch
         # statistics would make the features relative to that sequence (measured: a network
@@ -29,13 +32,14 @@ class FrameEncoder(nn.Module):
 
 
 class TemporalMaskingNet(nn.Module):
-    def __init__(self, classes, features=64, hidden=64):
+    def __init__(self, classes, features=64, hidden=64, recent=RECENT):
         super().__init__()
         self.classes = list(classes)
         self.features, self.hidden = features, hidden
+        self.recent = recent  # how its samples were drawn (dataset.RECENT), for predict.py
         count = len(self.classes)
         self.encoder = FrameEncoder(count, features)
-        step = features + 3 * count + 1  # image features, per class area and centre, age
+        step = features + STATS_PER_CLASS * count + 1  # image features, per class stats, age
         self.temporal_encoder = nn.LSTM(step, hidden, batch_first=True)
         self.temporal_decoder = nn.LSTM(step, hidden, batch_first=True)
         self.head = nn.Linear(hidden, count)
@@ -50,7 +54,7 @@ class TemporalMaskingNet(nn.Module):
         return self.head(out[:, 0])
 
     def config(self):
-        return {"classes": self.classes, "features": self.features, "hidden": self.hidden}
+        return {"classes": self.classes, "features": self.features, "hidden": self.hidden, "recent": self.recent}
 
 
 def save(model, path, extra):
@@ -60,7 +64,9 @@ def save(model, path, extra):
 def load(path):
     saved = torch.load(path, map_location="cpu")
     config = saved["config"]
-    model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"])
+    if "recent" not in config:
+        raise ValueError(f"{path}: a model of an older training/ (frames without motion): train it again")
+    model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"], config["recent"])
     model.load_state_dict(saved["state"])
     model.eval()
     return model, saved

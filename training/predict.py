@@ -4,7 +4,8 @@
 
   predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--maskfarm BIN] [--draws 3] [--smooth 9] [--probabilities P.json]
 
-Each row k is decided from a sample of it as in training (49 earlier rows and k), averaged over
+Each row k is decided from a sample of it as in training (49 earlier rows and k, drawn as the model
+was trained: the rows just before k always among them unless it was trained the paper's way), averaged over
 `draws` seeded draws of the earlier rows; then each class's decisions are smoothed by a majority
 over `smooth` rows (a mask that flickers costs the SLAM more than it saves). A class of the
 sequence the model does not know is never masked, and said.
@@ -47,7 +48,7 @@ def probabilities(net, images, stats, stamps, draws):
             rng = np.random.default_rng([draw, 7])
             for start in range(0, rows, 64):
                 ks = range(start, min(rows, start + 64))
-                where = np.stack([history_rows(k, rng) for k in ks])
+                where = np.stack([history_rows(k, rng, net.recent) for k in ks])
                 ages = np.stack([age_features(stamps, w) for w in where])
                 logits = net(images_t, stats_t, torch.from_numpy(where), torch.from_numpy(ages))
                 out[start:start + len(ks)] += torch.sigmoid(logits).numpy()

@@ -2,7 +2,7 @@
 """Trains the Temporal Masking Network on `maskfarm export` folders (docs/training.md).
 
   train.py EXPORT [EXPORT ...] --out MODEL.pt [--validation NAME,NAME] [--epochs 60] [--patience 8]
-           [--batch 64] [--max-seconds S]
+           [--batch 64] [--max-seconds S] [--recent 16]
 
 Sequences are split, never rows: the validation sequences (default: every fifth by name, at least
 one) only judge the epochs, and the best epoch's weights are saved (early stopping). Progress on
@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 import model as tmn
-from dataset import LabelDataset, SequenceBatches, collate_unique
+from dataset import HISTORY, RECENT, LabelDataset, SequenceBatches, collate_unique
 from plot import plot_curves
 
 
@@ -32,6 +32,8 @@ def arguments(argv):
     p.add_argument("--batch", type=int, default=64)
     p.add_argument("--lr", type=float, default=2e-3)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--recent", type=int, default=RECENT,
+                   help="rows just before a sample's last always in its history (0: the paper's uniform draw)")
     p.add_argument("--threads", type=int, default=0, help="torch threads (default: all cores)")
     p.add_argument("--max-seconds", type=float, default=0, help="no epoch starts after this many seconds of training")
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps (tests)")
@@ -39,11 +41,13 @@ def arguments(argv):
     for name in ("epochs", "patience", "batch"):
         if getattr(args, name) < 1:
             p.error(f"--{name} must be at least 1")
+    if not 0 <= args.recent <= HISTORY:
+        p.error(f"--recent must be within 0..{HISTORY}")
     return args
 
 
-def split(folders, classes, validation, seed):
-    everything = LabelDataset(folders, classes=classes, flip=False)
+def split(folders, classes, validation, seed, recent):
+    everything = LabelDataset(folders, classes=classes, flip=False, recent=recent)
     names = sorted(s.name for s in everything.sequences)
     if validation:
         held = validation.split(",")
@@ -95,11 +99,11 @@ def main(argv):
         torch.set_num_threads(args.threads)
     start = time.time()
     train, valid, kept, held = split(args.exports, args.classes.split(",") if args.classes else None,
-                                     args.validation, args.seed)
+                                     args.validation, args.seed, args.recent)
     print(f"train.py: {len(train)} samples of {len(kept)} sequences, validation {len(held)} sequences "
           f"({', '.join(held) or 'none'}), classes {train.classes}; frames read in {time.time() - start:.0f} s",
           file=sys.stderr)
-    net = tmn.TemporalMaskingNet(train.classes)
+    net = tmn.TemporalMaskingNet(train.classes, recent=args.recent)
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr)
     curves = {"train": [], "validation": []}
     best, best_epoch, best_state = float("inf"), -1, None

@@ -18,7 +18,8 @@ except ImportError as missing:  # reported as a skip by CTest (exit code 77); CI
     sys.exit(1 if os.environ.get("CI") == "true" else 77)
 
 import model as tmn
-from dataset import HISTORY, LabelDataset, SequenceBatches, collate_unique
+from dataset import HISTORY, RECENT, LabelDataset, SequenceBatches, collate_unique, history_rows
+from frames import CENTRE_X, IMAGE_CHANNELS, STATS_PER_CLASS
 from train import weighted_loss
 
 DATA = os.environ.get("MASKFARM_TRAINING_EXPORT", "")
@@ -47,14 +48,15 @@ class DatasetTest(unittest.TestCase):
             sample = d[index]
             k = d.items[index][1]
             rows = sample["rows"].numpy()
-            self.assertEqual(sample["images"].shape, (HISTORY + 1, 3 + 3, 48, 64))
+            self.assertEqual(sample["images"].shape, (HISTORY + 1, IMAGE_CHANNELS + 3, 48, 64))
             self.assertEqual(sample["images"].dtype, torch.uint8)
-            self.assertEqual(sample["stats"].shape, (HISTORY + 1, 9))
+            self.assertEqual(sample["stats"].shape, (HISTORY + 1, STATS_PER_CLASS * 3))
             self.assertEqual(rows[-1], k)  # the 49 + 1 rule: earlier rows, then k
             self.assertTrue((rows[:-1] <= k).all())
             if k >= HISTORY:
                 self.assertEqual(len(set(rows[:-1])), HISTORY)
                 self.assertTrue((np.diff(rows[:-1]) > 0).all() and (rows[:-1] < k).all())
+                self.assertEqual(rows[-1 - RECENT:-1].tolist(), list(range(k - RECENT, k)))
             labels = self.two["labels"][k]
             self.assertEqual(sample["target"].tolist(), [0.0, float(labels[1]), float(labels[2])])
             # "dynamic" is absent from two-class: no loss on it; the others are evidence.
@@ -68,8 +70,15 @@ class DatasetTest(unittest.TestCase):
         sample = d[flipped]
         original = torch.from_numpy(d.sequences[s].images[rows])
         self.assertTrue(torch.equal(sample["images"], torch.flip(original, dims=[3])))
-        centres = d.sequences[s].stats[rows][:, 1::3]
-        self.assertTrue(np.allclose(sample["stats"][:, 1::3].numpy(), 1.0 - centres))
+        centres = d.sequences[s].stats[rows][:, CENTRE_X::STATS_PER_CLASS]
+        self.assertTrue(np.allclose(sample["stats"][:, CENTRE_X::STATS_PER_CLASS].numpy(), 1.0 - centres))
+
+    def test_the_papers_draw_is_kept(self):
+        rng = np.random.default_rng(5)
+        rows = history_rows(200, rng, recent=0)
+        self.assertEqual(len(set(rows[:-1])), HISTORY)
+        # Uniform over 200 rows, 49 of them leave most of the last 16 out.
+        self.assertLess(len(set(range(184, 200)) & set(rows.tolist())), 12)
 
     def test_batches_hold_one_sequence_and_each_frame_once(self):
         d = self.dataset
@@ -90,7 +99,7 @@ class TrainingTest(unittest.TestCase):
         net = tmn.TemporalMaskingNet(d.classes)
         optimiser = torch.optim.Adam(net.parameters(), lr=3e-3)
         losses = []
-        for _ in range(15):
+        for _ in range(25):
             loss, _ = weighted_loss(net(batch["images"], batch["stats"], batch["where"], batch["ages"]), batch)
             optimiser.zero_grad()
             loss.backward()
