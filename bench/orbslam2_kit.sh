@@ -8,7 +8,8 @@
 # Both with time_scale 30 (the examples sleep to the stamps) and the settings of each view's
 # calibration. It also builds the server adapter (adapters/orbslam2, GPLv3) against that build,
 # into DEST/adapter-<hash of its sources>/, and writes
-#   DEST/maskfarm/server.json the adapter as the farm's server backend (masks as files, undilated)
+#   DEST/maskfarm/server.json the adapter as the farm's server backend (masks as files, undilated),
+#                             and server-mono.json, server-stereo.json for the other sensors
 # Prints DEST. DEST: $MASKFARM_ORBSLAM2, or ~/.cache/maskfarm/orbslam2.
 # ORB-SLAM2 is GPLv3: it is built and run here, never copied into the project.
 set -euo pipefail
@@ -47,15 +48,22 @@ if [ ! -x "$adapter/orbslam2_server" ]; then
     { echo "orbslam2_kit: the adapter did not build: $dest/logs/adapter-$sources.log" >&2; exit 1; }
   rm -rf "$adapter" && mv "$adapter.partial" "$adapter"
 fi
-cat > "$dest/maskfarm/server.json" <<JSON
+# RGB-D and monocular take the masks as files (features dropped, undilated); the kit's stereo
+# takes none, so it runs on filled views with the farm's default margin, as fill.json does.
+for mode in rgbd mono stereo; do
+  name=server-$mode files=true margin=0
+  [ "$mode" = rgbd ] && name=server
+  [ "$mode" = stereo ] && files=false margin=4
+  cat > "$dest/maskfarm/$name.json" <<JSON
 {
   "backend": {
     "type": "server",
-    "command": "$adapter/orbslam2_server $vocabulary auto rgbd",
-    "mask_files": true,
-    "mask_margin": 0
+    "command": "$adapter/orbslam2_server $vocabulary auto $mode",
+    "mask_files": $files,
+    "mask_margin": $margin
   },
   "run_timeout": 300
 }
 JSON
+done
 echo "$dest"

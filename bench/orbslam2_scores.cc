@@ -8,9 +8,11 @@
 // compares two such files.
 //
 //   orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl
-//                   [--runs 3] [--jobs 2] [--work DIR] [--sequences a,b]
+//                   [--runs 3] [--jobs 2] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]
+// --mode: the sensor the sequences are rendered for and the runs scored as (mono: Sim(3)).
 #include "annotator/farm_config.h"
 #include "annotator/run_scoring.h"
+#include "core/sensor_mode.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
 #include "slam_runner/command_backend.h"
@@ -47,6 +49,7 @@ struct Arguments {
   std::string config, masks_from, out, work = (fs::temp_directory_path() / "maskfarm_orbslam2_scores").string();
   int runs = 3, jobs = 2;
   std::set<std::string> sequences;
+  SensorMode mode = SensorMode::kRgbd;
 };
 
 Arguments Parse(std::vector<std::string> args) {
@@ -60,6 +63,7 @@ Arguments Parse(std::vector<std::string> args) {
     else if (flag == "--work") a.work = value;
     else if (flag == "--runs") a.runs = std::stoi(value);
     else if (flag == "--jobs") a.jobs = std::stoi(value);
+    else if (flag == "--mode") a.mode = ParseSensorMode(value);
     else if (flag == "--sequences") {
       std::stringstream in(value);
       for (std::string s; std::getline(in, s, ',');) a.sequences.insert(s);
@@ -69,7 +73,7 @@ Arguments Parse(std::vector<std::string> args) {
   }
   if (args.size() % 2 != 0 || a.config.empty() || a.masks_from.empty() || a.out.empty() || a.runs < 1 || a.jobs < 1) {
     throw std::invalid_argument("usage: orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl "
-                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b]");
+                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]");
   }
   return a;
 }
@@ -89,17 +93,19 @@ std::vector<Item> ReadItems(const Arguments& a) {
 
 // The sequence `<scenario>-<seed>` with `frames` frames, rendered once into the work folder.
 std::string Render(const std::string& name, size_t frames, const Arguments& a) {
-  const fs::path path = fs::path(a.work) / "sequences" / (name + "-" + std::to_string(frames));
+  const std::string suffix = a.mode == SensorMode::kRgbd ? "" : "-" + SensorModeName(a.mode);
+  const fs::path path = fs::path(a.work) / "sequences" / (name + "-" + std::to_string(frames) + suffix);
   if (fs::exists(path / "synth.json")) return path.string();
   const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
   const std::string synth = std::string(MASKFARM_BINARY) + " synth --scenario " + scenario + " --seed " + seed +
-                            " --frames " + std::to_string(frames) + " --force --out '" + path.string() + "' 2>/dev/null";
+                            " --mode " + SensorModeName(a.mode) + " --frames " + std::to_string(frames) + " --force --out '" + path.string() + "' 2>/dev/null";
   if (std::system(synth.c_str()) != 0) throw std::runtime_error(name + ": cannot render it (" + synth + ")");
   return path.string();
 }
 
-CommandBackendOptions BackendOptions(const FarmConfig& config, const std::string& work) {
+CommandBackendOptions BackendOptions(const FarmConfig& config, const std::string& work, SensorMode mode) {
   CommandBackendOptions options;
+  options.mode = mode;  // the view's lists: RGB-D's association file, or rgb.txt (+ right.txt)
   options.command = config.command.command;
   options.trajectory_format = config.command.trajectory_format;
   options.timeout_seconds = config.run_timeout;
@@ -166,7 +172,7 @@ int main(int argc, char** argv) {
           auto& backend = backends[item.sequence];
           if (!backend) {
             const CommandBackendOptions options =
-                BackendOptions(config, a.work + "/worker-" + std::to_string(w) + "/" + item.sequence);
+                BackendOptions(config, a.work + "/worker-" + std::to_string(w) + "/" + item.sequence, a.mode);
             if (config.backend == "server") {
               backend = std::make_unique<ServerBackend>(options);
             } else {
@@ -175,7 +181,7 @@ int main(int argc, char** argv) {
           }
           TemporalMask mask(sequence.Frames(), 1);
           SetColumnFromText(mask, 0, item.mask);
-          const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, config.lambda);
+          const ScoringOptions scoring = ScoringOptions::For(sequence, a.mode, config.lambda);
           for (int seed = 1; seed <= a.runs; ++seed) {
             const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);

@@ -16,9 +16,12 @@
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
 // --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
 // half, the others the tuning half; both halves are reported apart (bench/orbslam2_references.sh).
+// --mode rgbd|mono|stereo: the sensor the references were made with; the sequences are rendered so
+// and orbvo runs so (mono is scored with Sim(3) alignment, as the farm scores it).
 // Each sequence's line also gives the reference's run-vs-run rho (its runs 1, 2, 3 ranked against
 // one another, min-max over the pairs): the ceiling no stand-in can beat.
 #include "annotator/run_scoring.h"
+#include "core/sensor_mode.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
@@ -164,10 +167,10 @@ double Regret(const std::vector<MaskScores>& masks) {
 }
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
-                const OrbvoOptions& options, uint64_t first_seed, MaskScores& scores) {
+                const OrbvoOptions& options, uint64_t first_seed, SensorMode mode, MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
-  const ScoringOptions scoring = ScoringOptions::For(sequence, SensorMode::kRgbd, std::nullopt);
+  const ScoringOptions scoring = ScoringOptions::For(sequence, mode, std::nullopt);
   RunFigures runs;
   for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
     const RunScore score = ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring);
@@ -259,6 +262,7 @@ int main(int argc, char** argv) {
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }},
+      {"--mode", [&](const std::string& v) { cache_options.mode = ParseSensorMode(v); }},
       {"--against", [&](const std::string& v) { against = v; }},
       {"--validation", [&](const std::string& v) {
          std::stringstream in(v);
@@ -293,13 +297,16 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::string> checksums = {{"inversion-101", "acb4ecec1aa7e98a"},
                                                         {"late-mover-102", "22fab63ae613cb28"},
                                                         {"static-dominant-103", "bf5be24e27687036"}};
-  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity";
+  const SensorMode mode = cache_options.mode;
+  const bool rgbd = mode == SensorMode::kRgbd;
+  // RGB-D renders where they always were (a machine's renders are reused); others beside them.
+  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity" / (rgbd ? "" : SensorModeName(mode));
   Fidelity all, tuning, validation;
   const auto half = [&](const std::string& name) -> Fidelity& {
     return validation_seeds.count(name.substr(name.rfind('-') + 1)) ? validation : tuning;
   };
-  std::printf("proxy_fidelity, orbvo lost rule %s, local map of %d keyframes, seeds %llu-%llu per mask:\n",
-              LostRuleName(options.lost).c_str(), options.local_keyframes,
+  std::printf("proxy_fidelity (%s), orbvo lost rule %s, local map of %d keyframes, seeds %llu-%llu per mask:\n",
+              SensorModeName(mode).c_str(), LostRuleName(options.lost).c_str(), options.local_keyframes,
               static_cast<unsigned long long>(first_seed), static_cast<unsigned long long>(first_seed + 2));
   for (auto& [name, masks] : sequences) {
     if (!against.empty()) {  // the second file's scores in orbvo's place
@@ -314,11 +321,11 @@ int main(int argc, char** argv) {
     const fs::path path = dir / name;
     const std::string scenario = name.substr(0, name.rfind('-')), seed = name.substr(name.rfind('-') + 1);
     if (!fs::exists(path / "synth.json")) {
-      const std::string synth = binary + " synth --scenario " + scenario + " --seed " + seed +
-                                " --frames 120 --force --out '" + path.string() + "' 2>/dev/null";
+      const std::string synth = binary + " synth --scenario " + scenario + " --seed " + seed + " --mode " +
+                                SensorModeName(mode) + " --frames 120 --force --out '" + path.string() + "' 2>/dev/null";
       if (std::system(synth.c_str()) != 0) return 1;
     }
-    if (checksums.count(name) && RgbChecksum(path) != checksums.at(name)) {
+    if (rgbd && checksums.count(name) && RgbChecksum(path) != checksums.at(name)) {
       std::fprintf(stderr, "proxy_fidelity: %s: the renderer's frames differ from those ORB-SLAM2 ran on "
                            "(render them from commit 7467182, as ../shared/refdata/orbslam2_scores says)\n",
                    path.c_str());
@@ -327,7 +334,7 @@ int main(int argc, char** argv) {
     const Sequence sequence = ReadSequence(path.string());
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
-    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, m);
+    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, m);
     Report(name, masks, print_masks, {&all, &half(name)});
   }
   if (!validation_seeds.empty()) {
