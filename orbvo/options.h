@@ -53,9 +53,11 @@ struct OrbvoOptions {
   LostRule lost = LostRule::kRelocalize;
   int reset_max_keyframes = 5;        // ORB-SLAM2: a map of <= 5 keyframes is reset when lost
   // kRelocalize: a reset whose new map starts more than this many frames later ends the run with
-  // no trajectory at all, as ORB-SLAM2's runs on the shared sequences do (docs/orbvo.md,
-  // "Tracking loss"). -1: a reset never ends the run.
-  int reset_restart_frames = 4;
+  // no trajectory at all, as the kit's ORB-SLAM2 examples do: they crash after such a reset (an
+  // ORB-SLAM2 bug the server adapter works around; docs/orbvo.md, "Tracking loss"). 4 models
+  // those examples (../shared/refdata/orbslam2_scores); -1, the default, ORB-SLAM2 without the
+  // crash: a reset never ends the run.
+  int reset_restart_frames = -1;
   // > 0: RGB-D/stereo keyframes make points only of features closer than this many baselines, or
   // of the 100 closest, and a keyframe is also made when few close points are tracked (ORB-SLAM2's
   // ThDepth, 40 in its TUM settings). 0: points of every feature with depth.

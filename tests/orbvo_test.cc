@@ -249,7 +249,7 @@ int TrackedIn(const RunResult& run, int first, int last) {
 
 }  // namespace
 
-TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset (nothing left if it restarts late), reinit kept", "[orbvo]") {
+TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset (nothing left if it restarts late as the kit's examples), reinit kept", "[orbvo]") {
   const Fixture f("static-dominant", "rgbd");
   OrbvoOptions relocalize, reinit, mature;
   reinit.lost = OrbvoOptions::LostRule::kReinit;
@@ -268,22 +268,26 @@ TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset
   REQUIRE(TrackedIn(a, 160, 300) == 140);  // relocalised on the old map once the mask is off
   REQUIRE(b.map_resets >= 1);              // the earlier rule starts a new map instead ...
   REQUIRE(TrackedIn(b, 60, 150) > 0);      // ... and reports the masked frames as tracked
-  // Lost with a map of one keyframe: ORB-SLAM2 resets, and the frames tracked on it are dropped.
-  OrbvoOptions restart_any_time;
-  restart_any_time.reset_restart_frames = -1;
+  // Lost with a map of one keyframe: ORB-SLAM2 resets, and the frames tracked on it are dropped;
+  // by default (ORB-SLAM2 without its crash after a reset) the run goes on however late the new
+  // map starts.
+  REQUIRE(relocalize.reset_restart_frames == -1);
   const TemporalMask long_gap = MaskedBetween(f, 3, 120);
-  const RunResult young = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, restart_any_time);
+  const RunResult young = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, relocalize);
   REQUIRE(young.map_resets >= 1);
   REQUIRE(TrackedIn(young, 0, 3) == 0);
   REQUIRE(TrackedIn(young, 130, 300) == 170);
-  // As ORB-SLAM2's runs on the shared sequences: a new map at once keeps the frames from there on;
-  // one that can start only many frames later (the object masked until frame 120) leaves none.
-  const RunResult at_once = RunOrbvo(f.cache, f.sequence.calibration, MaskedBetween(f, 3, 4), 1, relocalize);
+  // As the kit's ORB-SLAM2 examples on the shared sequences (reset_restart_frames 4): a new map at
+  // once keeps the frames from there on; one that can start only many frames later (the object
+  // masked until frame 120) leaves none (they crash).
+  OrbvoOptions kit_examples;
+  kit_examples.reset_restart_frames = 4;
+  const RunResult at_once = RunOrbvo(f.cache, f.sequence.calibration, MaskedBetween(f, 3, 4), 1, kit_examples);
   INFO("reset at once: " << at_once.map_resets << " resets, " << at_once.TrackedFrames() << " tracked");
   REQUIRE(at_once.map_resets == 1);
   REQUIRE(TrackedIn(at_once, 0, 4) == 0);
   REQUIRE(TrackedIn(at_once, 4, 300) == 296);
-  const RunResult too_late = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, relocalize);
+  const RunResult too_late = RunOrbvo(f.cache, f.sequence.calibration, long_gap, 1, kit_examples);
   REQUIRE(too_late.map_resets >= 1);
   REQUIRE(too_late.TrackedFrames() == 0);
   REQUIRE(OrbvoOptions::LostRule::kReinit == ParseLostRule("reinit"));
