@@ -13,6 +13,7 @@ mirrored left to right (images, masks, the centres of the classes), as the paper
 import csv
 import json
 import os
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import torch
@@ -62,17 +63,40 @@ def history_rows(k, rng, recent=RECENT):
     return np.append(earlier, k)
 
 
+def class_order(meta, classes):
+    """Per class of `classes`, its column in the sequence's own order (None: not in it)."""
+    return [meta["classes"].index(c) if c in meta["classes"] else None for c in classes]
+
+
+def frames_in_order(meta, classes):
+    """load_frames' arguments for a sequence: its rows and class info in `classes`' order."""
+    order = class_order(meta, classes)
+    info = [meta["class_info"][i] if i is not None else {"name": c, "informative": False} for i, c in zip(order, classes)]
+    rows = [dict(row, masks=[row["masks"][i] if i is not None else None for i in order]) for row in meta["frames"]]
+    return rows, info
+
+
+def read_frames(loaded, classes):
+    """Every sequence's frames, read by a process per core (decoding them is most of the time)."""
+    arguments = [frames_in_order(meta, classes) for meta, _ in loaded]
+    workers = min(len(arguments), os.cpu_count() or 1)
+    if workers < 2:
+        return [load_frames(*a) for a in arguments]
+    with ProcessPoolExecutor(workers) as pool:
+        return list(pool.map(load_frames, *zip(*arguments)))
+
+
 class SequenceData:
     """One sequence's rows as tensors, in the dataset's class order."""
 
-    def __init__(self, meta, labels, classes):
+    def __init__(self, meta, labels, classes, frames):
         self.name = meta["sequence"]
-        order = [meta["classes"].index(c) if c in meta["classes"] else None for c in classes]
-        info = [meta["class_info"][i] if i is not None else {"name": c, "informative": False} for i, c in zip(order, classes)]
-        rows = [dict(row, masks=[row["masks"][i] if i is not None else None for i in order]) for row in meta["frames"]]
-        self.images, self.stats, self.stamps = load_frames(rows, info)
-        self.targets = np.zeros((len(rows), len(classes)), np.float32)
-        self.weights = np.zeros((len(rows), len(classes)), np.float32)
+        order = class_order(meta, classes)
+        info = frames_in_order(meta, classes)[1]
+        self.images, self.stats, self.stamps = frames
+        rows = len(self.stamps)
+        self.targets = np.zeros((rows, len(classes)), np.float32)
+        self.weights = np.zeros((rows, len(classes)), np.float32)
         for j, i in enumerate(order):
             if i is None or not info[j]["informative"]:
                 continue
@@ -96,7 +120,8 @@ class LabelDataset(Dataset):
         if not loaded:
             raise ValueError(f"{', '.join(folders)}: no labelled sequence to train on")
         self.classes = order
-        self.sequences = [SequenceData(meta, labels, order) for meta, labels in loaded]
+        frames = read_frames(loaded, order)
+        self.sequences = [SequenceData(meta, labels, order, f) for (meta, labels), f in zip(loaded, frames)]
         self.items = [(s, k) for s, data in enumerate(self.sequences) for k in range(len(data.stamps))]
         self.flip = flip
         self.seed = seed

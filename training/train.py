@@ -31,6 +31,8 @@ def arguments(argv):
     p.add_argument("--patience", type=int, default=8, help="epochs without a better validation loss")
     p.add_argument("--batch", type=int, default=64)
     p.add_argument("--lr", type=float, default=2e-3)
+    p.add_argument("--lr-patience", type=int, default=2,
+                   help="epochs without a better validation loss before the learning rate halves (0: never)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--recent", type=int, default=RECENT,
                    help="rows just before a sample's last always in its history (0: the paper's uniform draw)")
@@ -105,12 +107,18 @@ def main(argv):
           file=sys.stderr)
     net = tmn.TemporalMaskingNet(train.classes, recent=args.recent)
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr)
+    # One sequence per batch makes the steps noisy (the validation loss jumped by 2x between
+    # epochs at a fixed rate): halving the rate when it stops improving lets the last epochs settle.
+    schedule = (torch.optim.lr_scheduler.ReduceLROnPlateau(optimiser, factor=0.5, patience=args.lr_patience)
+                if args.lr_patience else None)
     curves = {"train": [], "validation": []}
     best, best_epoch, best_state = float("inf"), -1, None
     started = time.time()
     for epoch in range(args.epochs):
         train_loss, steps = run_epoch(net, train, optimiser, epoch, args.batch, args.seed, args.max_steps)
         valid_loss = run_epoch(net, valid, None, 0, args.batch, args.seed, 0)[0] if valid else train_loss
+        if schedule:
+            schedule.step(valid_loss)
         curves["train"].append(train_loss)
         curves["validation"].append(valid_loss)
         if valid_loss < best:
@@ -118,7 +126,7 @@ def main(argv):
             best_state = {k: v.clone() for k, v in net.state_dict().items()}
         rate = (time.time() - started) / (epoch + 1)
         print(f"train.py: epoch {epoch + 1}/{args.epochs}: train loss {train_loss:.4f}, validation {valid_loss:.4f}"
-              f" (best {best:.4f} at {best_epoch + 1}); {rate:.1f} s/epoch, ETA {rate * (args.epochs - epoch - 1):.0f} s",
+              f" (best {best:.4f} at {best_epoch + 1}), rate {optimiser.param_groups[0]['lr']:.1e}; {rate:.1f} s/epoch, ETA {rate * (args.epochs - epoch - 1):.0f} s",
               file=sys.stderr)
         if args.max_steps or epoch - best_epoch >= args.patience:
             break
