@@ -4,9 +4,10 @@ A sample is the paper's: for a row k (a frame the sequence kept), 49 earlier row
 time order. The paper draws the 49 from all earlier rows; here, by default, the 16 rows just
 before k are always among them and the other 33 are drawn from the rest (`RECENT`; 0 is the
 paper's way): drawn from 300 rows, the paper's 49 leave on average one row in six of the last
-second, and the network switched too late (docs/training.md). Its target is the label of row k, one 0/1 per class ("1: mask the class"), and its
-weight is 1 for a class whose label is evidence and 0 for one that is not (absent from the
-sequence, never present, or no evidence: the export's `informative`). Rows k < 49 have fewer
+second, where a switch shows (not shown to help on its own yet: docs/training.md). Its target is
+the label of row k, one 0/1 per class ("1: mask the class"), and its weight is 1 for a class
+whose label is evidence and 0 for one that is not (absent from the sequence, never present, or no
+evidence: the export's `informative`). Rows k < 49 have fewer
 earlier rows than 49: all of them, the first repeated in front. With `flip`, half the samples are
 mirrored left to right (images, masks, the centres of the classes), as the paper augments.
 """

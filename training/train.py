@@ -2,7 +2,7 @@
 """Trains the Temporal Masking Network on `maskfarm export` folders (docs/training.md).
 
   train.py EXPORT [EXPORT ...] --out MODEL.pt [--validation NAME,NAME] [--epochs 60] [--patience 8]
-           [--batch 64] [--max-seconds S] [--recent 16]
+           [--batch 64] [--max-seconds S] [--recent 16] [--lr-patience 2]
 
 Sequences are split, never rows: the validation sequences (default: every fifth by name, at least
 one) only judge the epochs, and the best epoch's weights are saved (early stopping). Progress on
