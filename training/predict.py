@@ -6,9 +6,9 @@
 
 Each row k is decided from a sample of it as in training (49 earlier rows and k, drawn as the
 model was trained: the rows just before k always among them unless it was trained the paper's
-way), averaged over `draws` seeded draws of the earlier rows; then each class's decisions are smoothed by a majority
-over `smooth` rows (a mask that flickers costs the SLAM more than it saves). A class of the
-sequence the model does not know is never masked, and said.
+way), averaged over `draws` seeded draws of the earlier rows; then each class's decisions are
+smoothed by a majority over `smooth` rows (a mask that flickers costs the SLAM more than it
+saves). A class of the sequence the model does not know is never masked, and said.
 """
 import argparse
 import json
