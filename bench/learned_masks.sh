@@ -3,8 +3,8 @@
 # (all five scenarios, scene seeds 61-64), annotates them with the farm (embedded SLAM), trains
 # the Temporal Masking Network on the labels (training/train.py; late-mover-62, static-dominant-62,
 # inversion-64 and late-mover-near-64 are the validation split of early stopping, so that every
-# scenario keeps three or four training scenes), then on scenes of seed 71 that no training or validation scene used,
-# predicts masks from the frames and class masks alone (training/predict.py) and scores them with
+# scenario keeps three or four training scenes), then on scenes of seed 71 that no training or
+# validation scene used, predicts masks from the frames and class masks alone (training/predict.py) and scores them with
 # `maskfarm slam --mask` on SLAM seeds 1001-1005, which no annotation used, against never mask,
 # always mask, the farm's own label for that scene (annotated as the training scenes are; the
 # network never sees it) and the oracle.

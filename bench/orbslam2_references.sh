@@ -8,7 +8,8 @@
 #   bench/orbslam2_references.sh OUT_DIR [JOBS] [MODE]
 # MODE rgbd (the default, every seed), or mono or stereo: a subset, seeds 301 (tuning) and 304
 # (validation) of every scenario, about 570 runs, through DEST/maskfarm/server-MODE.json (the kit's
-# stereo takes no masks: it runs on filled views). Writes OUT_DIR/masks.jsonl (the masks) and OUT_DIR/scores.jsonl; stopped, it resumes where it
+# stereo takes no masks: it runs on filled views). Writes OUT_DIR/masks.jsonl (the masks) and
+# OUT_DIR/scores.jsonl; stopped, it resumes where it
 # was when run again (OUT_DIR/scores.jsonl.partial holds every mask done). About 1,425 runs: an
 # hour on 2 cores. two-class is left out: the format holds one class.
 set -euo pipefail
