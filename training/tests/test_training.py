@@ -99,7 +99,9 @@ class TrainingTest(unittest.TestCase):
         net = tmn.TemporalMaskingNet(d.classes)
         optimiser = torch.optim.Adam(net.parameters(), lr=3e-3)
         losses = []
-        for _ in range(25):
+        # The loss sits near the mean's (about 0.59) for the first 15-30 steps, as many as the
+        # initialisation decides (seeds 0-3 measured on two exports), then falls well below it.
+        for _ in range(40):
             loss, _ = weighted_loss(net(batch["images"], batch["stats"], batch["where"], batch["ages"]), batch)
             optimiser.zero_grad()
             loss.backward()
