@@ -69,12 +69,17 @@ def class_order(meta, classes):
     return [meta["classes"].index(c) if c in meta["classes"] else None for c in classes]
 
 
+def info_in_order(meta, classes):
+    """The sequence's class info in `classes`' order (a class not in it: not informative)."""
+    return [meta["class_info"][i] if i is not None else {"name": c, "informative": False}
+            for i, c in zip(class_order(meta, classes), classes)]
+
+
 def frames_in_order(meta, classes):
     """load_frames' arguments for a sequence: its rows and class info in `classes`' order."""
     order = class_order(meta, classes)
-    info = [meta["class_info"][i] if i is not None else {"name": c, "informative": False} for i, c in zip(order, classes)]
     rows = [dict(row, masks=[row["masks"][i] if i is not None else None for i in order]) for row in meta["frames"]]
-    return rows, info
+    return rows, info_in_order(meta, classes)
 
 
 def read_frames(loaded, classes):
@@ -93,7 +98,7 @@ class SequenceData:
     def __init__(self, meta, labels, classes, frames):
         self.name = meta["sequence"]
         order = class_order(meta, classes)
-        info = frames_in_order(meta, classes)[1]
+        info = info_in_order(meta, classes)
         self.images, self.stats, self.stamps = frames
         rows = len(self.stamps)
         self.targets = np.zeros((rows, len(classes)), np.float32)

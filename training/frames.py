@@ -89,9 +89,9 @@ def frame_tensors(rgb_path, mask_paths, label_ids, previous_grey):
             channels.append(np.zeros((1, HEIGHT, WIDTH), np.uint8))
             stats += [0.0, 0.5, 0.5, 0.0, motion.flow(np.ones(current.shape, bool))]
             continue
-        resized = Image.fromarray(mask.astype(np.uint8) * 255).resize((WIDTH, HEIGHT), Image.BOX)
-        channels.append(np.asarray(resized, dtype=np.uint8)[None])
-        on = np.asarray(Image.fromarray(mask.astype(np.uint8) * 255).resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128
+        image = Image.fromarray(mask.astype(np.uint8) * 255)
+        channels.append(np.asarray(image.resize((WIDTH, HEIGHT), Image.BOX), dtype=np.uint8)[None])
+        on = np.asarray(image.resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128
         ys, xs = np.nonzero(mask)
         stats += [float(mask.mean()), float(xs.mean() / mask.shape[1]) if len(xs) else 0.5,
                   float(ys.mean() / mask.shape[0]) if len(ys) else 0.5,
