@@ -9,9 +9,11 @@
 //
 //   orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl
 //                   [--runs 3] [--jobs 2] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]
+//                   [--trajectories DIR]
 // --mode: the sensor the sequences are rendered for and the runs scored as (mono: Sim(3)).
 #include "annotator/farm_config.h"
 #include "annotator/run_scoring.h"
+#include "bench/run_frames.h"
 #include "core/sensor_mode.h"
 #include "core/temporal_mask.h"
 #include "dataset/sequence_reader.h"
@@ -47,6 +49,7 @@ struct Item {
 
 struct Arguments {
   std::string config, masks_from, out, work = (fs::temp_directory_path() / "maskfarm_orbslam2_scores").string();
+  std::string trajectories;  // --trajectories DIR: each run's poses, DIR/<sequence>/<mask>-<seed>.txt
   int runs = 3, jobs = 2;
   std::set<std::string> sequences;
   SensorMode mode = SensorMode::kRgbd;
@@ -61,6 +64,7 @@ Arguments Parse(std::vector<std::string> args) {
     else if (flag == "--masks-from") a.masks_from = value;
     else if (flag == "--out") a.out = value;
     else if (flag == "--work") a.work = value;
+    else if (flag == "--trajectories") a.trajectories = value;
     else if (flag == "--runs") a.runs = std::stoi(value);
     else if (flag == "--jobs") a.jobs = std::stoi(value);
     else if (flag == "--mode") a.mode = ParseSensorMode(value);
@@ -73,7 +77,8 @@ Arguments Parse(std::vector<std::string> args) {
   }
   if (args.size() % 2 != 0 || a.config.empty() || a.masks_from.empty() || a.out.empty() || a.runs < 1 || a.jobs < 1) {
     throw std::invalid_argument("usage: orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl "
-                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]");
+                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo] "
+                                "[--trajectories DIR]");
   }
   return a;
 }
@@ -185,6 +190,9 @@ int main(int argc, char** argv) {
           for (int seed = 1; seed <= a.runs; ++seed) {
             const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
+            if (!a.trajectories.empty()) {
+              WriteRunFrames(a.trajectories + "/" + item.sequence + "/" + item.mask_name + "-" + std::to_string(seed) + ".txt", run);
+            }
             item.runs.push_back({{"usm", score.Value()},
                                  {"tracking_rate", score.tracking_rate},
                                  {"ate_rmse", score.ate_rmse ? nlohmann::json(*score.ate_rmse) : nlohmann::json()},

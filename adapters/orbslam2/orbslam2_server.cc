@@ -15,6 +15,12 @@
 // Reset() keeps (and, after ORB-SLAM2's own reset within a run, the motion model, where the
 // examples crash). No frame waits for its stamp. Masks come from the view (VIEW/masks/<rgb file>,
 // nonzero = drop features there), as the kit's masked examples take them.
+//
+// ORBSLAM2_SERVER_TRACE=FILE: appends, per run, a line `run OUTPUT` and then per frame
+// `frame keypoints inliers tracked_close untracked_close points_made keyframes_made state
+// mapping_idle`: the counts NeedNewKeyFrame decides on (points_made: those a keyframe made on this
+// frame; mapping_idle: local mapping accepts keyframes, as the next frame will find it), to see
+// where orbvo and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do).
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -162,6 +168,10 @@ class Server {
     DUtils::Random::SeedRand(static_cast<int>(run.seed % 2147483647ULL));
     double tracking = 0;
     std::string at = "the start";
+    if (const char* trace = std::getenv("ORBSLAM2_SERVER_TRACE")) {
+      if (!trace_.is_open()) trace_.open(trace, std::ios::app);
+      trace_ << "run " << run.output << '\n';
+    }
     try {
       tracking = TrackAll(frames, at);
       at = "the end";
@@ -226,9 +236,30 @@ class Server {
       const auto start = std::chrono::steady_clock::now();
       Track(in, frames[i].stamp);
       tracking += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (trace_.is_open()) TraceFrame(i);
       if ((*slam_).*Get(ResetRequestedOf())) ForgetMotionModel();
     }
     return tracking;
+  }
+
+  // What the tracker made of the frame it just tracked (Tracking::NeedNewKeyFrame's counts).
+  void TraceFrame(size_t i) {
+    const ORB_SLAM2::Tracking* tracker = (*slam_).*Get(TrackerOf());
+    const ORB_SLAM2::Frame& f = tracker->mCurrentFrame;
+    int inliers = 0, tracked_close = 0, untracked_close = 0, made = 0;
+    for (int k = 0; k < f.N; ++k) {
+      // A keyframe's new points are in its frame's too: they are counted apart, as made.
+      if (f.mvpMapPoints[k] && static_cast<unsigned long>(f.mvpMapPoints[k]->mnFirstFrame) == f.mnId) {
+        ++made;
+        continue;
+      }
+      const bool tracked = f.mvpMapPoints[k] && !f.mvbOutlier[k];
+      inliers += tracked ? 1 : 0;
+      if (f.mvDepth[k] > 0 && f.mvDepth[k] < f.mThDepth) (tracked ? tracked_close : untracked_close)++;
+    }
+    trace_ << i << ' ' << f.N << ' ' << inliers << ' ' << tracked_close << ' ' << untracked_close << ' ' << made << ' '
+           << ORB_SLAM2::KeyFrame::nNextId << ' ' << tracker->mState << ' '
+           << (((*slam_).*Get(LocalMapperOf()))->AcceptKeyFrames() ? 1 : 0) << '\n';
   }
 
   void Track(const Images& in, double stamp) {
@@ -277,6 +308,7 @@ class Server {
   std::string vocabulary_, settings_, yaml_;
   ORB_SLAM2::System::eSensor sensor_;
   std::unique_ptr<ORB_SLAM2::System> slam_;
+  std::ofstream trace_;
 };
 
 Run ParseRun(const std::string& line) {
