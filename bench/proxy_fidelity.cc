@@ -9,9 +9,10 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--two-stage 0|1]
-// [--hamming N] [--ratio X] [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--levels N]
+// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1] [--two-stage 0|1]
+// [--hamming N] [--ratio X] [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--cell N] [--levels N]
 // [--margin N] (its feature cache) [--seed N], then [maskfarm binary] [scores.jsonl].
+// --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
 // --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
@@ -21,6 +22,7 @@
 // Each sequence's line also gives the reference's run-vs-run rho (its runs 1, 2, 3 ranked against
 // one another, min-max over the pairs): the ceiling no stand-in can beat.
 #include "annotator/run_scoring.h"
+#include "bench/run_frames.h"
 #include "core/sensor_mode.h"
 #include "core/statistics.h"
 #include "core/temporal_mask.h"
@@ -167,13 +169,16 @@ double Regret(const std::vector<MaskScores>& masks) {
 }
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
-                const OrbvoOptions& options, uint64_t first_seed, SensorMode mode, MaskScores& scores) {
+                const OrbvoOptions& options, uint64_t first_seed, SensorMode mode, const std::string& trajectories,
+                MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, mode, std::nullopt);
   RunFigures runs;
   for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
-    const RunScore score = ScoreRun(sequence, groundtruth, RunOrbvo(cache, sequence.calibration, mask, seed, options), scoring);
+    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options);
+    const RunScore score = ScoreRun(sequence, groundtruth, run, scoring);
+    if (!trajectories.empty()) WriteRunFrames(trajectories + "/" + scores.name + "-" + std::to_string(seed) + ".txt", run);
     runs.Add(score.Value(), score.tracking_rate, score.ate_rmse.value_or(-1));
   }
   scores.orbvo = runs.Medians();
@@ -238,6 +243,7 @@ int main(int argc, char** argv) {
   bool print_masks = false;
   uint64_t first_seed = 1;
   std::string against;  // a second scores file, compared with the first instead of orbvo
+  std::string trajectories;  // --trajectories DIR: each orbvo run's poses, DIR/<sequence>/<mask>-<seed>.txt
   std::set<std::string> validation_seeds;  // --validation: the sequences of these scene seeds
   FeatureCacheOptions cache_options;
   cache_options.mode = SensorMode::kRgbd;
@@ -253,17 +259,20 @@ int main(int argc, char** argv) {
       {"--init", integer(options.min_init_features)},
       {"--restart", integer(options.reset_restart_frames)},
       {"--far", on_off(options.far_points)},
+      {"--ref-obs", on_off(options.ref_min_observations)},
       {"--two-stage", on_off(options.two_stage_tracking)},
       {"--hamming", integer(options.max_descriptor_distance)},
       {"--ratio", real(options.match_ratio)},
       {"--same-level", on_off(options.ratio_same_level)},
       {"--radius", real(options.match_radius)},
       {"--pool", integer(cache_options.pool_per_cell)},
+      {"--cell", integer(cache_options.cell_size)},
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }},
       {"--mode", [&](const std::string& v) { cache_options.mode = ParseSensorMode(v); }},
       {"--against", [&](const std::string& v) { against = v; }},
+      {"--trajectories", [&](const std::string& v) { trajectories = v; }},
       {"--validation", [&](const std::string& v) {
          std::stringstream in(v);
          for (std::string seed; std::getline(in, seed, ',');) validation_seeds.insert(seed);
@@ -334,7 +343,8 @@ int main(int argc, char** argv) {
     const Sequence sequence = ReadSequence(path.string());
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
-    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, m);
+    const std::string sequence_trajectories = trajectories.empty() ? "" : trajectories + "/" + name;
+    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, sequence_trajectories, m);
     Report(name, masks, print_masks, {&all, &half(name)});
   }
   if (!validation_seeds.empty()) {

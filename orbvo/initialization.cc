@@ -38,7 +38,6 @@ bool CreateInitialMapWithDepth(const Frame& frame, const CameraModel& camera, co
       keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera)));
     }
   }
-  keyframe.observed = static_cast<int>(keyframe.points.size());
   mapping.AddKeyFrame(std::move(keyframe));
   return true;
 }

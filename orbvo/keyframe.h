@@ -31,7 +31,9 @@ struct Keyframe {
   // Monocular: its selected features, for triangulation with later keyframes. RGB-D/stereo with
   // far_points: those it left unmapped that have depth, for later keyframes' far points.
   std::vector<KeyframeFeature> features;
-  int observed = 0;  // map points it observes: those tracked when it was made, and its own
+  // Map points it tracked when it was made (0 for a map's first keyframe); it observes those and
+  // its own.
+  int tracked = 0;
 };
 
 // Distance between a keyframe's camera centre and that of the pose `world_to_camera`, in map

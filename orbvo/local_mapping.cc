@@ -40,11 +40,18 @@ bool LocalMapping::NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& 
   ++frames_since_keyframe_;
   if (mono_) return NeedNewKeyFrameMonocular(pose, estimate, matches);
   // ORB-SLAM2's rule for RGB-D/stereo, its local mapping taken as always idle: a keyframe when the
-  // frame tracks fewer than 75 % of the points the newest keyframe observes (40 % while there is
-  // one keyframe), or when fewer than 100 close points are tracked and more than 70 close features
+  // frame tracks fewer than 75 % of the reference keyframe's points (40 % while there is one
+  // keyframe), or when fewer than 100 close points are tracked and more than 70 close features
   // are not; never on 15 inliers or fewer. A static camera makes none, so a map that is lost early
   // is reset, as ORB-SLAM2's is.
-  const double ref = map_.Newest().observed;
+  // The reference keyframe's points are ORB-SLAM2's nRefMatches, TrackedMapPoints(nMinObs): those
+  // with 2 observations while the map has 2 keyframes or fewer, 3 after. An RGB-D/stereo keyframe
+  // counts 2 for a point it sees with depth, so with the newest keyframe as the reference that is
+  // every point it observes, then only those it tracked from earlier keyframes (a point it made
+  // has only its own observation, 2 < 3).
+  const Keyframe& newest = map_.Newest();
+  const double observed = newest.tracked + static_cast<double>(newest.points.size());
+  const double ref = options_.ref_min_observations && keyframes_made_ > 2 ? newest.tracked : observed;
   const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
   bool need_close = false;
   if (options_.th_depth > 0) {
@@ -103,7 +110,7 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
       keyframe.features = UnmappedWithDepth(frame, mapped);
     }
   }
-  keyframe.observed = estimate.inliers + static_cast<int>(keyframe.points.size());
+  keyframe.tracked = estimate.inliers;
   AddKeyFrame(std::move(keyframe));
 }
 

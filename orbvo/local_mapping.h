@@ -1,7 +1,8 @@
 #pragma once
 // Keyframes and the points they make (ORB-SLAM2's LocalMapping, with Tracking::NeedNewKeyFrame and
 // Tracking::CreateNewKeyFrame, whose work orbvo does in the same place):
-//   - NeedNewKeyFrame: ORB-SLAM2's rule for RGB-D/stereo (its local mapping taken as always idle);
+//   - NeedNewKeyFrame: ORB-SLAM2's rule for RGB-D/stereo (its local mapping taken as always idle:
+//     the server adapter's trace finds it idle on 88 % of frames, docs/orbvo.md);
 //     for monocular orbvo's own, on parallax, match ratio and keyframe age;
 //   - InsertKeyFrame: the keyframe's close points (CreateNewKeyFrame's ThDepth rule), far points
 //     (CreateNewMapPoints for RGB-D/stereo) or triangulated points (CreateNewMapPoints,

@@ -118,28 +118,26 @@ TEST_CASE("late-mover-near: masking only while the object moves beats both, for 
   REQUIRE(oracle.tracking_rate > 0.95);  // the wall mapped while the object stood still carries it
 }
 
-// On the inversion sequence real ORB-SLAM2 ran, it tracks every frame of every mask; two that switch
-// four times (its samples s8 and s13) keep orbvo tracking to the end only with both of ORB-SLAM2's
-// ways of keeping the room behind the object in the map: the memory (an older keyframe stays in
-// the local map while the current frame shares points with it) and the far points its local
-// mapping makes between keyframes a baseline apart. Until 2026-12-15 each was enough on its own on
-// the 300-frame render's oracle; with ORB-SLAM2's two-stage tracking a window of six keyframes is
-// enough there.
-TEST_CASE("orbvo keeps the far room in its map through its memory and its far points, as ORB-SLAM2 does", "[orbvo]") {
+// On the inversion sequence real ORB-SLAM2 ran, it tracks every frame of every mask. Of two masks
+// that switch four times (its samples s8 and s13), orbvo tracks both to the end too, and on the
+// first only with the far points its local mapping makes between keyframes a baseline apart (the
+// room behind the object is beyond ThDepth). Until 2026-12-19 it also needed its memory (an older
+// keyframe kept in the local map while the frame shares points with it) on both masks, and each of
+// the two was needed on the second: with ORB-SLAM2's nRefMatches it makes fewer keyframes, so the
+// six newest span more of the sequence (docs/orbvo.md, "Keyframes").
+TEST_CASE("orbvo tracks the far room through four switches as ORB-SLAM2 does, with its far points", "[orbvo]") {
   const Fixture f(OrbSlam2ScoredSequence("inversion", 101));
-  OrbvoOptions memory_only, far_only;
+  OrbvoOptions memory_only;
   memory_only.far_points = false;
-  far_only.remember_keyframes = 0;
   for (const std::string runs : {"0x20 1x42 0x34 1x24", "1x22 0x22 1x25 0x27 1x24"}) {
     const TemporalMask mask = f.FromRuns(runs);
     const auto tracked = [&](const OrbvoOptions& options) {
       return RunOrbvo(f.cache, f.sequence.calibration, mask, 1, options).TrackedFrames();
     };
-    const int both = tracked(OrbvoOptions{}), remembers = tracked(memory_only), with_far = tracked(far_only);
-    INFO(runs << ": tracked with both " << both << ", memory only " << remembers << ", far points only " << with_far);
+    const int both = tracked(OrbvoOptions{}), remembers = tracked(memory_only);
+    INFO(runs << ": tracked " << both << ", without far points " << remembers);
     REQUIRE(both == f.sequence.Frames());
-    REQUIRE(remembers < 0.92 * f.sequence.Frames());
-    REQUIRE(with_far < 0.92 * f.sequence.Frames());
+    if (runs == "0x20 1x42 0x34 1x24") REQUIRE(remembers < 0.92 * f.sequence.Frames());
   }
 }
 
