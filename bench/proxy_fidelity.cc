@@ -9,9 +9,10 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1] [--two-stage 0|1]
-// [--hamming N] [--ratio X] [--same-level 0|1] [--radius X] (orbvo) [--pool N] [--cell N] [--levels N]
-// [--margin N] (its feature cache) [--seed N], then [maskfarm binary] [scores.jsonl].
+// [--remember N] [--th-depth N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1]
+// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
+// (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N], then
+// [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
@@ -260,6 +261,7 @@ int main(int argc, char** argv) {
       {"--restart", integer(options.reset_restart_frames)},
       {"--far", on_off(options.far_points)},
       {"--ref-obs", on_off(options.ref_min_observations)},
+      {"--ref-obs-stereo", on_off(options.ref_min_observations_stereo)},
       {"--two-stage", on_off(options.two_stage_tracking)},
       {"--hamming", integer(options.max_descriptor_distance)},
       {"--ratio", real(options.match_ratio)},

@@ -24,8 +24,8 @@ std::vector<KeyframeFeature> UnmappedWithDepth(const Frame& frame, const std::ve
 
 }  // namespace
 
-LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& options, bool mono)
-    : camera_(camera), options_(options), mono_(mono), matcher_(camera, options), map_(options.local_keyframes) {
+LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& options, SensorMode mode)
+    : camera_(camera), options_(options), mode_(mode), mono_(mode == SensorMode::kMono), matcher_(camera, options), map_(options.local_keyframes) {
   map_.Remember(options.remember_keyframes);
 }
 
@@ -48,10 +48,13 @@ bool LocalMapping::NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& 
   // with 2 observations while the map has 2 keyframes or fewer, 3 after. An RGB-D/stereo keyframe
   // counts 2 for a point it sees with depth, so with the newest keyframe as the reference that is
   // every point it observes, then only those it tracked from earlier keyframes (a point it made
-  // has only its own observation, 2 < 3).
+  // has only its own observation, 2 < 3). Stereo, by default, keeps every point: its references
+  // rank masks closer so (options.h).
   const Keyframe& newest = map_.Newest();
   const double observed = newest.tracked + static_cast<double>(newest.points.size());
-  const double ref = options_.ref_min_observations && keyframes_made_ > 2 ? newest.tracked : observed;
+  const bool min_observations =
+      mode_ == SensorMode::kStereo ? options_.ref_min_observations_stereo : options_.ref_min_observations;
+  const double ref = min_observations && keyframes_made_ > 2 ? newest.tracked : observed;
   const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
   bool need_close = false;
   if (options_.th_depth > 0) {

@@ -11,6 +11,7 @@
 // local bundle adjustment, no map point culling (measured: it costs fidelity, docs/orbvo.md), no
 // fusion of duplicate points (SearchInNeighbors).
 
+#include "core/sensor_mode.h"
 #include "orbvo/camera.h"
 #include "orbvo/frame.h"
 #include "orbvo/local_map.h"
@@ -28,7 +29,7 @@ namespace maskfarm {
 
 class LocalMapping {
  public:
-  LocalMapping(const CameraModel& camera, const OrbvoOptions& options, bool mono);
+  LocalMapping(const CameraModel& camera, const OrbvoOptions& options, SensorMode mode);
 
   LocalMap& Map() { return map_; }
   const LocalMap& Map() const { return map_; }
@@ -76,6 +77,7 @@ class LocalMapping {
 
   const CameraModel& camera_;
   const OrbvoOptions& options_;
+  const SensorMode mode_;
   const bool mono_;
   OrbMatcher matcher_;
   LocalMap map_;

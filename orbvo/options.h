@@ -25,11 +25,14 @@ struct OrbvoOptions {
   // RGB-D/stereo keyframes follow ORB-SLAM2's rule (docs/orbvo.md).
   double keyframe_match_ratio = 0.7;
   int max_frames_between_keyframes = 15;
-  // RGB-D/stereo keyframes: the points the frame's inliers are compared with are ORB-SLAM2's
+  // RGB-D keyframes: the points the frame's inliers are compared with are ORB-SLAM2's
   // nRefMatches, the reference keyframe's points seen by enough keyframes (once the map has more
   // than 2, those it tracked, not those it made). false: every point of the newest keyframe
   // (orbvo before 2026-12-19; docs/orbvo.md).
   bool ref_min_observations = true;
+  // The same for stereo, off: ORB-SLAM2's stereo references rank masks further from orbvo with it
+  // (validation seed 304: median rho 0.831 -> 0.798, regret 0 -> 0.159; docs/orbslam2.md).
+  bool ref_min_observations_stereo = false;
   // ORB-SLAM2's tracking in two stages: a first pose from the last frame's points projected with
   // the motion prediction (TrackWithMotionModel) or, failing that, from the newest keyframe's points
   // matched by descriptor (TrackReferenceKeyFrame); only from that pose the local map. false: the

@@ -16,7 +16,7 @@ Tracking::Tracking(const FeatureCache& cache, const CameraModel& camera, uint64_
       camera_(camera),
       matcher_(camera_, options),
       pose_estimator_(camera_, cache.Mode() == SensorMode::kMono, seed),
-      local_mapping_(camera_, options, cache.Mode() == SensorMode::kMono),
+      local_mapping_(camera_, options, cache.Mode()),
       mono_initializer_(camera_, options) {
   result_.frames.resize(static_cast<size_t>(cache_.Frames()));
 }
