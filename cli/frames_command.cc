@@ -29,6 +29,7 @@ int FramesCommand(const std::vector<std::string>& args) {
                                                   {"classes", names},
                                                   {"sequence_classes", sequence.classes},
                                                   {"class_info", ClassInfoJson(frames)},
+                                                  {"camera", CameraJson(frames)},
                                                   {"frames", FrameRowsJson(frames)}};
                       std::cout << out.dump(1) << "\n";
                       return kExitOk;

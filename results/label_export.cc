@@ -215,6 +215,7 @@ void ExportSequence(const ExportedSequence& e, const ExportOptions& options) {
                          {"classes", names},
                          {"sequence_classes", s.classes},
                          {"class_info", ClassInfoJson(e.training)},
+                         {"camera", CameraJson(e.training)},
                          {"stamps", s.stamps},
                          {"root", r.root},
                          {"images", r.images},

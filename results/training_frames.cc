@@ -66,6 +66,7 @@ ExportedClass ClassOf(const Sequence& sequence, const std::string& name) {
 
 TrainingFrames ReadTrainingFrames(const Sequence& sequence, const std::vector<std::string>& classes) {
   TrainingFrames out;
+  out.camera = sequence.calibration;
   for (const std::string& name : classes) out.classes.push_back(ClassOf(sequence, name));
   for (int f = 0; f < sequence.Frames(); ++f) {
     const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
@@ -147,6 +148,14 @@ nlohmann::json FrameRowsJson(const TrainingFrames& t) {
     rows.push_back(row);
   }
   return rows;
+}
+
+nlohmann::json CameraJson(const TrainingFrames& t) {
+  const Calibration& c = t.camera;
+  nlohmann::json camera = {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx},
+                           {"cy", c.cy}, {"distortion", c.distortion}, {"depth_factor", c.depth_factor}};
+  if (c.baseline > 0) camera["baseline"] = c.baseline;
+  return camera;
 }
 
 }  // namespace maskfarm

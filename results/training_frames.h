@@ -32,6 +32,9 @@ struct ExportedFrame {
 };
 
 struct TrainingFrames {
+  // The images' intrinsics and depth scale as the sequence gives them: what a network needs to
+  // tell the image motion a still object would have at its depth from an object's own.
+  Calibration camera;
   std::vector<ExportedClass> classes;
   std::vector<ExportedFrame> frames;  // one per label row
 };
@@ -50,5 +53,7 @@ TrainingFrames LoadTrainingFrames(const SequenceResults& results,
 // why_not[, label_ids]}, per frame {row, list_line, stamp, rgb[, depth][, right], masks, present}.
 nlohmann::json ClassInfoJson(const TrainingFrames& frames);
 nlohmann::json FrameRowsJson(const TrainingFrames& frames);
+// {width, height, fx, fy, cx, cy, distortion, depth_factor[, baseline]}
+nlohmann::json CameraJson(const TrainingFrames& frames);
 
 }  // namespace maskfarm

@@ -68,6 +68,12 @@ TEST_CASE("export writes every row's files, one column order, and which labels a
   }
   REQUIRE(two["class_info"][1]["why_not"] == "absent");
   REQUIRE(two["class_info"][0]["informative"] == true);
+  // The camera as the sequence's calibration.json gives it: what turns depth into image motion.
+  const auto calibration = ReadJson(fs::path(two["root"].get<std::string>()) / "calibration.json");
+  for (const char* key : {"width", "height", "fx", "fy", "cx", "cy", "depth_factor"}) {
+    INFO(key);
+    REQUIRE(two["camera"][key] == calibration[key]);
+  }
   // Every row names files that exist; `present` says whether the class's mask has a pixel.
   int row_index = 0;
   for (const auto& row : two["frames"]) {
