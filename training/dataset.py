@@ -76,10 +76,10 @@ def info_in_order(meta, classes):
 
 
 def frames_in_order(meta, classes):
-    """load_frames' arguments for a sequence: its rows and class info in `classes`' order."""
+    """load_frames' arguments for a sequence: its rows and class info in `classes`' order, its camera."""
     order = class_order(meta, classes)
     rows = [dict(row, masks=[row["masks"][i] if i is not None else None for i in order]) for row in meta["frames"]]
-    return rows, info_in_order(meta, classes)
+    return rows, info_in_order(meta, classes), meta.get("camera")
 
 
 def read_frames(loaded, classes):

@@ -22,12 +22,17 @@ import subprocess
 import numpy as np
 from PIL import Image, ImageFilter
 
+from ego_motion import EgoMotion, inverse_depth
+
 WIDTH, HEIGHT = 64, 48  # the network's input size (the paper's ResNet-50 takes 224 x 224)
 MOTION_WIDTH, MOTION_HEIGHT = 160, 120  # where the motion is measured: fine enough for texture
 MOTION_GAIN = 4.0  # grey-level change x gain, clipped to 255, in the motion channel
 IMAGE_CHANNELS = 4  # RGB and motion, before the class channels
-STATS_PER_CLASS = 5  # area, centre x, centre y, motion on the class, motion off it
+# area, centre x, centre y, motion on the class, motion off it, and how far the motion on the class
+# and off every class is from a still surface's (ego_motion.py)
+STATS_PER_CLASS = 7
 CENTRE_X = 1  # the offset of centre x within a class's stats (mirrored by flips)
+AGAINST_STILL = 5  # the offset of the motion on the class against a still surface's
 STRONG_GRADIENT = 2.0  # grey levels per pixel: weaker gradients say nothing of the flow
 FLOW_PIXELS = 20  # fewer strong pixels than this: no flow (0)
 
@@ -58,8 +63,8 @@ class Motion:
         if previous is None:
             previous = current
         self.change = current - previous
-        gy, gx = np.gradient((current + previous) / 2)
-        self.gradient = np.hypot(gx, gy)
+        self.gy, self.gx = np.gradient((current + previous) / 2)
+        self.gradient = np.hypot(self.gx, self.gy)
         self.strong = self.gradient > STRONG_GRADIENT
 
     def channel(self):
@@ -75,37 +80,48 @@ class Motion:
         return float(np.median(np.abs(self.change[pixels]) / self.gradient[pixels]))
 
 
-def frame_tensors(rgb_path, mask_paths, label_ids, previous_grey):
+def frame_tensors(rgb_path, depth_path, mask_paths, label_ids, camera, previous_grey):
     """(IMAGE_CHANNELS + C, HEIGHT, WIDTH) uint8, (STATS_PER_CLASS C,) float32 and the frame's grey
     image (the next row's previous) for one frame."""
     rgb = Image.open(rgb_path).convert("RGB")
     small = np.asarray(rgb.resize((WIDTH, HEIGHT), Image.BILINEAR), dtype=np.uint8).transpose(2, 0, 1)
     current = grey(rgb)
     motion = Motion(current, previous_grey)
+    masks = [read_mask(path, ids) for path, ids in zip(mask_paths, label_ids)]
+    # The camera's motion is fit off every class, and off their borders (a pixel partly a class).
+    touched = [np.asarray(Image.fromarray(m.astype(np.uint8) * 255).resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) > 0
+               for m in masks if m is not None]
+    off_every_class = ~np.logical_or.reduce(touched) if touched else np.ones(current.shape, bool)
+    ego = None
+    if camera is not None:
+        depth = inverse_depth(depth_path, camera, MOTION_WIDTH, MOTION_HEIGHT)
+        ego = EgoMotion(motion.change, motion.gx, motion.gy, motion.strong, depth, camera, off_every_class)
+    against_still_off = ego.residual_on(off_every_class) if ego else 0.0
     channels, stats = [small, motion.channel()], []
-    for path, ids in zip(mask_paths, label_ids):
-        mask = read_mask(path, ids)
+    for mask in masks:
         if mask is None:
             channels.append(np.zeros((1, HEIGHT, WIDTH), np.uint8))
-            stats += [0.0, 0.5, 0.5, 0.0, motion.flow(np.ones(current.shape, bool))]
+            stats += [0.0, 0.5, 0.5, 0.0, motion.flow(np.ones(current.shape, bool)), 0.0, against_still_off]
             continue
         image = Image.fromarray(mask.astype(np.uint8) * 255)
         channels.append(np.asarray(image.resize((WIDTH, HEIGHT), Image.BOX), dtype=np.uint8)[None])
-        on = np.asarray(image.resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128
+        on = np.asarray(image.resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128  # mostly the class
         ys, xs = np.nonzero(mask)
         stats += [float(mask.mean()), float(xs.mean() / mask.shape[1]) if len(xs) else 0.5,
                   float(ys.mean() / mask.shape[0]) if len(ys) else 0.5,
-                  motion.flow(on), motion.flow(~on)]
+                  motion.flow(on), motion.flow(~on),
+                  ego.residual_on(on) if ego else 0.0, against_still_off]
     return np.concatenate(channels, 0), np.asarray(stats, np.float32), current
 
 
-def load_frames(rows, class_info):
+def load_frames(rows, class_info, camera=None):
     """Every row of a sequence, in order (the motion is to the row before): images
-    (T, IMAGE_CHANNELS + C, H, W) uint8, stats (T, STATS_PER_CLASS C) float32, stamps (T,)."""
+    (T, IMAGE_CHANNELS + C, H, W) uint8, stats (T, STATS_PER_CLASS C) float32, stamps (T,).
+    `camera`: the export's, for the motion against a still surface (none: those stats are 0)."""
     label_ids = [c.get("label_ids", []) for c in class_info]
     images, stats, previous = [], [], None
     for row in rows:
-        image, stat, previous = frame_tensors(row["rgb"], row["masks"], label_ids, previous)
+        image, stat, previous = frame_tensors(row["rgb"], row.get("depth"), row["masks"], label_ids, camera, previous)
         images.append(image)
         stats.append(stat)
     stamps = np.asarray([row["stamp"] for row in rows], np.float64)

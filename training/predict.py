@@ -68,7 +68,7 @@ def main(argv):
     args = arguments(argv)
     net, saved = tmn.load(args.model)
     frames = sequence_frames(find_maskfarm(args.maskfarm), args.sequence, net.classes)
-    images, stats, stamps = load_frames(frames["frames"], frames["class_info"])
+    images, stats, stamps = load_frames(frames["frames"], frames["class_info"], frames.get("camera"))
     p = probabilities(net, images, stats, stamps, args.draws)
     columns = []
     for name in frames["sequence_classes"]:

@@ -19,7 +19,7 @@ except ImportError as missing:  # reported as a skip by CTest (exit code 77); CI
 
 import model as tmn
 from dataset import HISTORY, RECENT, LabelDataset, SequenceBatches, collate_unique, history_rows
-from frames import CENTRE_X, IMAGE_CHANNELS, STATS_PER_CLASS
+from frames import AGAINST_STILL, CENTRE_X, IMAGE_CHANNELS, STATS_PER_CLASS
 from train import weighted_loss
 
 DATA = os.environ.get("MASKFARM_TRAINING_EXPORT", "")
@@ -62,6 +62,21 @@ class DatasetTest(unittest.TestCase):
             # "dynamic" is absent from two-class: no loss on it; the others are evidence.
             self.assertEqual(sample["weight"].tolist(), [0.0, 1.0, 1.0])
             self.assertEqual(sample["ages"][-1, 0].item(), 0.0)
+
+    def test_the_motion_against_a_still_surface_marks_an_object_while_it_moves(self):
+        # late-mover's object stands, then walks (its oracle.txt: 1 = it moves at that frame). The
+        # camera's motion fit on the background explains a still object's image motion, not a
+        # moving one's.
+        d = self.dataset
+        late = next(s for s in d.sequences if s.name == "late-mover")
+        with open(os.path.join(DATA, "dataset", "late-mover", "oracle.txt")) as f:
+            moves = np.array([int(line.split()[1]) for line in f if not line.startswith("#")], bool)
+        self.assertEqual(len(moves), len(late.stats))
+        self.assertTrue(moves.any() and (~moves).any())
+        column = d.classes.index("dynamic") * STATS_PER_CLASS + AGAINST_STILL
+        residual = late.stats[1:, column]  # row 0 has no row before it
+        moving, still = np.median(residual[moves[1:]]), np.median(residual[~moves[1:]])
+        self.assertGreater(moving, 2 * still, f"median motion against a still surface: moving {moving}, still {still}")
 
     def test_flips_mirror_images_and_centres(self):
         d = self.dataset
