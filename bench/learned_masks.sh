@@ -44,10 +44,12 @@ start=$(date +%s)
 rm -rf "$out/export" "$out/test-export"
 "$mf" export --db "$out/train.sqlite" --out "$out/export" 2>/dev/null
 "$mf" export --db "$out/test.sqlite" --out "$out/test-export" 2>/dev/null
-# The paper's 40-60 epochs with early stopping, within a budget of 15 minutes on 2 cores.
+# The paper's 40-60 epochs with early stopping, within a budget of 15 minutes on 2 cores. The
+# per-class stats alone (--no-images): with the frame encoder the network learnt the 16 training
+# scenes and not the next (docs/training.md, 2026-12-20).
 "$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" \
   --validation late-mover-62,static-dominant-62,inversion-64,late-mover-near-64 \
-  --epochs 60 --patience 8 --batch 128 --max-seconds 900
+  --epochs 60 --patience 8 --batch 128 --max-seconds 900 --no-images
 step "training" "$start"
 
 start=$(date +%s)

@@ -32,14 +32,17 @@ class FrameEncoder(nn.Module):
 
 
 class TemporalMaskingNet(nn.Module):
-    def __init__(self, classes, features=64, hidden=64, recent=RECENT):
+    def __init__(self, classes, features=64, hidden=64, recent=RECENT, images=True):
         super().__init__()
         self.classes = list(classes)
         self.features, self.hidden = features, hidden
         self.recent = recent  # how its samples were drawn (dataset.RECENT), for predict.py
+        # images=False: the LSTM sees the per-class stats alone, no frame encoder (a CNN from
+        # scratch on 16 scenes can learn the scenes themselves; docs/training.md).
+        self.images = images
         count = len(self.classes)
-        self.encoder = FrameEncoder(count, features)
-        step = features + STATS_PER_CLASS * count + 1  # image features, per class stats, age
+        self.encoder = FrameEncoder(count, features) if images else None
+        step = (features if images else 0) + STATS_PER_CLASS * count + 1  # image features, per class stats, age
         self.temporal_encoder = nn.LSTM(step, hidden, batch_first=True)
         self.temporal_decoder = nn.LSTM(step, hidden, batch_first=True)
         self.head = nn.Linear(hidden, count)
@@ -47,14 +50,15 @@ class TemporalMaskingNet(nn.Module):
     def forward(self, images, stats, where, ages):
         """images/stats: the batch's distinct frames; where (B, T): each sample's rows among them;
         ages (B, T, 1). Returns (B, C) logits for each sample's last row."""
-        frames = torch.cat([self.encoder(images), stats], 1)
+        frames = torch.cat([self.encoder(images), stats], 1) if self.encoder is not None else stats
         steps = torch.cat([frames[where], ages], 2)
         _, state = self.temporal_encoder(steps[:, :-1])
         out, _ = self.temporal_decoder(steps[:, -1:], state)
         return self.head(out[:, 0])
 
     def config(self):
-        return {"classes": self.classes, "features": self.features, "hidden": self.hidden, "recent": self.recent}
+        return {"classes": self.classes, "features": self.features, "hidden": self.hidden, "recent": self.recent,
+                "images": self.images}
 
 
 def save(model, path, extra):
@@ -66,7 +70,8 @@ def load(path):
     config = saved["config"]
     if "recent" not in config:
         raise ValueError(f"{path}: a model of an older training/ (frames without motion): train it again")
-    model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"], config["recent"])
+    model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"], config["recent"],
+                               config.get("images", True))
     model.load_state_dict(saved["state"])
     model.eval()
     return model, saved

@@ -36,6 +36,8 @@ def arguments(argv):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--recent", type=int, default=RECENT,
                    help="rows just before a sample's last always in its history (0: the paper's uniform draw)")
+    p.add_argument("--no-images", action="store_true",
+                   help="the per-class stats alone, no frame encoder (docs/training.md)")
     p.add_argument("--threads", type=int, default=0, help="torch threads (default: all cores)")
     p.add_argument("--max-seconds", type=float, default=0, help="no epoch starts after this many seconds of training")
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps (tests)")
@@ -105,7 +107,7 @@ def main(argv):
     print(f"train.py: {len(train)} samples of {len(kept)} sequences, validation {len(held)} sequences "
           f"({', '.join(held) or 'none'}), classes {train.classes}; frames read in {time.time() - start:.0f} s",
           file=sys.stderr)
-    net = tmn.TemporalMaskingNet(train.classes, recent=args.recent)
+    net = tmn.TemporalMaskingNet(train.classes, recent=args.recent, images=not args.no_images)
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr)
     # One sequence per batch makes the steps noisy (the validation loss jumped by 2x between
     # epochs at a fixed rate): halving the rate when it stops improving lets the last epochs settle.

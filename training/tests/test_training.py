@@ -131,11 +131,17 @@ class TrainingTest(unittest.TestCase):
         self.assertLess(float(loss), 0.5 * losses[0], (float(loss), losses))
 
     def test_train_and_predict_give_a_mask_maskfarm_slam_accepts(self):
+        for inputs in ([], ["--no-images"]):
+            with self.subTest(inputs=inputs):
+                self.train_and_predict(inputs)
+
+    def train_and_predict(self, inputs):
         with tempfile.TemporaryDirectory() as tmp:
             model_path = os.path.join(tmp, "model.pt")
             subprocess.run([sys.executable, os.path.join(HERE, "..", "train.py"), EXPORT, "--out", model_path,
-                            "--epochs", "2", "--batch", "32", "--validation", "late-mover"], check=True)
+                            "--epochs", "2", "--batch", "32", "--validation", "late-mover"] + inputs, check=True)
             saved = torch.load(model_path)
+            self.assertEqual(saved["config"]["images"], not inputs)
             self.assertEqual(saved["validation_sequences"], ["late-mover"])
             self.assertEqual(len(saved["curves"]["train"]), 2)
             self.assertTrue(os.path.getsize(os.path.join(tmp, "model.loss.png")) > 0)
