@@ -25,7 +25,12 @@ std::vector<KeyframeFeature> UnmappedWithDepth(const Frame& frame, const std::ve
 }  // namespace
 
 LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& options, SensorMode mode)
-    : camera_(camera), options_(options), mode_(mode), mono_(mode == SensorMode::kMono), matcher_(camera, options), map_(options.local_keyframes) {
+    : camera_(camera),
+      options_(options),
+      mode_(mode),
+      mono_(mode == SensorMode::kMono),
+      matcher_(camera, options),
+      map_(options.local_keyframes) {
   map_.Remember(options.remember_keyframes);
 }
 

@@ -72,6 +72,10 @@ def load(path):
         raise ValueError(f"{path}: a model of an older training/ (frames without motion): train it again")
     model = TemporalMaskingNet(config["classes"], config["features"], config["hidden"], config["recent"],
                                config.get("images", True))
+    saved_step = saved["state"]["temporal_encoder.weight_ih_l0"].shape[1]
+    step = model.temporal_encoder.input_size
+    if saved_step != step:  # a model of another training/, with other stats per frame
+        raise ValueError(f"{path}: its frames have {saved_step} inputs, this training/ gives {step}: train it again")
     model.load_state_dict(saved["state"])
     model.eval()
     return model, saved

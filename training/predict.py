@@ -66,7 +66,10 @@ def majority(bits, window):
 
 def main(argv):
     args = arguments(argv)
-    net, saved = tmn.load(args.model)
+    try:
+        net, saved = tmn.load(args.model)
+    except ValueError as unusable:
+        sys.exit(f"predict.py: {unusable}")
     frames = sequence_frames(find_maskfarm(args.maskfarm), args.sequence, net.classes)
     images, stats, stamps = load_frames(frames["frames"], frames["class_info"], frames.get("camera"))
     p = probabilities(net, images, stats, stamps, args.draws)
