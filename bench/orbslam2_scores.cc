@@ -190,9 +190,7 @@ int main(int argc, char** argv) {
           for (int seed = 1; seed <= a.runs; ++seed) {
             const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
-            if (!a.trajectories.empty()) {
-              WriteRunFrames(a.trajectories + "/" + item.sequence + "/" + item.mask_name + "-" + std::to_string(seed) + ".txt", run);
-            }
+            if (!a.trajectories.empty()) WriteRunFrames(a.trajectories, item.sequence, item.mask_name, seed, run);
             item.runs.push_back({{"usm", score.Value()},
                                  {"tracking_rate", score.tracking_rate},
                                  {"ate_rmse", score.ate_rmse ? nlohmann::json(*score.ate_rmse) : nlohmann::json()},

@@ -171,7 +171,7 @@ double Regret(const std::vector<MaskScores>& masks) {
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
                 const OrbvoOptions& options, uint64_t first_seed, SensorMode mode, const std::string& trajectories,
-                MaskScores& scores) {
+                const std::string& name, MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, mode, std::nullopt);
@@ -179,7 +179,7 @@ void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Traje
   for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
     const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options);
     const RunScore score = ScoreRun(sequence, groundtruth, run, scoring);
-    if (!trajectories.empty()) WriteRunFrames(trajectories + "/" + scores.name + "-" + std::to_string(seed) + ".txt", run);
+    if (!trajectories.empty()) WriteRunFrames(trajectories, name, scores.name, seed, run);
     runs.Add(score.Value(), score.tracking_rate, score.ate_rmse.value_or(-1));
   }
   scores.orbvo = runs.Medians();
@@ -345,8 +345,7 @@ int main(int argc, char** argv) {
     const Sequence sequence = ReadSequence(path.string());
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
-    const std::string sequence_trajectories = trajectories.empty() ? "" : trajectories + "/" + name;
-    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, sequence_trajectories, m);
+    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, trajectories, name, m);
     Report(name, masks, print_masks, {&all, &half(name)});
   }
   if (!validation_seeds.empty()) {

@@ -4,14 +4,19 @@
 // line per sequence frame, `frame tracked tx ty tz`, the position 0 0 0 on frames not tracked.
 #include "core/run_result.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 namespace maskfarm {
 
-inline void WriteRunFrames(const std::string& path, const RunResult& run) {
-  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+// Writes DIR/<sequence>/<mask>-<seed>.txt, the layout both benches and compare_runs.py share.
+inline void WriteRunFrames(const std::string& dir, const std::string& sequence, const std::string& mask,
+                           uint64_t seed, const RunResult& run) {
+  const std::filesystem::path path =
+      std::filesystem::path(dir) / sequence / (mask + "-" + std::to_string(seed) + ".txt");
+  std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path);
   for (size_t i = 0; i < run.frames.size(); ++i) {
     const Eigen::Vector3d t = run.frames[i].tracked ? Eigen::Vector3d(run.frames[i].camera_to_world.translation())

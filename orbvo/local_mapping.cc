@@ -28,7 +28,6 @@ LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& option
     : camera_(camera),
       options_(options),
       mode_(mode),
-      mono_(mode == SensorMode::kMono),
       matcher_(camera, options),
       map_(options.local_keyframes) {
   map_.Remember(options.remember_keyframes);
@@ -43,7 +42,7 @@ void LocalMapping::AddKeyFrame(Keyframe keyframe) {
 bool LocalMapping::NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& pose, const PnpResult& estimate,
                                    const std::vector<Match>& matches) {
   ++frames_since_keyframe_;
-  if (mono_) return NeedNewKeyFrameMonocular(pose, estimate, matches);
+  if (mode_ == SensorMode::kMono) return NeedNewKeyFrameMonocular(pose, estimate, matches);
   // ORB-SLAM2's rule for RGB-D/stereo, its local mapping taken as always idle: a keyframe when the
   // frame tracks fewer than 75 % of the reference keyframe's points (40 % while there is one
   // keyframe), or when fewer than 100 close points are tracked and more than 70 close features
@@ -107,7 +106,7 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
     if (estimate.inlier[k]) matches[k].point->last_seen = next_keyframe_id_;
   }
   Keyframe keyframe = NewKeyFrame(frame.id, pose);
-  if (mono_) {
+  if (mode_ == SensorMode::kMono) {
     CreateNewMapPointsMonocular(frame, pose, matched, keyframe);
     keyframe.features = frame.Views(matched);
   } else {

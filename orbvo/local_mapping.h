@@ -78,7 +78,6 @@ class LocalMapping {
   const CameraModel& camera_;
   const OrbvoOptions& options_;
   const SensorMode mode_;
-  const bool mono_;
   OrbMatcher matcher_;
   LocalMap map_;
   int next_keyframe_id_ = 0;  // never reused in a run

@@ -88,9 +88,11 @@ def frame_tensors(rgb_path, depth_path, mask_paths, label_ids, camera, previous_
     current = grey(rgb)
     motion = Motion(current, previous_grey)
     masks = [read_mask(path, ids) for path, ids in zip(mask_paths, label_ids)]
+    mask_images = [Image.fromarray(m.astype(np.uint8) * 255) if m is not None else None for m in masks]
+    # Each class's share of every motion-size pixel, once per class.
+    shares = [np.asarray(i.resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) if i is not None else None for i in mask_images]
     # The camera's motion is fit off every class, and off their borders (a pixel partly a class).
-    touched = [np.asarray(Image.fromarray(m.astype(np.uint8) * 255).resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) > 0
-               for m in masks if m is not None]
+    touched = [share > 0 for share in shares if share is not None]
     off_every_class = ~np.logical_or.reduce(touched) if touched else np.ones(current.shape, bool)
     ego = None
     if camera is not None:
@@ -98,14 +100,13 @@ def frame_tensors(rgb_path, depth_path, mask_paths, label_ids, camera, previous_
         ego = EgoMotion(motion.change, motion.gx, motion.gy, motion.strong, depth, camera, off_every_class)
     against_still_off = ego.residual_on(off_every_class) if ego else 0.0
     channels, stats = [small, motion.channel()], []
-    for mask in masks:
+    for mask, image, share in zip(masks, mask_images, shares):
         if mask is None:
             channels.append(np.zeros((1, HEIGHT, WIDTH), np.uint8))
             stats += [0.0, 0.5, 0.5, 0.0, motion.flow(np.ones(current.shape, bool)), 0.0, against_still_off]
             continue
-        image = Image.fromarray(mask.astype(np.uint8) * 255)
         channels.append(np.asarray(image.resize((WIDTH, HEIGHT), Image.BOX), dtype=np.uint8)[None])
-        on = np.asarray(image.resize((MOTION_WIDTH, MOTION_HEIGHT), Image.BOX)) >= 128  # mostly the class
+        on = share >= 128  # mostly the class
         ys, xs = np.nonzero(mask)
         stats += [float(mask.mean()), float(xs.mean() / mask.shape[1]) if len(xs) else 0.5,
                   float(ys.mean() / mask.shape[0]) if len(ys) else 0.5,

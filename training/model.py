@@ -39,7 +39,6 @@ class TemporalMaskingNet(nn.Module):
         self.recent = recent  # how its samples were drawn (dataset.RECENT), for predict.py
         # images=False: the LSTM sees the per-class stats alone, no frame encoder (a CNN from
         # scratch on 16 scenes can learn the scenes themselves; docs/training.md).
-        self.images = images
         count = len(self.classes)
         self.encoder = FrameEncoder(count, features) if images else None
         step = (features if images else 0) + STATS_PER_CLASS * count + 1  # image features, per class stats, age
@@ -58,7 +57,7 @@ class TemporalMaskingNet(nn.Module):
 
     def config(self):
         return {"classes": self.classes, "features": self.features, "hidden": self.hidden, "recent": self.recent,
-                "images": self.images}
+                "images": self.encoder is not None}
 
 
 def save(model, path, extra):
