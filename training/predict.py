@@ -2,11 +2,14 @@
 """A temporal mask for a sequence the network never saw, from its frames and class masks alone
 (no ground truth, no SLAM run), in the format `maskfarm slam --mask` reads (docs/training.md).
 
-  predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--maskfarm BIN] [--draws 3] [--smooth 9] [--probabilities P.json]
+  predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--also MODEL2.pt ...] [--maskfarm BIN] [--draws 3] [--smooth 9]
+             [--probabilities P.json]
 
 Each row k is decided from a sample of it as in training (49 earlier rows and k, drawn as the
 model was trained: the rows just before k always among them unless it was trained the paper's
-way), averaged over `draws` seeded draws of the earlier rows; then each class's decisions are
+way), averaged over `draws` seeded draws of the earlier rows; with `--also`, the median of that
+over several models of one class order (an ensemble: networks trained alike from other seeds
+disagree on the few rows that decide a scene, docs/training.md). Then each class's decisions are
 smoothed by a majority over `smooth` rows (a mask that flickers costs the SLAM more than it
 saves). A class of the sequence the model does not know is never masked, and said.
 """
@@ -27,6 +30,8 @@ def arguments(argv):
     p.add_argument("model")
     p.add_argument("sequence")
     p.add_argument("out")
+    p.add_argument("--also", action="append", default=[], metavar="MODEL",
+                   help="another model of the same classes and draw: each row's probability is the median over the models")
     p.add_argument("--maskfarm", help="the maskfarm binary (default: $MASKFARM, build/maskfarm, PATH)")
     p.add_argument("--draws", type=int, default=3)
     p.add_argument("--smooth", type=int, default=9, help="rows of the majority filter (1: none)")
@@ -64,15 +69,31 @@ def majority(bits, window):
     return (sums * 2 > window).astype(np.uint8)
 
 
+def load_models(paths):
+    """The models of an ensemble; exits with one line if one cannot be used or they differ in what
+    they read (classes, how samples are drawn)."""
+    nets = []
+    for path in paths:
+        try:
+            net, _ = tmn.load(path)
+        except ValueError as unusable:
+            sys.exit(f"predict.py: {unusable}")
+        if nets and (net.classes != nets[0].classes or net.recent != nets[0].recent):
+            sys.exit(f"predict.py: {path}: classes {net.classes} (recent {net.recent}) differ from {paths[0]}'s "
+                     f"{nets[0].classes} (recent {nets[0].recent}): not one ensemble")
+        nets.append(net)
+    return nets
+
+
 def main(argv):
     args = arguments(argv)
-    try:
-        net, saved = tmn.load(args.model)
-    except ValueError as unusable:
-        sys.exit(f"predict.py: {unusable}")
+    nets = load_models([args.model] + args.also)
+    net = nets[0]
     frames = sequence_frames(find_maskfarm(args.maskfarm), args.sequence, net.classes)
     images, stats, stamps = load_frames(frames["frames"], frames["class_info"], frames.get("camera"))
-    p = probabilities(net, images, stats, stamps, args.draws)
+    # The median over the models: one network sure of a wrong reading on a few rows does not outvote
+    # the others (the mean took seed 1's, docs/training.md).
+    p = np.median(np.stack([probabilities(n, images, stats, stamps, args.draws) for n in nets]), axis=0)
     columns = []
     for name in frames["sequence_classes"]:
         if name not in net.classes:

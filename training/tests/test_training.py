@@ -25,6 +25,7 @@ from train import weighted_loss
 DATA = os.environ.get("MASKFARM_TRAINING_EXPORT", "")
 EXPORT = os.path.join(DATA, "export")
 MASKFARM = os.environ.get("MASKFARM", "maskfarm")
+SEQUENCE = os.path.join(DATA, "dataset", "two-class")
 
 
 def setUpModule():
@@ -131,33 +132,81 @@ class TrainingTest(unittest.TestCase):
         self.assertLess(float(loss), 0.5 * losses[0], (float(loss), losses))
 
     def test_train_and_predict_give_a_mask_maskfarm_slam_accepts(self):
-        for inputs in ([], ["--no-images"]):
-            with self.subTest(inputs=inputs):
-                self.train_and_predict(inputs)
-
-    def train_and_predict(self, inputs):
         with tempfile.TemporaryDirectory() as tmp:
-            model_path = os.path.join(tmp, "model.pt")
-            subprocess.run([sys.executable, os.path.join(HERE, "..", "train.py"), EXPORT, "--out", model_path,
-                            "--epochs", "2", "--batch", "32", "--validation", "late-mover"] + inputs, check=True)
-            saved = torch.load(model_path)
-            self.assertEqual(saved["config"]["images"], not inputs)
-            self.assertEqual(saved["validation_sequences"], ["late-mover"])
-            self.assertEqual(len(saved["curves"]["train"]), 2)
-            self.assertTrue(os.path.getsize(os.path.join(tmp, "model.loss.png")) > 0)
-            sequence = os.path.join(DATA, "dataset", "two-class")
-            mask = os.path.join(tmp, "mask.txt")
-            subprocess.run([sys.executable, os.path.join(HERE, "..", "predict.py"), model_path, sequence, mask,
-                            "--maskfarm", MASKFARM], check=True)
-            with open(mask) as f:
-                columns = json.loads(f.readline())
-            self.assertEqual(len(columns), 2)  # car, person: the sequence's own order
-            self.assertTrue(all(len(c) == 90 and set(c) <= {"0", "1"} for c in columns))
-            run = subprocess.run([MASKFARM, "slam", "--sequence", sequence, "--mask", mask, "--out",
-                                  os.path.join(tmp, "traj.txt"), "--json"], capture_output=True, text=True)
-            self.assertEqual(run.returncode, 0, run.stderr)
-            self.assertEqual(json.loads(run.stdout.splitlines()[-1])["frames"], 90)
+            models = {}
+            for inputs in ([], ["--no-images"]):
+                with self.subTest(inputs=inputs):
+                    models[bool(inputs)] = self.train_and_predict(tmp, inputs)
+            with self.subTest("an ensemble"):
+                self.ensemble(tmp, models[False], models[True])
 
+    def test_seeds_train_side_by_side_what_each_seed_trains_alone(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            both = os.path.join(tmp, "both.pt")
+            self.train(both, ["--epochs", "1", "--no-images", "--seeds", "3,4"])
+            alone = os.path.join(tmp, "alone.pt")
+            self.train(alone, ["--epochs", "1", "--no-images", "--seed", "4", "--threads", "1"])
+            first, second, single = (torch.load(os.path.join(tmp, n)) for n in ("both.pt", "both.seed4.pt", "alone.pt"))
+            self.assertEqual((first["seed"], second["seed"]), (3, 4))
+            self.assertTrue(all(torch.equal(second["state"][k], single["state"][k]) for k in single["state"]))
+            self.assertFalse(all(torch.equal(first["state"][k], single["state"][k]) for k in single["state"]))
+            refused = subprocess.run([sys.executable, os.path.join(HERE, "..", "train.py"), EXPORT, "--out", both,
+                                      "--seeds", "1,x"], capture_output=True, text=True)
+            self.assertEqual(refused.returncode, 2)
+            self.assertIn("--seeds: 1,x", refused.stderr)
+
+    def train(self, out, args):
+        subprocess.run([sys.executable, os.path.join(HERE, "..", "train.py"), EXPORT, "--out", out,
+                        "--batch", "32", "--validation", "late-mover"] + args, check=True)
+
+    def predict(self, model_path, mask, args=(), check=True):
+        return subprocess.run([sys.executable, os.path.join(HERE, "..", "predict.py"), model_path, SEQUENCE, mask,
+                               "--maskfarm", MASKFARM] + list(args), check=check, capture_output=True, text=True)
+
+    def train_and_predict(self, tmp, inputs):
+        name = "stats" if inputs else "images"
+        model_path = os.path.join(tmp, name + ".pt")
+        self.train(model_path, ["--epochs", "2"] + inputs)
+        saved = torch.load(model_path)
+        self.assertEqual(saved["config"]["images"], not inputs)
+        self.assertEqual(saved["validation_sequences"], ["late-mover"])
+        self.assertEqual(len(saved["curves"]["train"]), 2)
+        self.assertTrue(os.path.getsize(os.path.join(tmp, name + ".loss.png")) > 0)
+        mask = os.path.join(tmp, name + ".mask.txt")
+        self.predict(model_path, mask)
+        with open(mask) as f:
+            columns = json.loads(f.readline())
+        self.assertEqual(len(columns), 2)  # car, person: the sequence's own order
+        self.assertTrue(all(len(c) == 90 and set(c) <= {"0", "1"} for c in columns))
+        run = subprocess.run([MASKFARM, "slam", "--sequence", SEQUENCE, "--mask", mask, "--out",
+                              os.path.join(tmp, "traj.txt"), "--json"], capture_output=True, text=True)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        self.assertEqual(json.loads(run.stdout.splitlines()[-1])["frames"], 90)
+        return model_path
+
+    def ensemble(self, tmp, images_model, stats_model):
+        def probabilities(name, models):
+            path = os.path.join(tmp, name + ".json")
+            self.predict(models[0], os.path.join(tmp, name + ".txt"),
+                         [a for m in models[1:] for a in ("--also", m)] + ["--probabilities", path])
+            with open(path) as f:
+                return np.array(json.load(f)["rows"])
+        alone = probabilities("alone", [images_model])
+        self.assertTrue(np.array_equal(probabilities("itself", [images_model] * 3), alone))
+        other = probabilities("other", [stats_model])
+        self.assertFalse(np.array_equal(alone, other))
+        # Of three, the median: with two the same, theirs.
+        self.assertTrue(np.array_equal(probabilities("median", [stats_model, images_model, stats_model]), other))
+        # A model of other classes is no member: one line naming it, nothing written.
+        person = os.path.join(tmp, "person.pt")
+        self.train(person, ["--epochs", "1", "--max-steps", "2", "--no-images", "--classes", "person"])
+        mask = os.path.join(tmp, "refused.txt")
+        refused = self.predict(images_model, mask, ["--also", person], check=False)
+        self.assertEqual(refused.returncode, 1)
+        self.assertIn(person, refused.stderr)
+        self.assertIn("not one ensemble", refused.stderr)
+        self.assertEqual(len(refused.stderr.strip().splitlines()), 1, refused.stderr)
+        self.assertFalse(os.path.exists(mask))
 
 if __name__ == "__main__":
     unittest.main()
