@@ -1,22 +1,25 @@
 #!/usr/bin/env bash
 # The paper's loop closed on our scenes (issue 23; the paper's Table 1): renders training scenes
 # (all five scenarios, scene seeds 61-64), annotates them with the farm (embedded SLAM), trains
-# the Temporal Masking Network on the labels (training/train.py; late-mover-62, static-dominant-62,
-# inversion-64 and late-mover-near-64 are the validation split of early stopping, so that every
-# scenario keeps three or four training scenes), then on scenes of seed 71 that no training or
-# validation scene used, predicts masks from the frames and class masks alone (training/predict.py) and scores them with
-# `maskfarm slam --mask` on SLAM seeds 1001-1005, which no annotation used, against never mask,
-# always mask, the farm's own label for that scene (annotated as the training scenes are; the
-# network never sees it) and the oracle.
+# the Temporal Masking Network on the labels (training/train.py, three networks from train.py
+# seeds 0-2, whose median predict.py takes; late-mover-62, static-dominant-62, inversion-64 and
+# late-mover-near-64 are the validation split of early stopping, so that every scenario keeps
+# three or four training scenes), then on scenes of seeds 71 and 72 that no training or
+# validation scene used, predicts masks from the frames and class masks alone
+# (training/predict.py) and scores them with `maskfarm slam --mask` on SLAM seeds 1001-1005, which
+# no annotation used, against never mask, always mask, the farm's own label for that scene
+# (annotated as the training scenes are; the network never sees it) and the oracle.
 #   bench/learned_masks.sh OUT_DIR [JOBS]
-# Writes OUT_DIR/model.pt (+ model.loss.png), OUT_DIR/table.md and OUT_DIR/scores.json; prints
-# the table and the time of each step. Stopped, run it again: the annotations resume.
+# Writes OUT_DIR/model.pt (+ model.loss.png; the other two networks in model.seed1.pt and
+# model.seed2.pt), OUT_DIR/table.md and OUT_DIR/scores.json; prints the table and the time of
+# each step. Stopped, run it again: the annotations resume.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=$1 jobs=${2:-$(nproc)}
 mf="$here/build/maskfarm"
 py=${MASKFARM_PYTHON:-/usr/bin/python3}
 scenarios="inversion static-dominant late-mover late-mover-near two-class"
+test_seeds="71 72"
 mkdir -p "$out/train" "$out/test" "$out/masks"
 step() { echo "learned_masks: $1 took $(($(date +%s) - $2)) s" >&2; }
 
@@ -26,10 +29,12 @@ for scenario in $scenarios; do
     [ -f "$out/train/$scenario-$seed/synth.json" ] ||
       "$mf" synth --out "$out/train/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
   done
-  [ -f "$out/test/$scenario-71/synth.json" ] ||
-    "$mf" synth --out "$out/test/$scenario-71" --scenario "$scenario" --seed 71 --force >/dev/null 2>&1
+  for seed in $test_seeds; do
+    [ -f "$out/test/$scenario-$seed/synth.json" ] ||
+      "$mf" synth --out "$out/test/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
+  done
 done
-step "rendering 25 scenes" "$start"
+step "rendering 30 scenes" "$start"
 
 # The demo's settings, scaled down a little more: labels to learn from, in minutes.
 cat > "$out/farm.json" <<'JSON'
@@ -38,7 +43,7 @@ JSON
 start=$(date +%s)
 "$mf" annotate "$out/train" --db "$out/train.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
 "$mf" annotate "$out/test" --db "$out/test.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
-step "annotating 20 training and 5 test scenes" "$start"
+step "annotating 20 training and 10 test scenes" "$start"
 
 start=$(date +%s)
 rm -rf "$out/export" "$out/test-export"
@@ -46,28 +51,34 @@ rm -rf "$out/export" "$out/test-export"
 "$mf" export --db "$out/test.sqlite" --out "$out/test-export" 2>/dev/null
 # The paper's 40-60 epochs with early stopping, within a budget of 15 minutes on 2 cores. The
 # per-class stats alone (--no-images): with the frame encoder the network learnt the 16 training
-# scenes and not the next (docs/training.md, 2026-12-20).
-"$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" \
+# scenes and not the next (docs/training.md, 2026-12-20). Three networks from seeds 0-2, trained
+# side by side on one reading of the frames: one network's few decisive rows depend on its seed
+# (one of three lost two-class and late-mover-near), and the median of three does not.
+"$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" --seeds 0,1,2 \
   --validation late-mover-62,static-dominant-62,inversion-64,late-mover-near-64 \
   --epochs 60 --patience 8 --batch 128 --max-seconds 900 --no-images
+models=("$out/model.pt" "$out/model.seed1.pt" "$out/model.seed2.pt")
 step "training" "$start"
 
 start=$(date +%s)
 args=()
-for scenario in $scenarios; do
-  scene="$scenario-71" dir="$out/test/$scenario-71"
-  "$py" "$here/training/predict.py" "$out/model.pt" "$dir" "$out/masks/$scene.predicted.txt" --maskfarm "$mf"
-  "$py" "$here/training/label_files.py" export "$out/test-export" "$scene" "$out/masks/$scene.label.txt"
-  "$py" "$here/training/label_files.py" oracle "$dir" "$out/masks/$scene.oracle.txt"
-  "$py" "$here/training/label_files.py" constant "$dir" 0 "$out/masks/$scene.never.txt"
-  "$py" "$here/training/label_files.py" constant "$dir" 1 "$out/masks/$scene.always.txt"
-  args+=(--scene "$scene=$dir")
-  for what in never always label predicted oracle; do
-    name=$what
-    [ "$what" = label ] && name="farm label"
-    args+=(--mask "$scene:$name=$out/masks/$scene.$what.txt")
+for seed in $test_seeds; do
+  for scenario in $scenarios; do
+    scene="$scenario-$seed" dir="$out/test/$scenario-$seed"
+    "$py" "$here/training/predict.py" "${models[0]}" "$dir" "$out/masks/$scene.predicted.txt" --maskfarm "$mf" \
+      --also "${models[1]}" --also "${models[2]}"
+    "$py" "$here/training/label_files.py" export "$out/test-export" "$scene" "$out/masks/$scene.label.txt"
+    "$py" "$here/training/label_files.py" oracle "$dir" "$out/masks/$scene.oracle.txt"
+    "$py" "$here/training/label_files.py" constant "$dir" 0 "$out/masks/$scene.never.txt"
+    "$py" "$here/training/label_files.py" constant "$dir" 1 "$out/masks/$scene.always.txt"
+    args+=(--scene "$scene=$dir")
+    for what in never always label predicted oracle; do
+      name=$what
+      [ "$what" = label ] && name="farm label"
+      args+=(--mask "$scene:$name=$out/masks/$scene.$what.txt")
+    done
   done
 done
 "$py" "$here/training/score_masks.py" --maskfarm "$mf" --seeds 1001,1002,1003,1004,1005 --cache-dir "$out/masks" \
   --json "$out/scores.json" "${args[@]}" | tee "$out/table.md"
-step "predicting and scoring 5 unseen scenes" "$start"
+step "predicting and scoring 10 unseen scenes" "$start"
