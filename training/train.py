@@ -116,7 +116,8 @@ def run_epoch(net, dataset, optimiser, epoch, batch_size, seed, max_steps):
 
 
 def fit(args, everything, kept, held, seed, out, tag=""):
-    """Trains one network (torch's seed `seed`) with early stopping and saves its best epoch."""
+    """Trains one network (torch's seed `seed`) with early stopping and saves its best epoch (the
+    model's `seconds`: this training's, without the reading of the frames)."""
     torch.manual_seed(seed)
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -188,6 +189,7 @@ def main(argv):
     failed = [seed for seed, worker in zip(seeds, workers) if worker.exitcode != 0]
     if failed:
         raise SystemExit(f"train.py: the network of seed {failed[0]} failed (exit {workers[seeds.index(failed[0])].exitcode})")
+
 
 if __name__ == "__main__":
     main(sys.argv[1:])
