@@ -66,7 +66,7 @@ for seed in $test_seeds; do
   for scenario in $scenarios; do
     scene="$scenario-$seed" dir="$out/test/$scenario-$seed"
     "$py" "$here/training/predict.py" "${models[0]}" "$dir" "$out/masks/$scene.predicted.txt" --maskfarm "$mf" \
-      --also "${models[1]}" --also "${models[2]}"
+      --also "${models[1]}" --also "${models[2]}" --members
     "$py" "$here/training/label_files.py" export "$out/test-export" "$scene" "$out/masks/$scene.label.txt"
     "$py" "$here/training/label_files.py" oracle "$dir" "$out/masks/$scene.oracle.txt"
     "$py" "$here/training/label_files.py" constant "$dir" 0 "$out/masks/$scene.never.txt"
@@ -76,6 +76,10 @@ for seed in $test_seeds; do
       name=$what
       [ "$what" = label ] && name="farm label"
       args+=(--mask "$scene:$name=$out/masks/$scene.$what.txt")
+    done
+    # Each network alone, after the table: what the median changes.
+    for member in 0 1 2; do
+      args+=(--mask "$scene:seed $member alone=$out/masks/$scene.predicted.member$member.txt")
     done
   done
 done

@@ -2,8 +2,8 @@
 """A temporal mask for a sequence the network never saw, from its frames and class masks alone
 (no ground truth, no SLAM run), in the format `maskfarm slam --mask` reads (docs/training.md).
 
-  predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--also MODEL2.pt ...] [--maskfarm BIN] [--draws 3] [--smooth 9]
-             [--probabilities P.json]
+  predict.py MODEL.pt SEQUENCE_DIR OUT.txt [--also MODEL2.pt ...] [--members] [--maskfarm BIN] [--draws 3]
+             [--smooth 9] [--probabilities P.json]
 
 Each row k is decided from a sample of it as in training (49 earlier rows and k, drawn as the
 model was trained: the rows just before k always among them unless it was trained the paper's
@@ -37,6 +37,8 @@ def arguments(argv):
     p.add_argument("--smooth", type=int, default=9, help="rows of the majority filter (1: none)")
     p.add_argument("--threshold", type=float, default=0.5)
     p.add_argument("--probabilities", help="also write the per-row probabilities here (JSON)")
+    p.add_argument("--members", action="store_true",
+                   help="also write each model's own mask, OUT.member<i>.txt (0: MODEL.pt, then the --also ones)")
     args = p.parse_args(argv)
     if args.draws < 1 or args.smooth < 1:
         p.error("--draws and --smooth must be at least 1")
@@ -93,22 +95,39 @@ def main(argv):
     images, stats, stamps = load_frames(frames["frames"], frames["class_info"], frames.get("camera"))
     # The median over the models: one network sure of a wrong reading on a few rows does not outvote
     # the others (the mean took seed 1's, docs/training.md).
-    p = np.median(np.stack([probabilities(n, images, stats, stamps, args.draws) for n in nets]), axis=0)
-    columns = []
+    each = np.stack([probabilities(n, images, stats, stamps, args.draws) for n in nets])
+    p = np.median(each, axis=0)
     for name in frames["sequence_classes"]:
         if name not in net.classes:
             print(f"predict.py: {args.sequence}: class {name} is not one the model knows: never masked", file=sys.stderr)
-            columns.append(np.zeros(len(stamps), np.uint8))
-            continue
-        columns.append(majority(p[:, net.classes.index(name)] >= args.threshold, args.smooth))
-    with open(args.out, "w") as f:
-        f.write(json.dumps(["".join(str(int(b)) for b in c) for c in columns]) + "\n")
+    columns = mask_columns(p, frames["sequence_classes"], net.classes, args)
+    write_mask(args.out, columns)
+    if args.members:
+        for i, member in enumerate(each):
+            write_mask(member_path(args.out, i), mask_columns(member, frames["sequence_classes"], net.classes, args))
     if args.probabilities:
         with open(args.probabilities, "w") as f:
             json.dump({"classes": net.classes, "rows": p.round(4).tolist()}, f)
     masked = {n: int(c.sum()) for n, c in zip(frames["sequence_classes"], columns)}
     print(f"predict.py: {args.sequence}: {len(stamps)} rows, masked per class {masked} -> {args.out}", file=sys.stderr)
 
+
+def mask_columns(p, sequence_classes, model_classes, args):
+    """Per class of the sequence (its own order), the smoothed decisions; 0 for a class the model
+    does not know."""
+    return [majority(p[:, model_classes.index(name)] >= args.threshold, args.smooth) if name in model_classes
+            else np.zeros(len(p), np.uint8) for name in sequence_classes]
+
+
+def write_mask(path, columns):
+    with open(path, "w") as f:
+        f.write(json.dumps(["".join(str(int(b)) for b in c) for c in columns]) + "\n")
+
+
+def member_path(out, i):
+    """OUT.txt -> OUT.member<i>.txt: model i's own mask (0 is MODEL.pt, then the --also ones)."""
+    stem, dot, ext = out.rpartition(".")
+    return f"{stem}.member{i}.{ext}" if dot else f"{out}.member{i}"
 
 if __name__ == "__main__":
     main(sys.argv[1:])

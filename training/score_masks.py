@@ -19,6 +19,21 @@ def score(maskfarm, sequence, mask, seed, cache):
     return json.loads(out.stdout.splitlines()[-1]).get("usm") or 0.0
 
 
+def print_others(table, columns):
+    """Masks besides the table's five (an ensemble's members, say): their USM per scene and their
+    mean - farm label."""
+    others = [w for w in dict.fromkeys(w for row in table.values() for w in row) if w not in columns]
+    if not others:
+        return
+    print("\n| scene | " + " | ".join(others) + " |")
+    print("|---" * (len(others) + 1) + "|")
+    for scene, row in table.items():
+        print(f"| {scene} | " + " | ".join(f"{row[w]['usm']:.3f}" if w in row else "-" for w in others) + " |")
+    for w in others:
+        gaps = [row[w]["usm"] - row["farm label"]["usm"] for row in table.values() if w in row]
+        print(f"mean {w} - farm label: {statistics.mean(gaps):+.3f} over {len(gaps)} scenes")
+
+
 def main(argv):
     p = argparse.ArgumentParser()
     p.add_argument("--maskfarm", required=True)
@@ -48,6 +63,7 @@ def main(argv):
         print(f"| {scene} | {cells} | {v['predicted'] - base:+.3f} | {v['predicted'] - v['farm label']:+.3f} |")
     gaps = [row["predicted"]["usm"] - row["farm label"]["usm"] for row in table.values()]
     print(f"\nmean predicted - farm label: {statistics.mean(gaps):+.3f} over {len(gaps)} scenes")
+    print_others(table, columns)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(table, f, indent=1)

@@ -197,6 +197,12 @@ class TrainingTest(unittest.TestCase):
         self.assertFalse(np.array_equal(alone, other))
         # Of three, the median: with two the same, theirs.
         self.assertTrue(np.array_equal(probabilities("median", [stats_model, images_model, stats_model]), other))
+        # --members: each model's own mask beside the ensemble's, as that model alone writes it.
+        pair = os.path.join(tmp, "pair.txt")
+        self.predict(images_model, pair, ["--also", stats_model, "--members"])
+        for member, alone_mask in (("pair.member0.txt", "alone.txt"), ("pair.member1.txt", "other.txt")):
+            with open(os.path.join(tmp, member)) as f, open(os.path.join(tmp, alone_mask)) as g:
+                self.assertEqual(f.read(), g.read(), member)
         # A model of other classes is no member: one line naming it, nothing written.
         person = os.path.join(tmp, "person.pt")
         self.train(person, ["--epochs", "1", "--max-steps", "2", "--no-images", "--classes", "person"])
