@@ -129,5 +129,6 @@ def member_path(out, i):
     stem, dot, ext = out.rpartition(".")
     return f"{stem}.member{i}.{ext}" if dot else f"{out}.member{i}"
 
+
 if __name__ == "__main__":
     main(sys.argv[1:])

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Held-out scores of temporal masks on scenes: every mask file of a scene run by `maskfarm slam`
-on SLAM seeds no annotation used, median USM per mask; prints the table of docs/training.md.
+on SLAM seeds no annotation used, median USM per mask; prints the table of docs/training.md (WHAT:
+never, always, farm label, predicted, oracle), then any other WHAT (the bench's networks alone) in
+a second table.
 
   score_masks.py --maskfarm BIN --seeds 1001,1002,... --scene NAME=DIR --mask NAME:WHAT=FILE ... [--json OUT]
 """
