@@ -8,7 +8,8 @@
 # validation scene used, predicts masks from the frames and class masks alone
 # (training/predict.py) and scores them with `maskfarm slam --mask` on SLAM seeds 1001-1005, which
 # no annotation used, against never mask, always mask, the farm's own label for that scene
-# (annotated as the training scenes are; the network never sees it) and the oracle.
+# (annotated as the training scenes are; the network never sees it) and the oracle; then each
+# of the three networks alone, in a second table.
 #   bench/learned_masks.sh OUT_DIR [JOBS]
 # Writes OUT_DIR/model.pt (+ model.loss.png; the other two networks in model.seed1.pt and
 # model.seed2.pt), OUT_DIR/table.md and OUT_DIR/scores.json; prints the table and the time of
