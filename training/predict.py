@@ -15,6 +15,7 @@ saves). A class of the sequence the model does not know is never masked, and sai
 """
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
@@ -126,8 +127,8 @@ def write_mask(path, columns):
 
 def member_path(out, i):
     """OUT.txt -> OUT.member<i>.txt: model i's own mask (0 is MODEL.pt, then the --also ones)."""
-    stem, dot, ext = out.rpartition(".")
-    return f"{stem}.member{i}.{ext}" if dot else f"{out}.member{i}"
+    stem, ext = os.path.splitext(out)
+    return f"{stem}.member{i}{ext}"
 
 
 if __name__ == "__main__":

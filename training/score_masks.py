@@ -32,8 +32,12 @@ def print_others(table, columns):
     for scene, row in table.items():
         print(f"| {scene} | " + " | ".join(f"{row[w]['usm']:.3f}" if w in row else "-" for w in others) + " |")
     for w in others:
-        gaps = [row[w]["usm"] - row["farm label"]["usm"] for row in table.values() if w in row]
-        print(f"mean {w} - farm label: {statistics.mean(gaps):+.3f} over {len(gaps)} scenes")
+        print_mean_gap(table, w)
+
+
+def print_mean_gap(table, what):
+    gaps = [row[what]["usm"] - row["farm label"]["usm"] for row in table.values() if what in row]
+    print(f"mean {what} - farm label: {statistics.mean(gaps):+.3f} over {len(gaps)} scenes")
 
 
 def main(argv):
@@ -63,8 +67,8 @@ def main(argv):
         base = max(v["never"], v["always"])
         cells = " | ".join(f"{v[c]:.3f}" if c in v else "-" for c in columns)
         print(f"| {scene} | {cells} | {v['predicted'] - base:+.3f} | {v['predicted'] - v['farm label']:+.3f} |")
-    gaps = [row["predicted"]["usm"] - row["farm label"]["usm"] for row in table.values()]
-    print(f"\nmean predicted - farm label: {statistics.mean(gaps):+.3f} over {len(gaps)} scenes")
+    print()
+    print_mean_gap(table, "predicted")
     print_others(table, columns)
     if args.json:
         with open(args.json, "w") as f:

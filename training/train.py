@@ -15,6 +15,7 @@ MODEL.pt for the first seed, MODEL.seedN.pt for the others; predict.py --also ta
 import argparse
 import json
 import multiprocessing
+import os
 import sys
 import time
 
@@ -66,8 +67,8 @@ def model_path(out, seeds, seed):
     """MODEL.pt for the first seed, MODEL.seedN.pt for the others."""
     if seed == seeds[0]:
         return out
-    stem, dot, ext = out.rpartition(".")
-    return f"{stem}.seed{seed}.{ext}" if dot else f"{out}.seed{seed}"
+    stem, ext = os.path.splitext(out)
+    return f"{stem}.seed{seed}{ext}"
 
 
 def split(folders, classes, validation, recent):
@@ -156,7 +157,7 @@ def fit(args, everything, kept, held, seed, out, tag=""):
     seconds = time.time() - started
     tmn.save(net, out, {"curves": curves, "best_epoch": best_epoch, "seconds": seconds, "seed": seed,
                         "train_sequences": kept, "validation_sequences": held, "exports": args.exports})
-    plot_curves(curves, best_epoch, out.rsplit(".", 1)[0] + ".loss.png")
+    plot_curves(curves, best_epoch, os.path.splitext(out)[0] + ".loss.png")
     print(json.dumps({"model": out, "seed": seed, "epochs": len(curves["train"]), "best_epoch": best_epoch + 1,
                       "validation_loss": best, "seconds": round(seconds, 1)}), flush=True)
 
