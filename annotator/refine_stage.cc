@@ -124,12 +124,25 @@ long MaskedFrames(const TemporalMask& mask) {
   return static_cast<long>(std::count(mask.bits.begin(), mask.bits.end(), uint8_t{1}));
 }
 
+// The masked runs of all classes together.
+size_t MaskedRuns(const TemporalMask& mask) {
+  size_t count = 0;
+  for (int c = 0; c < mask.classes; ++c) {
+    const std::vector<uint8_t> column = ColumnOf(mask, c);
+    for (const auto& run : Runs(column)) count += column[static_cast<size_t>(run.first)];
+  }
+  return count;
+}
+
 // The move a round takes, if any: the best one, when it beats the current label past the noise
 // gate; else the one masking the fewest frames among those that mask fewer than the current label
-// and score within the noise of the best label taken so far (`anchor`). Masking only where it
-// matters is what the motion truth marks, and a label equivalent for the SLAM that masks less
-// takes fewer features away on frames where masking is not needed; measuring against the anchor,
-// not the current label, keeps the losses of such steps from adding up.
+// and score within the noise of the best label taken so far (`anchor`), without more masked runs
+// than the current label. Masking only where it matters is what the motion truth marks, and a label
+// equivalent for the SLAM that masks less takes fewer features away on frames where masking is not
+// needed; measuring against the anchor, not the current label, keeps the losses of such steps from
+// adding up. A new run must be earned past the noise gate: a gap cut into a masked run at no cost
+// (a walking person the SLAM happens not to map) is a decision the frames give no reason for, and
+// a network trained on the label would have to learn it.
 std::optional<size_t> ChooseMove(const std::vector<TemporalMask>& moves, const std::vector<double>& scores,
                                  const TemporalMask& label, double score, double anchor,
                                  const NoiseModel& noise) {
@@ -139,10 +152,11 @@ std::optional<size_t> ChooseMove(const std::vector<TemporalMask>& moves, const s
   }
   std::optional<size_t> thinner;
   const long masked = MaskedFrames(label);
+  const size_t masked_runs = MaskedRuns(label);
   for (size_t m = 0; m < moves.size(); ++m) {
     const long frames = MaskedFrames(moves[m]);
     const bool within = scores[m] >= anchor || !noise.Significant(anchor, scores[m]);
-    if (frames >= masked || !within) continue;
+    if (frames >= masked || !within || MaskedRuns(moves[m]) > masked_runs) continue;
     if (!thinner || frames < MaskedFrames(moves[*thinner]) ||
         (frames == MaskedFrames(moves[*thinner]) && scores[m] > scores[*thinner])) {
       thinner = m;

@@ -54,12 +54,27 @@ double KnownScore(const PlannedRun& run, bool coupled = false) {
   return score;
 }
 
+// Masking class 0 helps on frames [28, 60) but on [36, 46), where it makes no difference, as it
+// makes none on [20, 28); it hurts elsewhere. Class 1 always hurts a little.
+double ScoreWithIndifferentFrames(const PlannedRun& run) {
+  const TemporalMask& m = *run.mask;
+  double score = 0.4 + 0.001 * run.repetition;
+  for (int f = 0; f < m.frames; ++f) {
+    const bool indifferent = (f >= 20 && f < 28) || (f >= 36 && f < 46);
+    const bool helps = f >= 28 && f < 60 && !indifferent;
+    if (m.At(f, 0) && !indifferent) score += helps ? 0.025 : -0.01;
+    if (m.classes > 1 && m.At(f, 1)) score -= 0.002;
+  }
+  return score;
+}
+
 // Does runs in-process; `stop_after` recorded runs in all, it throws as a kill would.
 struct InProcessRuns {
   long stop_after = -1;
   RunStatus status = RunStatus::kOk;  // of every run, as a SLAM (or what starts it) would end
   bool only_every_third_sample = false;  // `status` only for samples 0, 3, 6, ...
   bool coupled = false;                  // the scoring rule's classes interact (KnownScore)
+  bool indifferent_frames = false;       // ScoreWithIndifferentFrames instead of KnownScore
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -79,7 +94,7 @@ struct InProcessRuns {
                        (run.kind == RunKind::kSample && std::stoi(run.item) % 3 == 0);
       r.status = hit ? status : RunStatus::kOk;
       if (r.status == RunStatus::kOk) {
-        r.usm = KnownScore(run, coupled);
+        r.usm = indifferent_frames ? ScoreWithIndifferentFrames(run) : KnownScore(run, coupled);
         r.score = *r.usm;
       }
       r.stderr_tail = r.status == RunStatus::kOk ? "" : "slam: cannot open the list\n";
@@ -394,6 +409,24 @@ TEST_CASE("stages: refinement stays inside E(l, k0, k1), within its budget, and 
       for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0));
     }
   }
+}
+
+TEST_CASE("stages: refinement leaves out frames where masking makes no difference, but does not cut a masked run in two for them", "[stages]") {
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.method = "refined";
+  config.refine_budget = 400;
+  Database db(":memory:");
+  InProcessRuns runs;
+  runs.indifferent_frames = true;
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
+  const SequenceState state = LoadState(db, "unit");
+  const TemporalMask label = ParseMaskLine(state.label->mask);
+  INFO("selected " << state.label->selected_mask << "\nlabel " << state.label->mask);
+  // One masked run, [28, 60): the indifferent frames at its start are left out, those inside it
+  // (36-46, longer than k0) are not.
+  for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 28 && f < 60 ? 1 : 0));
+  for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 1) == 0);
 }
 
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
