@@ -57,8 +57,12 @@ std::optional<std::string> StageFailure(const Stage& stage, const std::vector<Pl
     if (run.kind == RunKind::kBaseline) {
       baselines[run.item].first += 1;
       baselines[run.item].second += !ok;
-      baseline_runs += 1;
-      baseline_evidence += r->status == RunStatus::kOk;
+      // Evidence is what never and always masking say. The label stage runs the label alone:
+      // a label that loses the SLAM is a result (a score of 0), not input that says nothing.
+      if (run.item == kNoMaskItem || run.item == kFullMaskItem) {
+        baseline_runs += 1;
+        baseline_evidence += r->status == RunStatus::kOk;
+      }
     }
   }
   std::string reason;

@@ -24,7 +24,9 @@ for method in paper refined; do
   printf '{"samples": 60, "runs": 3, "k0": 25, "k1": 25, "seed": 1, "method": "%s"}\n' "$method" \
     > "$work/$method.json"
   start=$(date +%s)
-  $mf annotate "$work/dataset" --db "$work/$method.sqlite" --config "$work/$method.json" --quiet
+  # A sequence the farm refuses is a row of the table without figures, not the end of the bench.
+  $mf annotate "$work/dataset" --db "$work/$method.sqlite" --config "$work/$method.json" --quiet ||
+    echo "$method: some sequences failed (maskfarm status --db $work/$method.sqlite says why)" >&2
   echo "$method: annotation took $(( $(date +%s) - start )) s on $(nproc) cores" >&2
   $mf report --db "$work/$method.sqlite" --out "$work/report-$method" >/dev/null
 done

@@ -75,6 +75,7 @@ struct InProcessRuns {
   bool only_every_third_sample = false;  // `status` only for samples 0, 3, 6, ...
   bool coupled = false;                  // the scoring rule's classes interact (KnownScore)
   bool indifferent_frames = false;       // ScoreWithIndifferentFrames instead of KnownScore
+  bool label_lost = false;               // the label stage's runs of the label are lost
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -93,6 +94,7 @@ struct InProcessRuns {
       const bool hit = !only_every_third_sample ||
                        (run.kind == RunKind::kSample && std::stoi(run.item) % 3 == 0);
       r.status = hit ? status : RunStatus::kOk;
+      if (label_lost && run.kind == RunKind::kBaseline && run.item == kLabelItem) r.status = RunStatus::kLost;
       if (r.status == RunStatus::kOk) {
         r.usm = indifferent_frames ? ScoreWithIndifferentFrames(run) : KnownScore(run, coupled);
         r.score = *r.usm;
@@ -311,6 +313,31 @@ TEST_CASE("stages: more failed runs than max_failure_rate stop the sequence, few
   some_crash.only_every_third_sample = true;
   REQUIRE_FALSE(AdvanceSequence(some, {p, config}, PaperStages(), some_crash.Execute()));
   REQUIRE(LoadState(some, "unit").sequence->stage == SequenceStage::kLabelled);
+}
+
+TEST_CASE("stages: a label that loses the SLAM is a result, and only never and always masking lost is no evidence", "[stages]") {
+  const PreparedSequence p = MemorySequence(1);
+  FarmConfig config = SmallConfig();
+  config.method = "paper";
+  config.eval_runs = 1;
+  {
+    Database db(":memory:");
+    InProcessRuns runs;
+    runs.label_lost = true;
+    REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
+    const SequenceState state = LoadState(db, "unit");
+    REQUIRE(state.sequence->stage == SequenceStage::kLabelled);
+    REQUIRE(state.ItemScores().at({RunKind::kBaseline, kLabelItem}) == 0.0);
+  }
+  {
+    Database db(":memory:");
+    InProcessRuns runs;
+    runs.status = RunStatus::kLost;
+    const auto failure = AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute());
+    REQUIRE(failure);
+    REQUIRE_THAT(*failure, Catch::Contains("no evidence to label on"));
+    REQUIRE(LoadState(db, "unit").sequence->stage == SequenceStage::kSampling);
+  }
 }
 
 TEST_CASE("stages: the held-out evaluation runs label, baselines and oracle on seeds nothing else used", "[stages]") {
