@@ -13,7 +13,8 @@
 // between runs the system is reset as a fresh one starts: map, keyframe database, local mapping,
 // loop closing, and the tracker's motion model and relocalisation counter, which ORB-SLAM2's own
 // Reset() keeps (and, after ORB-SLAM2's own reset within a run, the motion model, where the
-// examples crash). No frame waits for its stamp. Masks come from the view (VIEW/masks/<rgb file>,
+// examples crash). No frame waits for its stamp. Every tracked frame's pose is saved, monocular
+// too (the examples save monocular keyframes only). Masks come from the view (VIEW/masks/<rgb file>,
 // nonzero = drop features there), as the kit's masked examples take them.
 //
 // ORBSLAM2_SERVER_TRACE=FILE: appends, per run, a line `run OUTPUT` and then per frame
@@ -55,6 +56,7 @@ struct LastRelocOf { using type = unsigned int ORB_SLAM2::Tracking::*; friend ty
 struct LastFrameOf { using type = ORB_SLAM2::Frame ORB_SLAM2::Tracking::*; friend type Get(LastFrameOf); };
 struct NewKeyFramesOf { using type = bool (ORB_SLAM2::LocalMapping::*)(); friend type Get(NewKeyFramesOf); };
 struct ResetRequestedOf { using type = bool ORB_SLAM2::System::*; friend type Get(ResetRequestedOf); };
+struct SensorOf { using type = ORB_SLAM2::System::eSensor ORB_SLAM2::System::*; friend type Get(SensorOf); };
 template struct Expose<TrackerOf, &ORB_SLAM2::System::mpTracker>;
 template struct Expose<LocalMapperOf, &ORB_SLAM2::System::mpLocalMapper>;
 template struct Expose<LoopCloserOf, &ORB_SLAM2::System::mpLoopCloser>;
@@ -63,6 +65,7 @@ template struct Expose<LastRelocOf, &ORB_SLAM2::Tracking::mnLastRelocFrameId>;
 template struct Expose<LastFrameOf, &ORB_SLAM2::Tracking::mLastFrame>;
 template struct Expose<NewKeyFramesOf, &ORB_SLAM2::LocalMapping::CheckNewKeyFrames>;
 template struct Expose<ResetRequestedOf, &ORB_SLAM2::System::mbReset>;
+template struct Expose<SensorOf, &ORB_SLAM2::System::mSensor>;
 
 struct Frame {
   double stamp = 0;
@@ -176,11 +179,7 @@ class Server {
       tracking = TrackAll(frames, at);
       at = "the end";
       WaitForMapping();
-      if (sensor_ == ORB_SLAM2::System::MONOCULAR) {
-        slam_->SaveKeyFrameTrajectoryTUM(run.output);
-      } else {
-        slam_->SaveTrajectoryTUM(run.output);
-      }
+      SaveTrajectory(run.output);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string(e.what()) + " (at " + at + ")");  // and the server ends: main
     }
@@ -281,6 +280,21 @@ class Server {
     while (!mapping->AcceptKeyFrames() || (mapping->*has_new)() || closing->isRunningGBA()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+  }
+
+  // Every tracked frame's pose, as SaveTrajectoryTUM writes it: from the frame's reference
+  // keyframe as bundle adjustment left it. ORB-SLAM2 refuses that for monocular only because a
+  // monocular trajectory has no metric scale; maskfarm aligns it with Sim(3). The examples'
+  // SaveKeyFrameTrajectoryTUM writes keyframes alone, and the tracking rate would count them.
+  void SaveTrajectory(const std::string& output) {
+    if (sensor_ != ORB_SLAM2::System::MONOCULAR) {
+      slam_->SaveTrajectoryTUM(output);
+      return;
+    }
+    ORB_SLAM2::System::eSensor& sensor = (*slam_).*Get(SensorOf());
+    sensor = ORB_SLAM2::System::RGBD;  // read by the guard; no frame is tracked until it is back
+    slam_->SaveTrajectoryTUM(output);
+    sensor = ORB_SLAM2::System::MONOCULAR;
   }
 
   // ORB-SLAM2 resets itself when tracking is lost soon after initialisation ("Track lost soon
