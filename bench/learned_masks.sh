@@ -4,9 +4,9 @@
 # the Temporal Masking Network on the labels (training/train.py, three networks from train.py
 # seeds 0-2, whose median predict.py takes; late-mover-62, static-dominant-62, inversion-64 and
 # late-mover-near-64 are the validation split of early stopping, so that every scenario keeps
-# three or four training scenes), then on scenes of seeds 71 and 72 that no training or
-# validation scene used, predicts masks from the frames and class masks alone
-# (training/predict.py) and scores them with `maskfarm slam --mask` on SLAM seeds 1001-1005, which
+# three or four training scenes), then on scenes of seeds 71, 72 and 73 that no training or
+# validation scene used (73 since the late evening of 2026-12-20, kept aside until then),
+# predicts masks from the frames and class masks alone (training/predict.py) and scores them with `maskfarm slam --mask` on SLAM seeds 1001-1005, which
 # no annotation used, against never mask, always mask, the farm's own label for that scene
 # (annotated as the training scenes are; the network never sees it) and the oracle; then each
 # of the three networks alone, in a second table.
@@ -20,7 +20,7 @@ out=$1 jobs=${2:-$(nproc)}
 mf="$here/build/maskfarm"
 py=${MASKFARM_PYTHON:-/usr/bin/python3}
 scenarios="inversion static-dominant late-mover late-mover-near two-class"
-test_seeds="71 72"
+test_seeds="71 72 73"
 mkdir -p "$out/train" "$out/test" "$out/masks"
 step() { echo "learned_masks: $1 took $(($(date +%s) - $2)) s" >&2; }
 
@@ -35,7 +35,7 @@ for scenario in $scenarios; do
       "$mf" synth --out "$out/test/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
   done
 done
-step "rendering 30 scenes" "$start"
+step "rendering 35 scenes" "$start"
 
 # The demo's settings, scaled down a little more: labels to learn from, in minutes.
 cat > "$out/farm.json" <<'JSON'
@@ -44,7 +44,7 @@ JSON
 start=$(date +%s)
 "$mf" annotate "$out/train" --db "$out/train.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
 "$mf" annotate "$out/test" --db "$out/test.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
-step "annotating 20 training and 10 test scenes" "$start"
+step "annotating 20 training and 15 test scenes" "$start"
 
 start=$(date +%s)
 rm -rf "$out/export" "$out/test-export"
@@ -86,4 +86,4 @@ for seed in $test_seeds; do
 done
 "$py" "$here/training/score_masks.py" --maskfarm "$mf" --seeds 1001,1002,1003,1004,1005 --cache-dir "$out/masks" \
   --json "$out/scores.json" "${args[@]}" | tee "$out/table.md"
-step "predicting and scoring 10 unseen scenes" "$start"
+step "predicting and scoring 15 unseen scenes" "$start"
