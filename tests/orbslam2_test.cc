@@ -1,6 +1,7 @@
 // Real ORB-SLAM2 in the farm: built from ../shared/orbslam2 by the orbslam2_kit fixture
 // (bench/orbslam2_kit.sh, into the cache outside the clone), with the server adapter
-// (adapters/orbslam2). One test case, so that nothing here runs two ORB-SLAM2 jobs at once.
+// (adapters/orbslam2). CTest runs every case here as one test, one case after another, so that
+// nothing here runs two ORB-SLAM2 jobs at once.
 #include "annotator/planned_run.h"
 #include "core/statistics.h"
 #include "db/database.h"
@@ -61,13 +62,15 @@ bool ShareTypicalRun(const std::vector<double>& a, const std::vector<double>& b,
 
 // A fresh folder `root` with ROOT/dataset/SCENARIO rendered at scene seed 9191 (no reference,
 // tuning or test scene of the benches uses it).
-void RenderScene(const fs::path& root, const std::string& scenario, int frames) {
+void RenderScene(const fs::path& root, const std::string& scenario, int frames,
+                 SensorMode mode = SensorMode::kRgbd) {
   fs::remove_all(root);
   fs::create_directories(root / "dataset");
   synth::ScenarioOptions scene;
   scene.name = scenario;
   scene.seed = 9191;
   scene.frames = frames;
+  scene.mode = mode;
   RenderOnce(scene, root / "dataset" / scenario);
 }
 
@@ -149,4 +152,34 @@ TEST_CASE("ORB-SLAM2's own reset within a run does not crash the server adapter"
     CHECK((run.status == RunStatus::kOk || run.status == RunStatus::kLost));
   }
   REQUIRE(samples == 6);
+}
+
+// ORB-SLAM2's examples save a monocular run's keyframes only (SaveKeyFrameTrajectoryTUM), so the
+// tracking rate counted keyframes: at most 0.125 over the 570 runs of the first monocular
+// references, which made every mask score near 0. The adapter saves every tracked frame.
+TEST_CASE("the server adapter's monocular runs have a pose for every frame they track, not for keyframes only", "[orbslam2]") {
+  const std::string dest = KitDestination();
+  if (dest.empty()) {
+    MASKFARM_SKIP("no ORB-SLAM2 kit (../shared/orbslam2) to build from");
+    return;
+  }
+  const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_mono_test";
+  RenderScene(root, "static-start", 120, SensorMode::kMono);
+  std::ifstream in(dest + "/maskfarm/server-mono.json");
+  nlohmann::json config = nlohmann::json::parse(in);
+  config.update(nlohmann::json{{"samples", 2}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0}, {"seed", 1}});
+  std::ofstream(root / "farm.json") << config.dump();
+  const std::string db = (root / "labels.sqlite").string();
+  const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
+                                      (root / "farm.json").string() + " --jobs 2 --quiet");
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  // Whether ORB-SLAM2's monocular initialiser starts is partly chance (docs/orbslam2.md), so the
+  // best of the annotation's runs: on the references' static-start-301 and -304 it tracks 0.63-0.79
+  // of the frames, and keyframes alone were never more than 15 of 120.
+  double best_rate = 0;
+  for (const RunRecord& run : Database(db, Database::Mode::kReadOnly).Runs("static-start")) {
+    best_rate = std::max(best_rate, run.tracking_rate);
+  }
+  REQUIRE(best_rate > 0.4);
 }
