@@ -74,6 +74,18 @@ void RenderScene(const fs::path& root, const std::string& scenario, int frames,
   RenderOnce(scene, root / "dataset" / scenario);
 }
 
+// Annotates ROOT/dataset into ROOT/labels.sqlite with the kit's backend config `backend_file`
+// and one run per mask, no refinement, `samples` samples of E(l, 20, 20).
+CommandResult AnnotateWithKit(const fs::path& root, const std::string& backend_file, int samples) {
+  std::ifstream in(backend_file);
+  nlohmann::json config = nlohmann::json::parse(in);
+  config.update(nlohmann::json{{"samples", samples}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0},
+                               {"seed", 1}});
+  std::ofstream(root / "farm.json") << config.dump();
+  return RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + (root / "labels.sqlite").string() +
+                     " --config " + (root / "farm.json").string() + " --jobs 2 --quiet");
+}
+
 }  // namespace
 
 TEST_CASE("ORB-SLAM2 from the kit labels a 60-frame sequence through the command backend, and the server adapter scores as it does",
@@ -134,13 +146,8 @@ TEST_CASE("ORB-SLAM2's own reset within a run does not crash the server adapter"
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_reset_test";
   RenderScene(root, "two-class", 120);
-  std::ifstream in(dest + "/maskfarm/server.json");
-  nlohmann::json config = nlohmann::json::parse(in);
-  config.update(nlohmann::json{{"samples", 6}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0}, {"seed", 1}});
-  std::ofstream(root / "farm.json") << config.dump();
+  const CommandResult r = AnnotateWithKit(root, dest + "/maskfarm/server.json", 6);
   const std::string db = (root / "labels.sqlite").string();
-  const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
-                                      (root / "farm.json").string() + " --jobs 2 --quiet");
   INFO(r.out);
   REQUIRE(r.exit_code == 0);
   int samples = 0;
@@ -165,13 +172,8 @@ TEST_CASE("the server adapter's monocular runs have a pose for every frame they 
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_mono_test";
   RenderScene(root, "static-start", 120, SensorMode::kMono);
-  std::ifstream in(dest + "/maskfarm/server-mono.json");
-  nlohmann::json config = nlohmann::json::parse(in);
-  config.update(nlohmann::json{{"samples", 2}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0}, {"seed", 1}});
-  std::ofstream(root / "farm.json") << config.dump();
+  const CommandResult r = AnnotateWithKit(root, dest + "/maskfarm/server-mono.json", 2);
   const std::string db = (root / "labels.sqlite").string();
-  const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
-                                      (root / "farm.json").string() + " --jobs 2 --quiet");
   INFO(r.out);
   REQUIRE(r.exit_code == 0);
   // Whether ORB-SLAM2's monocular initialiser starts is partly chance (docs/orbslam2.md), so the
