@@ -6,10 +6,11 @@
 # late-mover-near-64 are the validation split of early stopping, so that every scenario keeps
 # three or four training scenes), then on scenes of seeds 71, 72 and 73 that no training or
 # validation scene used (73 since the late evening of 2026-12-20, kept aside until then),
-# predicts masks from the frames and class masks alone (training/predict.py) and scores them with `maskfarm slam --mask` on SLAM seeds 1001-1005, which
-# no annotation used, against never mask, always mask, the farm's own label for that scene
-# (annotated as the training scenes are; the network never sees it) and the oracle; then each
-# of the three networks alone, in a second table.
+# predicts masks from the frames and class masks alone (training/predict.py) and scores them
+# with `maskfarm slam --mask` on SLAM seeds 1001-1005, which no annotation used, against never
+# mask, always mask, the farm's own label for that scene (annotated as the training scenes are;
+# the network never sees it) and the oracle; then each of the three networks alone, in a second
+# table.
 #   bench/learned_masks.sh OUT_DIR [JOBS]
 # Writes OUT_DIR/model.pt (+ model.loss.png; the other two networks in model.seed1.pt and
 # model.seed2.pt), OUT_DIR/table.md and OUT_DIR/scores.json; prints the table and the time of
