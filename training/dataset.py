@@ -9,7 +9,11 @@ the label of row k, one 0/1 per class ("1: mask the class"), and its weight is 1
 whose label is evidence and 0 for one that is not (absent from the sequence, never present, or no
 evidence: the export's `informative`). Rows k < 49 have fewer
 earlier rows than 49: all of them, the first repeated in front. With `flip`, half the samples are
-mirrored left to right (images, masks, the centres of the classes), as the paper augments.
+mirrored left to right (images, masks, the centres of the classes), as the paper augments. With
+`speed` > 1, every batch's motion stats are scaled by one factor drawn log-uniformly from
+[1/speed, speed]: as if its scene were filmed by a faster or slower camera (image motion, and the
+residual of a still surface, scale with it). A scene's levels then teach nothing; what is left is
+how a class's motion stands against its history and the background's (docs/training.md).
 """
 import csv
 import json
@@ -20,7 +24,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
-from frames import CENTRE_X, STATS_PER_CLASS, load_frames
+from frames import CENTRE_X, MOTION_STATS, STATS_PER_CLASS, load_frames
 
 HISTORY = 49  # earlier rows per sample; a sample is HISTORY + 1 rows
 RECENT = 16  # of them, the rows just before the last, always in (0: the paper's uniform draw)
@@ -115,7 +119,7 @@ class LabelDataset(Dataset):
     """Samples of the exports' rows. `classes`: the model's order (default: the exports' classes
     as they first appear); `sequences`: only these names."""
 
-    def __init__(self, folders, classes=None, sequences=None, flip=True, seed=0, recent=RECENT):
+    def __init__(self, folders, classes=None, sequences=None, flip=True, seed=0, recent=RECENT, speed=1.0):
         loaded = []
         order = list(classes or [])
         for folder in folders:
@@ -132,12 +136,14 @@ class LabelDataset(Dataset):
         self.flip = flip
         self.seed = seed
         self.recent = recent
+        self.speed = speed
         self.epoch = 0
 
-    def subset(self, names, flip, seed=0):
+    def subset(self, names, flip, seed=0, speed=1.0):
         """The samples of these sequences only, sharing the frames already read."""
         part = LabelDataset.__new__(LabelDataset)
         part.classes, part.flip, part.seed, part.epoch, part.recent = self.classes, flip, seed, 0, self.recent
+        part.speed = speed
         part.sequences = [data for data in self.sequences if data.name in names]
         part.items = [(s, k) for s, data in enumerate(part.sequences) for k in range(len(data.stamps))]
         return part
@@ -175,6 +181,17 @@ def mirrored(images, stats):
     stats = stats.clone()
     stats[:, CENTRE_X::STATS_PER_CLASS] = 1.0 - stats[:, CENTRE_X::STATS_PER_CLASS]
     return torch.flip(images, dims=[3]), stats
+
+
+def speed_factors(dataset, first, width):
+    """(width,) multipliers of a batch's stats: one factor on every class's motion stats, 1 on the
+    others; drawn from the epoch and the batch's first sample, so an epoch is the same again."""
+    rng = np.random.default_rng([dataset.seed, dataset.epoch, int(first), 7])
+    factor = float(np.exp(rng.uniform(-np.log(dataset.speed), np.log(dataset.speed))))
+    factors = np.ones(width, np.float32)
+    for offset in MOTION_STATS:
+        factors[offset::STATS_PER_CLASS] = factor
+    return torch.from_numpy(factors)
 
 
 def age_features(stamps, rows):
@@ -220,6 +237,8 @@ def collate_unique(dataset, indices):
     stats = torch.from_numpy(stats.copy())
     if flips.any():
         images[flips], stats[flips] = mirrored(images[flips], stats[flips])
+    if dataset.speed > 1.0:
+        stats *= speed_factors(dataset, indices[0], stats.shape[1])
     ages = np.stack([age_features(dataset.sequences[s].stamps, rows) for s, rows, _ in draws])
     targets = np.stack([dataset.sequences[s].targets[rows[-1]] for s, rows, _ in draws])
     weights = np.stack([dataset.sequences[s].weights[rows[-1]] for s, rows, _ in draws])

@@ -33,6 +33,7 @@ IMAGE_CHANNELS = 4  # RGB and motion, before the class channels
 STATS_PER_CLASS = 7
 CENTRE_X = 1  # the offset of centre x within a class's stats (mirrored by flips)
 AGAINST_STILL = 5  # the offset of the motion on the class against a still surface's
+MOTION_STATS = (3, 4, 5, 6)  # the offsets of the stats that scale with the camera's speed
 STRONG_GRADIENT = 2.0  # grey levels per pixel: weaker gradients say nothing of the flow
 FLOW_PIXELS = 20  # fewer strong pixels than this: no flow (0)
 

@@ -2,7 +2,8 @@
 """Trains the Temporal Masking Network on `maskfarm export` folders (docs/training.md).
 
   train.py EXPORT [EXPORT ...] --out MODEL.pt [--validation NAME,NAME] [--epochs 60] [--patience 8]
-           [--batch 64] [--max-seconds S] [--recent 16] [--lr-patience 2] [--seed 0 | --seeds 0,1,2]
+           [--batch 64] [--max-seconds S] [--recent 16] [--lr-patience 2] [--speed 1]
+           [--seed 0 | --seeds 0,1,2]
 
 Sequences are split, never rows: the validation sequences (default: every fifth by name, at least
 one) only judge the epochs, and the best epoch's weights are saved (early stopping). Progress on
@@ -43,6 +44,8 @@ def arguments(argv):
     p.add_argument("--seeds", help="several networks, one per seed, comma-separated (an ensemble for predict.py)")
     p.add_argument("--recent", type=int, default=RECENT,
                    help="rows just before a sample's last always in its history (0: the paper's uniform draw)")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="scale each training batch's motion stats by a factor within [1/S, S] (1: never)")
     p.add_argument("--no-images", action="store_true",
                    help="the per-class stats alone, no frame encoder (docs/training.md)")
     p.add_argument("--threads", type=int, default=0, help="torch threads (default: all cores)")
@@ -52,6 +55,8 @@ def arguments(argv):
     for name in ("epochs", "patience", "batch"):
         if getattr(args, name) < 1:
             p.error(f"--{name} must be at least 1")
+    if args.speed < 1.0:
+        p.error("--speed must be at least 1")
     if not 0 <= args.recent <= HISTORY:
         p.error(f"--recent must be within 0..{HISTORY}")
     try:
@@ -122,7 +127,7 @@ def fit(args, everything, kept, held, seed, out, tag=""):
     torch.manual_seed(seed)
     if args.threads:
         torch.set_num_threads(args.threads)
-    train = everything.subset(set(kept), flip=True, seed=seed)
+    train = everything.subset(set(kept), flip=True, seed=seed, speed=args.speed)
     valid = everything.subset(set(held), flip=False, seed=seed) if held else None
     net = tmn.TemporalMaskingNet(train.classes, recent=args.recent, images=not args.no_images)
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr)
@@ -155,7 +160,7 @@ def fit(args, everything, kept, held, seed, out, tag=""):
             break
     net.load_state_dict(best_state)
     seconds = time.time() - started
-    tmn.save(net, out, {"curves": curves, "best_epoch": best_epoch, "seconds": seconds, "seed": seed,
+    tmn.save(net, out, {"curves": curves, "best_epoch": best_epoch, "seconds": seconds, "seed": seed, "speed": args.speed,
                         "train_sequences": kept, "validation_sequences": held, "exports": args.exports})
     plot_curves(curves, best_epoch, os.path.splitext(out)[0] + ".loss.png")
     print(json.dumps({"model": out, "seed": seed, "epochs": len(curves["train"]), "best_epoch": best_epoch + 1,

@@ -19,7 +19,7 @@ except ImportError as missing:  # reported as a skip by CTest (exit code 77); CI
 
 import model as tmn
 from dataset import HISTORY, RECENT, LabelDataset, SequenceBatches, collate_unique, history_rows
-from frames import AGAINST_STILL, CENTRE_X, IMAGE_CHANNELS, STATS_PER_CLASS
+from frames import AGAINST_STILL, CENTRE_X, IMAGE_CHANNELS, MOTION_STATS, STATS_PER_CLASS
 from train import weighted_loss
 
 DATA = os.environ.get("MASKFARM_TRAINING_EXPORT", "")
@@ -88,6 +88,25 @@ class DatasetTest(unittest.TestCase):
         self.assertTrue(torch.equal(sample["images"], torch.flip(original, dims=[3])))
         centres = d.sequences[s].stats[rows][:, CENTRE_X::STATS_PER_CLASS]
         self.assertTrue(np.allclose(sample["stats"][:, CENTRE_X::STATS_PER_CLASS].numpy(), 1.0 - centres))
+
+    def test_speed_scales_a_batchs_motion_stats_alone_and_by_one_factor(self):
+        plain = self.dataset.subset({"two-class", "late-mover"}, flip=False, seed=3)
+        fast = self.dataset.subset({"two-class", "late-mover"}, flip=False, seed=3, speed=1.5)
+        motion = np.zeros(STATS_PER_CLASS, bool)
+        motion[list(MOTION_STATS)] = True
+        motion = np.tile(motion, len(plain.classes))
+        factors = []
+        for indices in list(SequenceBatches(plain, 16, seed=2))[:6]:
+            before = collate_unique(plain, indices)["stats"].numpy()
+            after = collate_unique(fast, indices)["stats"].numpy()
+            self.assertTrue(np.array_equal(before[:, ~motion], after[:, ~motion]))
+            moving = np.abs(before[:, motion]) > 1e-3
+            ratio = np.unique(np.round(after[:, motion][moving] / before[:, motion][moving], 4))
+            self.assertEqual(len(ratio), 1, ratio)  # one factor for the whole batch
+            factors.append(float(ratio[0]))
+            self.assertTrue(np.array_equal(after, collate_unique(fast, indices)["stats"].numpy()))
+        self.assertTrue(all(1 / 1.5 - 1e-3 <= f <= 1.5 + 1e-3 for f in factors), factors)
+        self.assertGreater(len(set(factors)), 1, factors)  # another batch, another camera speed
 
     def test_the_papers_draw_is_kept(self):
         rng = np.random.default_rng(5)
