@@ -12,8 +12,10 @@
 #include "aggregator/candidates.h"
 #include "annotator/sequence_noise.h"
 #include "annotator/stage.h"
+#include "sampler/random.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <optional>
 #include <set>
@@ -171,8 +173,16 @@ struct Refinement {
   bool complete = false;
 };
 
-std::string Item(int round, size_t move) {
-  return "r" + std::to_string(round) + "." + std::to_string(move);
+// A refinement run is named by the mask it ran, not by the round and move that first tried it:
+// a search resumed by a maskfarm whose rules walk another path (another tie rule, another set of
+// moves) then finds the runs of every mask it meets again and can take no mask's score for
+// another's. maskfarm until 2026-12-20 named them "r<round>.<move>"; such runs match no
+// name here, so a refinement they began is searched again from its selected label.
+std::string Item(const TemporalMask& mask) {
+  const std::string bits(mask.bits.begin(), mask.bits.end());
+  char text[18];
+  std::snprintf(text, sizeof text, "m%016llx", static_cast<unsigned long long>(StableHash(bits)));
+  return text;
 }
 
 // What the recorded refinement runs say, and every mask scored so far: a move back to an earlier
@@ -195,21 +205,20 @@ struct RecordedMoves {
     return fresh;
   }
   // Plans the round's masks not scored before, into `runs`.
-  void Plan(int round, const std::vector<TemporalMask>& moves, std::vector<PlannedRun>& runs) const {
-    for (size_t m = 0; m < moves.size(); ++m) {
-      if (evaluated.count(moves[m].bits)) continue;
-      AddRepetitions(context, RunKind::kRefinement, Item(round, m),
-                     std::make_shared<const TemporalMask>(moves[m]), runs);
+  void Plan(const std::vector<TemporalMask>& moves, std::vector<PlannedRun>& runs) const {
+    for (const TemporalMask& move : moves) {
+      if (evaluated.count(move.bits)) continue;
+      AddRepetitions(context, RunKind::kRefinement, Item(move), std::make_shared<const TemporalMask>(move), runs);
     }
   }
   // The round's scores, or nothing while some of its runs are not recorded.
-  std::optional<std::vector<double>> Scores(int round, const std::vector<TemporalMask>& moves) {
+  std::optional<std::vector<double>> Scores(const std::vector<TemporalMask>& moves) {
     std::vector<double> result;
-    for (size_t m = 0; m < moves.size(); ++m) {
-      auto known = evaluated.find(moves[m].bits);
+    for (const TemporalMask& move : moves) {
+      auto known = evaluated.find(move.bits);
       if (known == evaluated.end()) {
-        if (!Done(Item(round, m))) return std::nullopt;
-        known = evaluated.emplace(moves[m].bits, scores.at({RunKind::kRefinement, Item(round, m)})).first;
+        if (!Done(Item(move))) return std::nullopt;
+        known = evaluated.emplace(move.bits, scores.at({RunKind::kRefinement, Item(move)})).first;
       }
       result.push_back(known->second);
     }
@@ -228,15 +237,15 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
   }
   RecordedMoves record{context, state.ItemScores(), state.RunKeys(), {}};
   // Round 0: the selected label itself, on the same seeds as every move.
-  record.Plan(0, {r.label}, r.runs);
-  const auto first = record.Scores(0, {r.label});
+  record.Plan({r.label}, r.runs);
+  const auto first = record.Scores({r.label});
   if (!first) return r;
   double score = first->front(), anchor = score;  // anchor: the best score of a label taken
   const NoiseModel noise = SequenceNoise(config, state);
   // Coarse to fine: the first steps are long enough for one move to gain more than the noise
   // gate; splits (which open runs) only at steps of at least a shortest run.
   const int shortest = std::max(1, std::min(config.k0, config.k1));
-  int step = std::max(shortest, r.label.frames / 4), round = 1;
+  int step = std::max(shortest, r.label.frames / 4);
   while (step >= 1) {
     const std::vector<TemporalMask> moves = Moves(r.label, step, config.k0, config.k1, step >= shortest);
     const long fresh = record.Fresh(moves);
@@ -245,8 +254,8 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
       continue;
     }
     if (static_cast<long>(r.runs.size()) + fresh * config.runs > config.RefineBudget()) break;
-    record.Plan(round, moves, r.runs);
-    const auto move_scores = record.Scores(round, moves);
+    record.Plan(moves, r.runs);
+    const auto move_scores = record.Scores(moves);
     if (!move_scores) return r;  // this round's runs are the next to do
     if (const auto chosen = ChooseMove(moves, *move_scores, r.label, score, anchor, noise)) {
       r.label = moves[*chosen];
@@ -255,7 +264,6 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
     } else {
       step /= 2;
     }
-    ++round;
   }
   r.complete = true;
   return r;

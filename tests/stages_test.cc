@@ -456,6 +456,56 @@ TEST_CASE("stages: refinement leaves out frames where masking makes no differenc
   for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 1) == 0);
 }
 
+TEST_CASE("stages: a refinement run is named by its mask, so a search on another path takes no mask's score for another's", "[stages]") {
+  // A search that walks another path through the same runs is what a maskfarm with other rules
+  // (another tie rule, other moves) does when it resumes a file: here, the search started from
+  // another label.
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.method = "refined";
+  config.refine_budget = 240;
+  Database db(":memory:");
+  InProcessRuns runs;
+  const StageList stages = AnnotationStages(config);
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, stages, runs.Execute()));
+  const SequenceState done = LoadState(db, "unit");
+  REQUIRE(done.label->mask != done.label->selected_mask);
+  const Stage& refine = *std::find_if(stages.begin(), stages.end(), [](const Stage& s) { return s.name == "refine"; });
+
+  std::map<std::string, std::vector<uint8_t>> mask_of;  // item -> mask, over every plan below
+  auto planned = [&](const SequenceState& state) {
+    std::set<std::string> items;
+    for (const PlannedRun& run : refine.plan({p, config}, state)) {
+      REQUIRE(run.kind == RunKind::kRefinement);
+      const auto [known, fresh] = mask_of.emplace(run.item, run.mask->bits);
+      INFO("item " << run.item);
+      REQUIRE(known->second == run.mask->bits);  // one name, one mask
+      items.insert(run.item);
+    }
+    return items;
+  };
+  SequenceState fresh = done;  // no refinement run recorded yet
+  fresh.runs.erase(std::remove_if(fresh.runs.begin(), fresh.runs.end(),
+                                  [](const RunRecord& r) { return r.kind == RunKind::kRefinement; }),
+                   fresh.runs.end());
+  fresh.label->mask = fresh.label->selected_mask;
+  const std::set<std::string> from_selected = planned(fresh);
+  fresh.label->mask = done.label->mask;
+  const std::set<std::string> from_label = planned(fresh);
+  REQUIRE(from_selected.size() == 1);  // the first round scores the label it starts from
+  REQUIRE(from_label.size() == 1);
+  REQUIRE(from_selected != from_label);
+  // With the first search's runs recorded, a search from its result finds that label's own runs
+  // (the first search scored it as a move) and goes on past its first round.
+  SequenceState resumed = done;
+  resumed.label->mask = done.label->mask;
+  const std::set<Database::RunKey> recorded = done.RunKeys();
+  for (int r = 0; r < config.runs; ++r) {
+    REQUIRE(recorded.count({RunKind::kRefinement, *from_label.begin(), r}) == 1);
+  }
+  REQUIRE(refine.plan({p, config}, resumed).size() > static_cast<size_t>(config.runs));
+}
+
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
   Database db(":memory:");
   const PreparedSequence p = MemorySequence(1);
