@@ -112,6 +112,13 @@ struct InProcessRuns {
   }
 };
 
+// The sequence annotated to the end with `config`'s stages, in a database of its own.
+SequenceState Annotated(const PreparedSequence& p, const FarmConfig& config, InProcessRuns& runs) {
+  Database db(":memory:");
+  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
+  return LoadState(db, "unit");
+}
+
 // Everything a job records, without run times.
 std::string Recorded(const Database& db) {
   std::string out;
@@ -321,11 +328,9 @@ TEST_CASE("stages: a label that loses the SLAM is a result, and only never and a
   config.method = "paper";
   config.eval_runs = 1;
   {
-    Database db(":memory:");
     InProcessRuns runs;
     runs.label_lost = true;
-    REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
-    const SequenceState state = LoadState(db, "unit");
+    const SequenceState state = Annotated(p, config, runs);
     REQUIRE(state.sequence->stage == SequenceStage::kLabelled);
     REQUIRE(state.ItemScores().at({RunKind::kBaseline, kLabelItem}) == 0.0);
   }
@@ -375,9 +380,7 @@ TEST_CASE("stages: classes decided jointly find a mask the paper's per-class sel
   config.eval_runs = 1;
   auto annotate = [&](const std::string& method, InProcessRuns& runs) {
     config.method = method;
-    Database db(":memory:");
-    REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
-    const SequenceState state = LoadState(db, "unit");
+    const SequenceState state = Annotated(p, config, runs);
     REQUIRE(state.sequence->stage == SequenceStage::kLabelled);
     return std::make_pair(ParseMaskLine(state.label->mask),
                           state.ItemScores().at({RunKind::kHeldOut, kLabelItem}));
@@ -443,11 +446,9 @@ TEST_CASE("stages: refinement leaves out frames where masking makes no differenc
   FarmConfig config = SmallConfig();
   config.method = "refined";
   config.refine_budget = 400;
-  Database db(":memory:");
   InProcessRuns runs;
   runs.indifferent_frames = true;
-  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, AnnotationStages(config), runs.Execute()));
-  const SequenceState state = LoadState(db, "unit");
+  const SequenceState state = Annotated(p, config, runs);
   const TemporalMask label = ParseMaskLine(state.label->mask);
   INFO("selected " << state.label->selected_mask << "\nlabel " << state.label->mask);
   // One masked run, [28, 60): the indifferent frames at its start are left out, those inside it
@@ -464,11 +465,9 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   FarmConfig config = SmallConfig();
   config.method = "refined";
   config.refine_budget = 240;
-  Database db(":memory:");
   InProcessRuns runs;
+  const SequenceState done = Annotated(p, config, runs);
   const StageList stages = AnnotationStages(config);
-  REQUIRE_FALSE(AdvanceSequence(db, {p, config}, stages, runs.Execute()));
-  const SequenceState done = LoadState(db, "unit");
   REQUIRE(done.label->mask != done.label->selected_mask);
   const Stage& refine = *std::find_if(stages.begin(), stages.end(), [](const Stage& s) { return s.name == "refine"; });
 
