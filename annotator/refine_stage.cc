@@ -5,7 +5,8 @@
 // removed; at long steps, a run opened), each projected back onto E(l, k0, k1); the best move is
 // taken when it beats the current label by more than the noise gate on the selection seeds, and
 // otherwise the step halves, from a quarter of the sequence down. It stops at step 0 or when the
-// next round would exceed refine_budget SLAM runs. The stage plans
+// next round would exceed refine_budget SLAM runs; never or always masking, when it beats the
+// result past the noise gate on the same seeds, is the label. The stage plans
 // in rounds: each round is a function of the runs recorded before it, so a resumed job replays the
 // same decisions and reaches the same label.
 #include "aggregator/aggregation_options.h"
@@ -226,6 +227,23 @@ struct RecordedMoves {
   }
 };
 
+// Never and always masking were run on the selection seeds too. When one of them beats the
+// searched label past the noise gate, it is the label: with a SLAM as noisy as ORB-SLAM2 (sigma_a
+// 0.012 on inversion-9191), the tie rule's steps may lose up to a gate against the best label
+// taken, and the search, which moves from the selected label, never compares with the baselines.
+void TakeBetterBaseline(const SequenceState& state, const NoiseModel& noise, TemporalMask& label,
+                        double& score) {
+  const auto scores = state.ItemScores();
+  for (const auto& [item, fill] : {std::pair{kNoMaskItem, uint8_t{0}}, std::pair{kFullMaskItem, uint8_t{1}}}) {
+    const auto baseline = scores.find({RunKind::kBaseline, item});
+    if (baseline == scores.end() || baseline->second <= score || !noise.Significant(score, baseline->second)) {
+      continue;
+    }
+    label = TemporalMask(label.frames, label.classes, fill);
+    score = baseline->second;
+  }
+}
+
 // Replays the search as far as the recorded runs allow; plans the next round.
 Refinement Replay(const StageContext& context, const SequenceState& state) {
   const FarmConfig& config = context.config;
@@ -265,6 +283,7 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
       step /= 2;
     }
   }
+  TakeBetterBaseline(state, noise, r.label, score);
   r.complete = true;
   return r;
 }

@@ -76,6 +76,7 @@ struct InProcessRuns {
   bool coupled = false;                  // the scoring rule's classes interact (KnownScore)
   bool indifferent_frames = false;       // ScoreWithIndifferentFrames instead of KnownScore
   bool label_lost = false;               // the label stage's runs of the label are lost
+  double full_mask_bonus = 0.0;          // added to the score of a mask that masks everything
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -97,6 +98,8 @@ struct InProcessRuns {
       if (label_lost && run.kind == RunKind::kBaseline && run.item == kLabelItem) r.status = RunStatus::kLost;
       if (r.status == RunStatus::kOk) {
         r.usm = indifferent_frames ? ScoreWithIndifferentFrames(run) : KnownScore(run, coupled);
+        const auto& bits = run.mask->bits;
+        if (std::all_of(bits.begin(), bits.end(), [](uint8_t b) { return b == 1; })) *r.usm += full_mask_bonus;
         r.score = *r.usm;
       }
       r.stderr_tail = r.status == RunStatus::kOk ? "" : "slam: cannot open the list\n";
@@ -503,6 +506,31 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
     REQUIRE(recorded.count({RunKind::kRefinement, *from_label.begin(), r}) == 1);
   }
   REQUIRE(refine.plan({p, config}, resumed).size() > static_cast<size_t>(config.runs));
+}
+
+TEST_CASE("stages: refinement ends on never or always masking when it beats the searched label past the noise gate", "[stages]") {
+  // Masking everything is best by far, and no move from the selected label leads there: each
+  // step towards it (class 1 masked, class 0 masked off [30, 50)) costs a little.
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.method = "refined";
+  config.refine_budget = 240;
+  for (const double bonus : {0.0, 1.0}) {
+    InProcessRuns runs;
+    runs.full_mask_bonus = bonus;
+    const SequenceState state = Annotated(p, config, runs);
+    const auto scores = state.ItemScores();
+    const double always = scores.at({RunKind::kBaseline, kFullMaskItem});
+    INFO("bonus " << bonus << ": always " << always << ", label " << state.label->mask);
+    const TemporalMask label = ParseMaskLine(state.label->mask);
+    if (bonus == 0.0) {
+      for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0));
+    } else {
+      REQUIRE(label == TemporalMask(kFrames, 2, 1));
+      REQUIRE(state.label->selected_mask != state.label->mask);
+      REQUIRE(scores.at({RunKind::kBaseline, kLabelItem}) == always);
+    }
+  }
 }
 
 TEST_CASE("stages: a labelled sequence runs nothing more", "[stages]") {
