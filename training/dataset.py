@@ -12,8 +12,9 @@ earlier rows than 49: all of them, the first repeated in front. With `flip`, hal
 mirrored left to right (images, masks, the centres of the classes), as the paper augments. With
 `speed` > 1, every batch's motion stats are scaled by one factor drawn log-uniformly from
 [1/speed, speed]: as if its scene were filmed by a faster or slower camera (image motion, and the
-residual of a still surface, scale with it). A scene's levels then teach nothing; what is left is
-how a class's motion stands against its history and the background's (docs/training.md).
+residual of a still surface, scale with it), so that a network has to go by how a class's motion
+stands against its history and the background's rather than by a scene's levels. Measured not
+to help on our scenes (docs/training.md); off by default.
 """
 import csv
 import json
