@@ -479,7 +479,7 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
     std::set<std::string> items;
     for (const PlannedRun& run : refine.plan({p, config}, state)) {
       REQUIRE(run.kind == RunKind::kRefinement);
-      const auto [known, fresh] = mask_of.emplace(run.item, run.mask->bits);
+      const auto known = mask_of.emplace(run.item, run.mask->bits).first;
       INFO("item " << run.item);
       REQUIRE(known->second == run.mask->bits);  // one name, one mask
       items.insert(run.item);
@@ -510,7 +510,7 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
 
 TEST_CASE("stages: refinement ends on never or always masking when it beats the searched label past the noise gate", "[stages]") {
   // Masking everything is best by far, and no move from the selected label leads there: each
-  // step towards it (class 1 masked, class 0 masked off [30, 50)) costs a little.
+  // step towards it (masking class 1, or class 0 outside [30, 50)) costs a little.
   const PreparedSequence p = MemorySequence(2);
   FarmConfig config = SmallConfig();
   config.method = "refined";
