@@ -218,8 +218,9 @@ struct RecordedMoves {
     for (const TemporalMask& move : moves) {
       auto known = evaluated.find(move.bits);
       if (known == evaluated.end()) {
-        if (!Done(Item(move))) return std::nullopt;
-        known = evaluated.emplace(move.bits, scores.at({RunKind::kRefinement, Item(move)})).first;
+        const std::string item = Item(move);
+        if (!Done(item)) return std::nullopt;
+        known = evaluated.emplace(move.bits, scores.at({RunKind::kRefinement, item})).first;
       }
       result.push_back(known->second);
     }
@@ -231,9 +232,8 @@ struct RecordedMoves {
 // searched label past the noise gate, it is the label: with a SLAM as noisy as ORB-SLAM2 (sigma_a
 // 0.012 on inversion-9191), the tie rule's steps may lose up to a gate against the best label
 // taken, and the search, which moves from the selected label, never compares with the baselines.
-void TakeBetterBaseline(const SequenceState& state, const NoiseModel& noise, TemporalMask& label,
-                        double& score) {
-  const auto scores = state.ItemScores();
+void TakeBetterBaseline(const std::map<std::pair<RunKind, std::string>, double>& scores,
+                        const NoiseModel& noise, TemporalMask& label, double& score) {
   for (const auto& [item, fill] : {std::pair{kNoMaskItem, uint8_t{0}}, std::pair{kFullMaskItem, uint8_t{1}}}) {
     const auto baseline = scores.find({RunKind::kBaseline, item});
     if (baseline == scores.end() || baseline->second <= score || !noise.Significant(score, baseline->second)) {
@@ -283,7 +283,7 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
       step /= 2;
     }
   }
-  TakeBetterBaseline(state, noise, r.label, score);
+  TakeBetterBaseline(record.scores, noise, r.label, score);
   r.complete = true;
   return r;
 }
