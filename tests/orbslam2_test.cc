@@ -75,15 +75,20 @@ void RenderScene(const fs::path& root, const std::string& scenario, int frames,
 }
 
 // Annotates ROOT/dataset into ROOT/labels.sqlite with the kit's backend config `backend_file`
-// and one run per mask, no refinement, `samples` samples of E(l, 20, 20).
-CommandResult AnnotateWithKit(const fs::path& root, const std::string& backend_file, int samples) {
+// and one run per mask, no refinement, `samples` samples of E(l, 20, 20); requires that it
+// succeeds and returns the database's path.
+std::string AnnotateWithKit(const fs::path& root, const std::string& backend_file, int samples) {
   std::ifstream in(backend_file);
   nlohmann::json config = nlohmann::json::parse(in);
   config.update(nlohmann::json{{"samples", samples}, {"runs", 1}, {"k0", 20}, {"k1", 20}, {"refine_budget", 0},
                                {"seed", 1}});
   std::ofstream(root / "farm.json") << config.dump();
-  return RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + (root / "labels.sqlite").string() +
-                     " --config " + (root / "farm.json").string() + " --jobs 2 --quiet");
+  const std::string db = (root / "labels.sqlite").string();
+  const CommandResult r = RunMaskfarm("annotate " + (root / "dataset").string() + " --db " + db + " --config " +
+                                      (root / "farm.json").string() + " --jobs 2 --quiet");
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  return db;
 }
 
 }  // namespace
@@ -146,10 +151,7 @@ TEST_CASE("ORB-SLAM2's own reset within a run does not crash the server adapter"
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_reset_test";
   RenderScene(root, "two-class", 120);
-  const CommandResult r = AnnotateWithKit(root, dest + "/maskfarm/server.json", 6);
-  const std::string db = (root / "labels.sqlite").string();
-  INFO(r.out);
-  REQUIRE(r.exit_code == 0);
+  const std::string db = AnnotateWithKit(root, dest + "/maskfarm/server.json", 6);
   int samples = 0;
   for (const RunRecord& run : Database(db, Database::Mode::kReadOnly).Runs("two-class")) {
     if (run.kind != RunKind::kSample) continue;
@@ -172,10 +174,7 @@ TEST_CASE("the server adapter's monocular runs have a pose for every frame they 
   }
   const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_mono_test";
   RenderScene(root, "static-start", 120, SensorMode::kMono);
-  const CommandResult r = AnnotateWithKit(root, dest + "/maskfarm/server-mono.json", 2);
-  const std::string db = (root / "labels.sqlite").string();
-  INFO(r.out);
-  REQUIRE(r.exit_code == 0);
+  const std::string db = AnnotateWithKit(root, dest + "/maskfarm/server-mono.json", 2);
   // Whether ORB-SLAM2's monocular initialiser starts is partly chance (docs/orbslam2.md), so the
   // best of the annotation's runs: on the references' static-start-301 and -304 it tracks 0.63-0.79
   // of the frames, and keyframes alone were never more than 15 of 120.

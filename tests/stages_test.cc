@@ -115,6 +115,14 @@ struct InProcessRuns {
   }
 };
 
+// SmallConfig with the refinement and its budget.
+FarmConfig RefinedConfig(int refine_budget) {
+  FarmConfig config = SmallConfig();
+  config.method = "refined";
+  config.refine_budget = refine_budget;
+  return config;
+}
+
 // The sequence annotated to the end with `config`'s stages, in a database of its own.
 SequenceState Annotated(const PreparedSequence& p, const FarmConfig& config, InProcessRuns& runs) {
   Database db(":memory:");
@@ -446,9 +454,7 @@ TEST_CASE("stages: refinement stays inside E(l, k0, k1), within its budget, and 
 
 TEST_CASE("stages: refinement leaves out frames where masking makes no difference, but does not cut a masked run in two for them", "[stages]") {
   const PreparedSequence p = MemorySequence(2);
-  FarmConfig config = SmallConfig();
-  config.method = "refined";
-  config.refine_budget = 400;
+  const FarmConfig config = RefinedConfig(400);
   InProcessRuns runs;
   runs.indifferent_frames = true;
   const SequenceState state = Annotated(p, config, runs);
@@ -465,9 +471,7 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   // (another tie rule, other moves) does when it resumes a file: here, the search started from
   // another label.
   const PreparedSequence p = MemorySequence(2);
-  FarmConfig config = SmallConfig();
-  config.method = "refined";
-  config.refine_budget = 240;
+  const FarmConfig config = RefinedConfig(240);
   InProcessRuns runs;
   const SequenceState done = Annotated(p, config, runs);
   const StageList stages = AnnotationStages(config);
@@ -512,9 +516,7 @@ TEST_CASE("stages: refinement ends on never or always masking when it beats the 
   // Masking everything is best by far, and no move from the selected label leads there: each
   // step towards it (masking class 1, or class 0 outside [30, 50)) costs a little.
   const PreparedSequence p = MemorySequence(2);
-  FarmConfig config = SmallConfig();
-  config.method = "refined";
-  config.refine_budget = 240;
+  const FarmConfig config = RefinedConfig(240);
   for (const double bonus : {0.0, 1.0}) {
     InProcessRuns runs;
     runs.full_mask_bonus = bonus;
