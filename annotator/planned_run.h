@@ -22,6 +22,9 @@ inline std::string CandidateItem(int cls, int index) {
   return "c" + std::to_string(cls) + "." + std::to_string(index);
 }
 
+// The item of a refinement run: "m" and 16 hex digits of a hash of its mask (refine_stage.cc).
+std::string RefinementItem(const TemporalMask& mask);
+
 struct PlannedRun {
   RunKind kind = RunKind::kSample;
   std::string item;  // see RunRecord::item

@@ -1,14 +1,15 @@
 // Refinement of the selected label by SLAM-evaluated search (docs/method.md): R is a linear,
 // noisy attribution, and no threshold of it need cut out exactly the frames that matter. Starting
-// from the selected label, each round tries every label one move away (a run boundary of a class
-// moved by `step` frames either way, the ends of the sequence counting as boundaries; a run
-// removed; at long steps, a run opened), each projected back onto E(l, k0, k1); the best move is
-// taken when it beats the current label by more than the noise gate on the selection seeds, and
-// otherwise the step halves, from a quarter of the sequence down. It stops at step 0 or when the
-// next round would exceed refine_budget SLAM runs; never or always masking, when it beats the
-// result past the noise gate on the same seeds, is the label. The stage plans
-// in rounds: each round is a function of the runs recorded before it, so a resumed job replays the
-// same decisions and reaches the same label.
+// from the selected label (or the best mask with constant class columns, when that beats it past
+// the noise gate), each round tries every label one move away (a run boundary of a class moved by
+// `step` frames either way, the ends of the sequence counting as boundaries; a run removed; at
+// long steps, a run opened), each projected back onto E(l, k0, k1); the best move is taken when it
+// beats the current label by more than the noise gate on the selection seeds, and otherwise the
+// step halves, from a quarter of the sequence down. It stops at step 0 or when the next round
+// would exceed refine_budget SLAM runs; a constant mask, when it beats the result past the noise
+// gate on the same seeds, is the label. The stage plans in rounds: each round is a function of
+// the runs recorded before it, so a resumed job replays the same decisions and reaches the same
+// label.
 #include "aggregator/aggregation_options.h"
 #include "aggregator/candidates.h"
 #include "annotator/sequence_noise.h"
@@ -174,18 +175,6 @@ struct Refinement {
   bool complete = false;
 };
 
-// A refinement run is named by the mask it ran, not by the round and move that first tried it:
-// a search resumed by a maskfarm whose rules walk another path (another tie rule, another set of
-// moves) then finds the runs of every mask it meets again and can take no mask's score for
-// another's. maskfarm until 2026-12-20 named them "r<round>.<move>"; such runs match no
-// name here, so a refinement they began is searched again from its selected label.
-std::string Item(const TemporalMask& mask) {
-  const std::string bits(mask.bits.begin(), mask.bits.end());
-  char text[18];
-  std::snprintf(text, sizeof text, "m%016llx", static_cast<unsigned long long>(StableHash(bits)));
-  return text;
-}
-
 // What the recorded refinement runs say, and every mask scored so far: a move back to an earlier
 // label is not run again (same seeds, same score).
 struct RecordedMoves {
@@ -209,7 +198,7 @@ struct RecordedMoves {
   void Plan(const std::vector<TemporalMask>& moves, std::vector<PlannedRun>& runs) const {
     for (const TemporalMask& move : moves) {
       if (evaluated.count(move.bits)) continue;
-      AddRepetitions(context, RunKind::kRefinement, Item(move), std::make_shared<const TemporalMask>(move), runs);
+      AddRepetitions(context, RunKind::kRefinement, RefinementItem(move), std::make_shared<const TemporalMask>(move), runs);
     }
   }
   // The round's scores, or nothing while some of its runs are not recorded.
@@ -218,7 +207,7 @@ struct RecordedMoves {
     for (const TemporalMask& move : moves) {
       auto known = evaluated.find(move.bits);
       if (known == evaluated.end()) {
-        const std::string item = Item(move);
+        const std::string item = RefinementItem(move);
         if (!Done(item)) return std::nullopt;
         known = evaluated.emplace(move.bits, scores.at({RunKind::kRefinement, item})).first;
       }
@@ -228,19 +217,57 @@ struct RecordedMoves {
   }
 };
 
-// Never and always masking were run on the selection seeds too. When one of them beats the
-// searched label past the noise gate, it is the label: with a SLAM as noisy as ORB-SLAM2 (sigma_a
-// 0.012 on inversion-9191), the tie rule's steps may lose up to a gate against the best label
-// taken, and the search, which moves from the selected label, never compares with the baselines.
-void TakeBetterBaseline(const std::map<std::pair<RunKind, std::string>, double>& scores,
-                        const NoiseModel& noise, TemporalMask& label, double& score) {
+// The masks whose every class column is constant, other than never and always masking (the
+// sampling stage ran those): a class masked throughout and the others never, and the like. A
+// selection made from a few samples can miss what they give: on two-class-63 of
+// bench/learned_masks.sh (30 samples, two classes; 2026-12-20) no sample scored above 0.136 and
+// the search from the selected label reached 0.239, while the person masked throughout and the
+// car never scores 0.949 (the oracle 0.965). Every combination up to three classes; beyond, the
+// 2C masks that mask one class only or all classes but one.
+std::vector<TemporalMask> ClassConstantMasks(int frames, int classes) {
+  std::vector<uint32_t> combinations;
+  if (classes <= 3) {
+    for (uint32_t c = 1; c + 1 < (1u << classes); ++c) combinations.push_back(c);
+  } else {
+    const uint32_t all = (1u << classes) - 1;
+    for (int c = 0; c < classes; ++c) combinations.insert(combinations.end(), {1u << c, all & ~(1u << c)});
+  }
+  std::vector<TemporalMask> masks;
+  for (const uint32_t masked : combinations) {
+    TemporalMask mask(frames, classes);
+    for (int c = 0; c < classes; ++c) {
+      if (masked >> c & 1u) std::fill(mask.Column(c), mask.Column(c) + frames, uint8_t{1});
+    }
+    masks.push_back(std::move(mask));
+  }
+  return masks;
+}
+
+// Never and always masking, with their scores on the selection seeds, when the sampling stage
+// recorded them.
+std::vector<std::pair<TemporalMask, double>> Baselines(
+    const std::map<std::pair<RunKind, std::string>, double>& scores, const TemporalMask& shape) {
+  std::vector<std::pair<TemporalMask, double>> baselines;
   for (const auto& [item, fill] : {std::pair{kNoMaskItem, uint8_t{0}}, std::pair{kFullMaskItem, uint8_t{1}}}) {
     const auto baseline = scores.find({RunKind::kBaseline, item});
-    if (baseline == scores.end() || baseline->second <= score || !noise.Significant(score, baseline->second)) {
-      continue;
-    }
-    label = TemporalMask(label.frames, label.classes, fill);
-    score = baseline->second;
+    if (baseline != scores.end()) baselines.emplace_back(TemporalMask(shape.frames, shape.classes, fill), baseline->second);
+  }
+  return baselines;
+}
+
+// The best of the constant masks becomes the label when it beats the label past the noise gate on
+// the same seeds. At the start, so that the search moves from the best mask known; at the end,
+// because with a SLAM as noisy as ORB-SLAM2 (sigma_a 0.012 on inversion-9191) the tie rule's steps
+// may lose up to a gate against the best label taken.
+void TakeBetterConstant(const std::vector<std::pair<TemporalMask, double>>& constants,
+                        const NoiseModel& noise, TemporalMask& label, double& score) {
+  const std::pair<TemporalMask, double>* best = nullptr;
+  for (const auto& constant : constants) {
+    if (!best || constant.second > best->second) best = &constant;
+  }
+  if (best && best->second > score && noise.Significant(score, best->second)) {
+    label = best->first;
+    score = best->second;
   }
 }
 
@@ -254,12 +281,22 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
     return r;
   }
   RecordedMoves record{context, state.ItemScores(), state.RunKeys(), {}};
-  // Round 0: the selected label itself, on the same seeds as every move.
-  record.Plan({r.label}, r.runs);
-  const auto first = record.Scores({r.label});
-  if (!first) return r;
-  double score = first->front(), anchor = score;  // anchor: the best score of a label taken
+  // Round 0: the selected label and the class-constant masks (when the budget has room for them),
+  // on the same seeds as every move.
+  std::vector<TemporalMask> starts = {r.label};
+  for (TemporalMask& constant : ClassConstantMasks(r.label.frames, r.label.classes)) {
+    if (!(constant == r.label)) starts.push_back(std::move(constant));
+  }
+  if (static_cast<long>(starts.size()) * config.runs > config.RefineBudget()) starts.resize(1);
+  record.Plan(starts, r.runs);
+  const auto start_scores = record.Scores(starts);
+  if (!start_scores) return r;
+  std::vector<std::pair<TemporalMask, double>> constants = Baselines(record.scores, r.label);
+  for (size_t i = 1; i < starts.size(); ++i) constants.emplace_back(starts[i], (*start_scores)[i]);
+  double score = start_scores->front();
   const NoiseModel noise = SequenceNoise(config, state);
+  TakeBetterConstant(constants, noise, r.label, score);
+  double anchor = score;  // the best score of a label taken
   // Coarse to fine: the first steps are long enough for one move to gain more than the noise
   // gate; splits (which open runs) only at steps of at least a shortest run.
   const int shortest = std::max(1, std::min(config.k0, config.k1));
@@ -283,12 +320,24 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
       step /= 2;
     }
   }
-  TakeBetterBaseline(record.scores, noise, r.label, score);
+  TakeBetterConstant(constants, noise, r.label, score);
   r.complete = true;
   return r;
 }
 
 }  // namespace
+
+// A refinement run is named by the mask it ran, not by the round and move that first tried it:
+// a search resumed by a maskfarm whose rules walk another path (another tie rule, another set of
+// moves) then finds the runs of every mask it meets again and can take no mask's score for
+// another's. maskfarm until 2026-12-20 named them "r<round>.<move>"; such runs match no
+// name here, so a refinement they began is searched again from its selected label.
+std::string RefinementItem(const TemporalMask& mask) {
+  const std::string bits(mask.bits.begin(), mask.bits.end());
+  char text[18];
+  std::snprintf(text, sizeof text, "m%016llx", static_cast<unsigned long long>(StableHash(bits)));
+  return text;
+}
 
 Stage RefinementStage() {
   // Derives the label record as selected, with the refined mask, the selection's kept beside it.

@@ -1,12 +1,14 @@
 // The farm's stages and job loop on an in-memory database, with runs done in-process by a
 // scoring rule whose best mask is known: no worker processes, no SLAM, no timing.
 #include "annotator/annotation_job.h"
+#include "annotator/planned_run.h"
 #include "db/database.h"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -76,7 +78,8 @@ struct InProcessRuns {
   bool coupled = false;                  // the scoring rule's classes interact (KnownScore)
   bool indifferent_frames = false;       // ScoreWithIndifferentFrames instead of KnownScore
   bool label_lost = false;               // the label stage's runs of the label are lost
-  double full_mask_bonus = 0.0;          // added to the score of a mask that masks everything
+  std::optional<TemporalMask> bonus_mask;  // a mask whose score gets `bonus` on top
+  double bonus = 0.0;
   long done = 0;
   std::multiset<std::string> keys;  // every run done, to check none is done twice
 
@@ -98,8 +101,7 @@ struct InProcessRuns {
       if (label_lost && run.kind == RunKind::kBaseline && run.item == kLabelItem) r.status = RunStatus::kLost;
       if (r.status == RunStatus::kOk) {
         r.usm = indifferent_frames ? ScoreWithIndifferentFrames(run) : KnownScore(run, coupled);
-        const auto& bits = run.mask->bits;
-        if (std::all_of(bits.begin(), bits.end(), [](uint8_t b) { return b == 1; })) *r.usm += full_mask_bonus;
+        if (bonus_mask && *run.mask == *bonus_mask) *r.usm += bonus;
         r.score = *r.usm;
       }
       r.stderr_tail = r.status == RunStatus::kOk ? "" : "slam: cannot open the list\n";
@@ -498,16 +500,19 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   const std::set<std::string> from_selected = planned(fresh);
   fresh.label->mask = done.label->mask;
   const std::set<std::string> from_label = planned(fresh);
-  REQUIRE(from_selected.size() == 1);  // the first round scores the label it starts from
-  REQUIRE(from_label.size() == 1);
-  REQUIRE(from_selected != from_label);
+  // The first round scores the label it starts from and the two class-constant masks.
+  REQUIRE(from_selected.size() == 3);
+  REQUIRE(from_label.size() == 3);
+  const std::string label_item = RefinementItem(ParseMaskLine(done.label->mask));
+  REQUIRE(from_label.count(label_item) == 1);
+  REQUIRE(from_selected.count(label_item) == 0);
   // With the first search's runs recorded, a search from its result finds that label's own runs
   // (the first search scored it as a move) and goes on past its first round.
   SequenceState resumed = done;
   resumed.label->mask = done.label->mask;
   const std::set<Database::RunKey> recorded = done.RunKeys();
   for (int r = 0; r < config.runs; ++r) {
-    REQUIRE(recorded.count({RunKind::kRefinement, *from_label.begin(), r}) == 1);
+    REQUIRE(recorded.count({RunKind::kRefinement, label_item, r}) == 1);
   }
   REQUIRE(refine.plan({p, config}, resumed).size() > static_cast<size_t>(config.runs));
 }
@@ -519,7 +524,8 @@ TEST_CASE("stages: refinement ends on never or always masking when it beats the 
   const FarmConfig config = RefinedConfig(240);
   for (const double bonus : {0.0, 1.0}) {
     InProcessRuns runs;
-    runs.full_mask_bonus = bonus;
+    runs.bonus_mask = TemporalMask(kFrames, 2, 1);
+    runs.bonus = bonus;
     const SequenceState state = Annotated(p, config, runs);
     const auto scores = state.ItemScores();
     const double always = scores.at({RunKind::kBaseline, kFullMaskItem});
@@ -531,6 +537,36 @@ TEST_CASE("stages: refinement ends on never or always masking when it beats the 
       REQUIRE(label == TemporalMask(kFrames, 2, 1));
       REQUIRE(state.label->selected_mask != state.label->mask);
       REQUIRE(scores.at({RunKind::kBaseline, kLabelItem}) == always);
+    }
+  }
+}
+
+TEST_CASE("stages: refinement starts from a class masked throughout when that beats the selected label past the noise gate", "[stages]") {
+  // Class 1 masked on every frame and class 0 on none is best by far. The selection finds class
+  // 0's frames [30, 50), and from there it takes two moves, the first of which costs 0.5 (class
+  // 0's run removed), so only a search that scores the class-constant masks can get there.
+  const PreparedSequence p = MemorySequence(2);
+  const FarmConfig config = RefinedConfig(240);
+  TemporalMask class_one_only(kFrames, 2);
+  std::fill(class_one_only.Column(1), class_one_only.Column(1) + kFrames, uint8_t{1});
+  for (const double bonus : {0.0, 1.0}) {
+    InProcessRuns runs;
+    runs.bonus_mask = class_one_only;
+    runs.bonus = bonus;
+    const SequenceState state = Annotated(p, config, runs);
+    INFO("bonus " << bonus << ": selected " << state.label->selected_mask << ", label " << state.label->mask);
+    const TemporalMask label = ParseMaskLine(state.label->mask);
+    // Both class-constant masks of two classes were scored on the selection seeds, either way.
+    TemporalMask class_zero_only(kFrames, 2);
+    std::fill(class_zero_only.Column(0), class_zero_only.Column(0) + kFrames, uint8_t{1});
+    for (const TemporalMask& constant : {class_zero_only, class_one_only}) {
+      REQUIRE(runs.keys.count("refine/" + RefinementItem(constant) + "/0") == 1);
+    }
+    if (bonus == 0.0) {
+      for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0));
+    } else {
+      REQUIRE(label == class_one_only);
+      REQUIRE(ParseMaskLine(state.label->selected_mask).At(40, 0) == 1);
     }
   }
 }
