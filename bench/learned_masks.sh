@@ -10,7 +10,8 @@
 # with `maskfarm slam --mask` on SLAM seeds 1001-1005, which no annotation used, against never
 # mask, always mask, the farm's own label for that scene (annotated as the training scenes are;
 # the network never sees it) and the oracle; then each of the three networks alone, in a second
-# table.
+# table (bench/learned_masks_unseen.sh, which judges the same networks on other seeds after the
+# fact: bench/learned_masks_unseen.sh OUT_DIR OUT2_DIR JOBS 74 75).
 #   bench/learned_masks.sh OUT_DIR [JOBS]
 # Writes OUT_DIR/model.pt (+ model.loss.png; the other two networks in model.seed1.pt and
 # model.seed2.pt), OUT_DIR/table.md and OUT_DIR/scores.json; prints the table and the time of
@@ -22,7 +23,7 @@ mf="$here/build/maskfarm"
 py=${MASKFARM_PYTHON:-/usr/bin/python3}
 scenarios="inversion static-dominant late-mover late-mover-near two-class"
 test_seeds="71 72 73"
-mkdir -p "$out/train" "$out/test" "$out/masks"
+mkdir -p "$out/train"
 step() { echo "learned_masks: $1 took $(($(date +%s) - $2)) s" >&2; }
 
 start=$(date +%s)
@@ -31,12 +32,8 @@ for scenario in $scenarios; do
     [ -f "$out/train/$scenario-$seed/synth.json" ] ||
       "$mf" synth --out "$out/train/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
   done
-  for seed in $test_seeds; do
-    [ -f "$out/test/$scenario-$seed/synth.json" ] ||
-      "$mf" synth --out "$out/test/$scenario-$seed" --scenario "$scenario" --seed "$seed" --force >/dev/null 2>&1
-  done
 done
-step "rendering 35 scenes" "$start"
+step "rendering 20 training scenes" "$start"
 
 # The demo's settings, scaled down a little more: labels to learn from, in minutes.
 cat > "$out/farm.json" <<'JSON'
@@ -44,13 +41,11 @@ cat > "$out/farm.json" <<'JSON'
 JSON
 start=$(date +%s)
 "$mf" annotate "$out/train" --db "$out/train.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
-"$mf" annotate "$out/test" --db "$out/test.sqlite" --config "$out/farm.json" --jobs "$jobs" --quiet
-step "annotating 20 training and 15 test scenes" "$start"
+step "annotating 20 training scenes" "$start"
 
 start=$(date +%s)
-rm -rf "$out/export" "$out/test-export"
+rm -rf "$out/export"
 "$mf" export --db "$out/train.sqlite" --out "$out/export" 2>/dev/null
-"$mf" export --db "$out/test.sqlite" --out "$out/test-export" 2>/dev/null
 # The paper's 40-60 epochs with early stopping, within a budget of 15 minutes on 2 cores. The
 # per-class stats alone (--no-images): with the frame encoder the network learnt the 16 training
 # scenes and not the next (docs/training.md, 2026-12-20). Three networks from seeds 0-2, trained
@@ -59,32 +54,7 @@ rm -rf "$out/export" "$out/test-export"
 "$py" "$here/training/train.py" "$out/export" --out "$out/model.pt" --seeds 0,1,2 \
   --validation late-mover-62,static-dominant-62,inversion-64,late-mover-near-64 \
   --epochs 60 --patience 8 --batch 128 --max-seconds 900 --no-images
-models=("$out/model.pt" "$out/model.seed1.pt" "$out/model.seed2.pt")
 step "training" "$start"
 
-start=$(date +%s)
-args=()
-for seed in $test_seeds; do
-  for scenario in $scenarios; do
-    scene="$scenario-$seed" dir="$out/test/$scenario-$seed"
-    "$py" "$here/training/predict.py" "${models[0]}" "$dir" "$out/masks/$scene.predicted.txt" --maskfarm "$mf" \
-      --also "${models[1]}" --also "${models[2]}" --members
-    "$py" "$here/training/label_files.py" export "$out/test-export" "$scene" "$out/masks/$scene.label.txt"
-    "$py" "$here/training/label_files.py" oracle "$dir" "$out/masks/$scene.oracle.txt"
-    "$py" "$here/training/label_files.py" constant "$dir" 0 "$out/masks/$scene.never.txt"
-    "$py" "$here/training/label_files.py" constant "$dir" 1 "$out/masks/$scene.always.txt"
-    args+=(--scene "$scene=$dir")
-    for what in never always label predicted oracle; do
-      name=$what
-      [ "$what" = label ] && name="farm label"
-      args+=(--mask "$scene:$name=$out/masks/$scene.$what.txt")
-    done
-    # Each network alone, after the table: what the median changes.
-    for member in 0 1 2; do
-      args+=(--mask "$scene:seed $member alone=$out/masks/$scene.predicted.member$member.txt")
-    done
-  done
-done
-"$py" "$here/training/score_masks.py" --maskfarm "$mf" --seeds 1001,1002,1003,1004,1005 --cache-dir "$out/masks" \
-  --json "$out/scores.json" "${args[@]}" | tee "$out/table.md"
-step "predicting and scoring 15 unseen scenes" "$start"
+# The scenes no training or validation scene used, judged by bench/learned_masks_unseen.sh.
+"$here/bench/learned_masks_unseen.sh" "$out" "$out" "$jobs" $test_seeds
