@@ -517,9 +517,11 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   REQUIRE(refine.plan({p, config}, resumed).size() > static_cast<size_t>(config.runs));
 }
 
-TEST_CASE("stages: refinement ends on never or always masking when it beats the searched label past the noise gate", "[stages]") {
+TEST_CASE("stages: refinement takes never or always masking when it beats the selected label past the noise gate", "[stages]") {
   // Masking everything is best by far, and no move from the selected label leads there: each
-  // step towards it (masking class 1, or class 0 outside [30, 50)) costs a little.
+  // step towards it (masking class 1, or class 0 outside [30, 50)) costs a little. The search
+  // starts from it (docs/method.md, step 1). The same comparison at the end (step 5) is for the
+  // drift of the tie steps, which this scoring rule does not make.
   const PreparedSequence p = MemorySequence(2);
   const FarmConfig config = RefinedConfig(240);
   for (const double bonus : {0.0, 1.0}) {
