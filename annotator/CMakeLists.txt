@@ -6,6 +6,7 @@ maskfarm_library(maskfarm_annotator
   run_scoring.cc
   file_digests.cc
   prepared_sequence.cc
+  planned_run.cc
   sequence_state.cc
   sequence_noise.cc
   stage.cc

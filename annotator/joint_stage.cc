@@ -58,7 +58,9 @@ JointDecision Decide(const StageContext& context, const SequenceState& state) {
       if (c.class_index != cls) continue;
       TemporalMask mask = d.label;
       SetColumnFromText(mask, cls, c.column);
-      const std::string item = CandidateItem(c.class_index, c.index);
+      // Named by the mask too: it holds the winners decided before, and a maskfarm whose rules
+      // decide them otherwise must not read this candidate's runs as its own.
+      const std::string item = CandidateItem(c.class_index, c.index) + "." + MaskItem(mask);
       AddRepetitions(context, RunKind::kCandidate, item,
                      std::make_shared<const TemporalMask>(std::move(mask)), d.runs);
       const auto score = scores.find({RunKind::kCandidate, item});

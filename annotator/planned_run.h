@@ -22,8 +22,11 @@ inline std::string CandidateItem(int cls, int index) {
   return "c" + std::to_string(cls) + "." + std::to_string(index);
 }
 
-// The item of a refinement run: "m" and 16 hex digits of a hash of its mask (refine_stage.cc).
-std::string RefinementItem(const TemporalMask& mask);
+// "m" and 16 hex digits of a hash of `mask`: the item of a run named by the mask it ran (a
+// refinement move; in the joint stage, after the candidate's own name), so that a job resumed by a
+// maskfarm whose rules walk another path finds each mask's runs wherever it meets that mask and can
+// take no mask's score for another's.
+std::string MaskItem(const TemporalMask& mask);
 
 struct PlannedRun {
   RunKind kind = RunKind::kSample;

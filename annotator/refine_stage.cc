@@ -14,10 +14,8 @@
 #include "aggregator/candidates.h"
 #include "annotator/sequence_noise.h"
 #include "annotator/stage.h"
-#include "sampler/random.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 #include <optional>
 #include <set>
@@ -176,7 +174,10 @@ struct Refinement {
 };
 
 // What the recorded refinement runs say, and every mask scored so far: a move back to an earlier
-// label is not run again (same seeds, same score).
+// label is not run again (same seeds, same score). A refinement run is named by its mask
+// (MaskItem), not by the round and move that first tried it; maskfarm until 2026-12-20 named them
+// "r<round>.<move>", which match no name here, so a refinement they began is searched again from
+// its selected label.
 struct RecordedMoves {
   const StageContext& context;
   std::map<std::pair<RunKind, std::string>, double> scores;
@@ -198,7 +199,7 @@ struct RecordedMoves {
   void Plan(const std::vector<TemporalMask>& moves, std::vector<PlannedRun>& runs) const {
     for (const TemporalMask& move : moves) {
       if (evaluated.count(move.bits)) continue;
-      AddRepetitions(context, RunKind::kRefinement, RefinementItem(move), std::make_shared<const TemporalMask>(move), runs);
+      AddRepetitions(context, RunKind::kRefinement, MaskItem(move), std::make_shared<const TemporalMask>(move), runs);
     }
   }
   // The round's scores, or nothing while some of its runs are not recorded.
@@ -207,7 +208,7 @@ struct RecordedMoves {
     for (const TemporalMask& move : moves) {
       auto known = evaluated.find(move.bits);
       if (known == evaluated.end()) {
-        const std::string item = RefinementItem(move);
+        const std::string item = MaskItem(move);
         if (!Done(item)) return std::nullopt;
         known = evaluated.emplace(move.bits, scores.at({RunKind::kRefinement, item})).first;
       }
@@ -326,18 +327,6 @@ Refinement Replay(const StageContext& context, const SequenceState& state) {
 }
 
 }  // namespace
-
-// A refinement run is named by the mask it ran, not by the round and move that first tried it:
-// a search resumed by a maskfarm whose rules walk another path (another tie rule, another set of
-// moves) then finds the runs of every mask it meets again and can take no mask's score for
-// another's. maskfarm until 2026-12-20 named them "r<round>.<move>"; such runs match no
-// name here, so a refinement they began is searched again from its selected label.
-std::string RefinementItem(const TemporalMask& mask) {
-  const std::string bits(mask.bits.begin(), mask.bits.end());
-  char text[18];
-  std::snprintf(text, sizeof text, "m%016llx", static_cast<unsigned long long>(StableHash(bits)));
-  return text;
-}
 
 Stage RefinementStage() {
   // Derives the label record as selected, with the refined mask, the selection's kept beside it.

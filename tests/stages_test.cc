@@ -421,6 +421,55 @@ TEST_CASE("stages: classes decided jointly find a mask the paper's per-class sel
   REQUIRE(joint_runs.done == paper_runs.done);
 }
 
+TEST_CASE("stages: a joint candidate run is named by its mask, so a decision on another path takes no mask's score for another's", "[stages]") {
+  // The second class's candidates run with the first class's winner applied. A maskfarm whose
+  // rules pick another winner there (here: other scores for the first class's candidates) must
+  // plan the second class's candidates again, with that winner, not read the recorded ones.
+  const PreparedSequence p = MemorySequence(2);
+  FarmConfig config = SmallConfig();
+  config.method = "joint";
+  InProcessRuns runs;
+  runs.coupled = true;
+  const SequenceState done = Annotated(p, config, runs);
+  const StageList stages = AnnotationStages(config);
+  const Stage& joint = *std::find_if(stages.begin(), stages.end(), [](const Stage& s) { return s.name == "candidates"; });
+
+  std::map<std::string, std::vector<uint8_t>> mask_of;  // item -> mask, over both plans
+  auto planned = [&](const SequenceState& state) {
+    std::vector<PlannedRun> plan = joint.plan({p, config}, state);
+    for (const PlannedRun& run : plan) {
+      const auto known = mask_of.emplace(run.item, run.mask->bits).first;
+      INFO("item " << run.item);
+      REQUIRE(known->second == run.mask->bits);  // one name, one mask
+    }
+    return plan;
+  };
+  planned(done);
+  // Class 0 is decided first (KnownScore's stronger evidence). Another of its candidates wins.
+  const auto& candidates = done.candidates;
+  const auto won = std::find_if(candidates.begin(), candidates.end(), [&](const CandidateRecord& c) {
+    return c.class_index == 0 && c.index == done.label->chosen_candidates[0];
+  });
+  REQUIRE(won != candidates.end());
+  const auto other = std::find_if(candidates.begin(), candidates.end(), [&](const CandidateRecord& c) {
+    return c.class_index == 0 && c.column != won->column;
+  });
+  REQUIRE(other != candidates.end());
+  SequenceState changed = done;
+  const std::string other_prefix = CandidateItem(0, other->index) + ".";
+  for (RunRecord& r : changed.runs) {
+    if (r.kind == RunKind::kCandidate && r.item.rfind("c0.", 0) == 0) r.score = r.item.rfind(other_prefix, 0) == 0 ? 2.0 : 0.0;
+  }
+  const std::set<Database::RunKey> recorded = done.RunKeys();
+  long fresh = 0;
+  for (const PlannedRun& run : planned(changed)) {
+    if (run.item.rfind("c1.", 0) != 0) continue;
+    for (int f = 0; f < kFrames; ++f) REQUIRE(run.mask->At(f, 0) == (other->column[static_cast<size_t>(f)] == '1'));
+    fresh += recorded.count(run.Key()) == 0;
+  }
+  REQUIRE(fresh > 0);  // the second class's candidates, with the new winner, are to be run
+}
+
 TEST_CASE("stages: refinement stays inside E(l, k0, k1), within its budget, and reaches the known optimum", "[stages]") {
   const PreparedSequence p = MemorySequence(2);
   FarmConfig config = SmallConfig();
@@ -503,7 +552,7 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   // The first round scores the label it starts from and the two class-constant masks.
   REQUIRE(from_selected.size() == 3);
   REQUIRE(from_label.size() == 3);
-  const std::string label_item = RefinementItem(ParseMaskLine(done.label->mask));
+  const std::string label_item = MaskItem(ParseMaskLine(done.label->mask));
   REQUIRE(from_label.count(label_item) == 1);
   REQUIRE(from_selected.count(label_item) == 0);
   // With the first search's runs recorded, a search from its result finds that label's own runs
@@ -562,7 +611,7 @@ TEST_CASE("stages: refinement starts from a class masked throughout when that be
     TemporalMask class_zero_only(kFrames, 2);
     std::fill(class_zero_only.Column(0), class_zero_only.Column(0) + kFrames, uint8_t{1});
     for (const TemporalMask& constant : {class_zero_only, class_one_only}) {
-      REQUIRE(runs.keys.count("refine/" + RefinementItem(constant) + "/0") == 1);
+      REQUIRE(runs.keys.count("refine/" + MaskItem(constant) + "/0") == 1);
     }
     if (bonus == 0.0) {
       for (int f = 0; f < kFrames; ++f) REQUIRE(label.At(f, 0) == (f >= 30 && f < 50 ? 1 : 0));
