@@ -132,6 +132,33 @@ SequenceState Annotated(const PreparedSequence& p, const FarmConfig& config, InP
   return LoadState(db, "unit");
 }
 
+// The stage of `stages` called `name` (it must be there).
+const Stage& StageNamed(const StageList& stages, const std::string& name) {
+  const auto stage = std::find_if(stages.begin(), stages.end(), [&](const Stage& s) { return s.name == name; });
+  REQUIRE(stage != stages.end());
+  return *stage;
+}
+
+// Every item's mask over the plans it is shown: an item that comes back with another mask fails,
+// as it would if a resumed job read one mask's runs as another's.
+struct OneMaskPerItem {
+  std::map<std::string, std::vector<uint8_t>> mask_of;
+  void Check(const std::vector<PlannedRun>& plan) {
+    for (const PlannedRun& run : plan) {
+      const auto known = mask_of.emplace(run.item, run.mask->bits).first;
+      INFO("item " << run.item);
+      REQUIRE(known->second == run.mask->bits);
+    }
+  }
+};
+
+// kFrames x 2 classes, class `cls` masked on every frame and the other on none.
+TemporalMask OneClassMasked(int cls) {
+  TemporalMask mask(kFrames, 2);
+  std::fill(mask.Column(cls), mask.Column(cls) + kFrames, uint8_t{1});
+  return mask;
+}
+
 // Everything a job records, without run times.
 std::string Recorded(const Database& db) {
   std::string out;
@@ -432,16 +459,12 @@ TEST_CASE("stages: a joint candidate run is named by its mask, so a decision on 
   runs.coupled = true;
   const SequenceState done = Annotated(p, config, runs);
   const StageList stages = AnnotationStages(config);
-  const Stage& joint = *std::find_if(stages.begin(), stages.end(), [](const Stage& s) { return s.name == "candidates"; });
+  const Stage& joint = StageNamed(stages, "candidates");
 
-  std::map<std::string, std::vector<uint8_t>> mask_of;  // item -> mask, over both plans
+  OneMaskPerItem items;  // over both plans
   auto planned = [&](const SequenceState& state) {
-    std::vector<PlannedRun> plan = joint.plan({p, config}, state);
-    for (const PlannedRun& run : plan) {
-      const auto known = mask_of.emplace(run.item, run.mask->bits).first;
-      INFO("item " << run.item);
-      REQUIRE(known->second == run.mask->bits);  // one name, one mask
-    }
+    const std::vector<PlannedRun> plan = joint.plan({p, config}, state);
+    items.Check(plan);
     return plan;
   };
   planned(done);
@@ -527,16 +550,15 @@ TEST_CASE("stages: a refinement run is named by its mask, so a search on another
   const SequenceState done = Annotated(p, config, runs);
   const StageList stages = AnnotationStages(config);
   REQUIRE(done.label->mask != done.label->selected_mask);
-  const Stage& refine = *std::find_if(stages.begin(), stages.end(), [](const Stage& s) { return s.name == "refine"; });
+  const Stage& refine = StageNamed(stages, "refine");
 
-  std::map<std::string, std::vector<uint8_t>> mask_of;  // item -> mask, over every plan below
+  OneMaskPerItem checked;  // over every plan below
   auto planned = [&](const SequenceState& state) {
     std::set<std::string> items;
-    for (const PlannedRun& run : refine.plan({p, config}, state)) {
+    const std::vector<PlannedRun> plan = refine.plan({p, config}, state);
+    checked.Check(plan);
+    for (const PlannedRun& run : plan) {
       REQUIRE(run.kind == RunKind::kRefinement);
-      const auto known = mask_of.emplace(run.item, run.mask->bits).first;
-      INFO("item " << run.item);
-      REQUIRE(known->second == run.mask->bits);  // one name, one mask
       items.insert(run.item);
     }
     return items;
@@ -598,8 +620,7 @@ TEST_CASE("stages: refinement starts from a class masked throughout when that be
   // 0's run removed), so only a search that scores the class-constant masks can get there.
   const PreparedSequence p = MemorySequence(2);
   const FarmConfig config = RefinedConfig(240);
-  TemporalMask class_one_only(kFrames, 2);
-  std::fill(class_one_only.Column(1), class_one_only.Column(1) + kFrames, uint8_t{1});
+  const TemporalMask class_zero_only = OneClassMasked(0), class_one_only = OneClassMasked(1);
   for (const double bonus : {0.0, 1.0}) {
     InProcessRuns runs;
     runs.bonus_mask = class_one_only;
@@ -608,8 +629,6 @@ TEST_CASE("stages: refinement starts from a class masked throughout when that be
     INFO("bonus " << bonus << ": selected " << state.label->selected_mask << ", label " << state.label->mask);
     const TemporalMask label = ParseMaskLine(state.label->mask);
     // Both class-constant masks of two classes were scored on the selection seeds, either way.
-    TemporalMask class_zero_only(kFrames, 2);
-    std::fill(class_zero_only.Column(0), class_zero_only.Column(0) + kFrames, uint8_t{1});
     for (const TemporalMask& constant : {class_zero_only, class_one_only}) {
       REQUIRE(runs.keys.count("refine/" + MaskItem(constant) + "/0") == 1);
     }
