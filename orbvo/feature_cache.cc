@@ -25,7 +25,7 @@ namespace maskfarm {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '1'};
+constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '2'};
 
 struct Header {
   char magic[8];
@@ -40,7 +40,7 @@ size_t Align(size_t n) { return (n + 7) & ~size_t{7}; }
 
 // Serialised size of a frame block: count, then arrays, each 8-byte aligned.
 size_t BlockSize(size_t n) {
-  return Align(sizeof(uint32_t)) + 4 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n);
+  return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n);
 }
 
 void WriteBlock(const FramePool& pool, uint8_t* out) {
@@ -58,6 +58,7 @@ void WriteBlock(const FramePool& pool, uint8_t* out) {
   put(pool.classes.data(), 4 * n);
   put(pool.cell.data(), 2 * n);
   put(pool.octave.data(), n);
+  put(pool.angle.data(), 4 * n);
   put(pool.descriptors.data, 32 * static_cast<size_t>(n));
 }
 
@@ -77,6 +78,7 @@ FrameFeatures ReadBlock(const uint8_t* block) {
   f.classes = reinterpret_cast<const uint32_t*>(take(4 * n));
   f.cell = reinterpret_cast<const uint16_t*>(take(2 * n));
   f.octave = take(n);
+  f.angle = reinterpret_cast<const float*>(take(4 * n));
   f.descriptors = take(32 * n);
   return f;
 }

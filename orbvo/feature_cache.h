@@ -43,6 +43,7 @@ struct FrameFeatures {
   const uint32_t* classes = nullptr;  // bit c: covered by class c's (dilated) mask
   const uint16_t* cell = nullptr;     // grid cell index
   const uint8_t* octave = nullptr;
+  const float* angle = nullptr;  // ORB orientation, degrees in [0, 360) (ORB-SLAM2's KeyPoint::angle)
   const uint8_t* descriptors = nullptr;  // count x 32 bytes
 
   const uint8_t* Descriptor(uint32_t i) const { return descriptors + 32 * static_cast<size_t>(i); }

@@ -131,6 +131,7 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
     pool.y.push_back(points[i].y);
     pool.cell.push_back(static_cast<uint16_t>(keypoints[i].class_id));
     pool.octave.push_back(static_cast<uint8_t>(keypoints[i].octave));
+    pool.angle.push_back(keypoints[i].angle);
   }
   return pool;
 }

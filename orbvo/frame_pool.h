@@ -18,7 +18,7 @@ namespace maskfarm {
 
 // One frame's pool while it is being built.
 struct FramePool {
-  std::vector<float> x, y, depth;
+  std::vector<float> x, y, depth, angle;
   std::vector<uint32_t> classes;
   std::vector<uint16_t> cell;
   std::vector<uint8_t> octave;

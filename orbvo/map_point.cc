@@ -15,6 +15,7 @@ MapPoint NewMapPoint(const Keyframe& maker, const FrameFeatures& features, uint3
   p.position = world;
   std::memcpy(p.descriptor.data(), features.Descriptor(i), 32);
   p.octave = features.octave[i];
+  p.SetAngle(features.angle[i]);
   return p;
 }
 

@@ -79,7 +79,9 @@ void Tracking::Track() {
     last_tracked_ = frame_.id;
     MarkTracked(frame_.id, pose_);
     for (size_t k = 0; k < matches_.size(); ++k) {
-      if (estimate.inlier[k]) matches_[k].point->tracked_frame = frame_.id;
+      if (!estimate.inlier[k]) continue;
+      matches_[k].point->tracked_frame = frame_.id;
+      matches_[k].point->SetAngle(frame_.features->angle[matches_[k].feature]);
     }
     if (local_mapping_.NeedNewKeyFrame(frame_, pose_, estimate, matches_)) {
       local_mapping_.InsertKeyFrame(frame_, pose_, estimate, matches_);
