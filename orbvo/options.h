@@ -43,6 +43,12 @@ struct OrbvoOptions {
   // its own refinement stops at updates under this (metres and radians: a millimetre, a quarter
   // pixel at 2 m).
   double first_stage_tolerance = 1e-3;
+  // ORB-SLAM2's rotation-consistency check (ORBmatcher's checkOrientation) in the first stage's
+  // searches and relocalisation: only the matches whose rotation between the point's last view and
+  // the feature falls in the three fullest 30-degree bins are kept. Off: on our ORB-SLAM2
+  // references it moved which sequences agree, not how many (validation median rho 0.826 -> 0.793;
+  // docs/orbvo.md, "The rotation check").
+  bool orientation_check = false;
   // The local-map search: window in pixels at level 0, Hamming bound (of 256 bits; ORB-SLAM2's
   // TH_HIGH) and best / second-best ratio (ORB-SLAM2's 0.8), the ratio applied only against a
   // runner-up on the same pyramid level, as ORB-SLAM2's (false: against any runner-up).

@@ -2,6 +2,8 @@
 
 #include "orbvo/options.h"
 
+#include <array>
+#include <cmath>
 #include <optional>
 
 namespace maskfarm {
@@ -23,6 +25,46 @@ void FeatureClaims::Collect(const std::vector<uint32_t>& selected, std::vector<M
   for (uint32_t i : selected) {
     if (best_point_[i]) matches.push_back({best_point_[i], i, best_newest_[i] != 0});
   }
+}
+
+void KeepConsistentRotations(const FrameFeatures& features, std::vector<Match>& matches, size_t from) {
+  // ORB-SLAM2 declares 30 bins (HISTO_LENGTH) but divides by 30 degrees, so a rotation falls in
+  // bins 0..12, and the two ends (under 15 and over 345 degrees) are not joined.
+  constexpr int kBins = 30;
+  constexpr float kBinDegrees = 30.0f;
+  std::vector<int> bin(matches.size() - from);
+  std::array<int, kBins> count{};
+  for (size_t k = from; k < matches.size(); ++k) {
+    float rotation = matches[k].point->AngleDegrees() - features.angle[matches[k].feature];
+    if (rotation < 0) rotation += 360.0f;
+    int b = static_cast<int>(std::round(rotation / kBinDegrees));
+    if (b >= kBins) b = 0;
+    bin[k - from] = b;
+    ++count[static_cast<size_t>(b)];
+  }
+  // The three fullest bins, the first of equals first (ORB-SLAM2's ComputeThreeMaxima).
+  std::array<int, 3> top = {-1, -1, -1};
+  const auto size = [&](int b) { return b < 0 ? 0 : count[static_cast<size_t>(b)]; };
+  for (int b = 0; b < kBins; ++b) {
+    if (size(b) > size(top[0])) {
+      top = {b, top[0], top[1]};
+    } else if (size(b) > size(top[1])) {
+      top = {top[0], b, top[1]};
+    } else if (size(b) > size(top[2])) {
+      top[2] = b;
+    }
+  }
+  if (size(top[1]) < 0.1f * static_cast<float>(size(top[0]))) {
+    top[1] = top[2] = -1;
+  } else if (size(top[2]) < 0.1f * static_cast<float>(size(top[0]))) {
+    top[2] = -1;
+  }
+  size_t kept = from;
+  for (size_t k = from; k < matches.size(); ++k) {
+    const int b = bin[k - from];
+    if (b == top[0] || b == top[1] || b == top[2]) matches[kept++] = matches[k];
+  }
+  matches.resize(kept);
 }
 
 void OrbMatcher::SearchLocalPoints(const Frame& frame, LocalMap& map, const Eigen::Isometry3d& guess,
@@ -59,7 +101,9 @@ void OrbMatcher::SearchByProjection(const Frame& frame, const std::vector<MapPoi
                                               [](uint32_t) { return false; });
     if (match.best <= kOrbThHigh) claims_.Claim(match, *point, false);
   }
+  const size_t from = matches.size();
   claims_.Collect(frame.selected, matches);
+  if (options_.orientation_check) KeepConsistentRotations(*frame.features, matches, from);
 }
 
 void OrbMatcher::SearchByDescriptor(const Frame& frame, LocalMap& map, int seen_since, double ratio,
@@ -76,7 +120,9 @@ void OrbMatcher::SearchByDescriptor(const Frame& frame, LocalMap& map, int seen_
       if (match.Accept(kOrbThLow, ratio)) claims_.Claim(match, point, &keyframe == newest);
     }
   }
+  const size_t from = matches.size();
   claims_.Collect(frame.selected, matches);
+  if (options_.orientation_check) KeepConsistentRotations(*frame.features, matches, from);
 }
 
 std::vector<ViewMatch> OrbMatcher::SearchByDescriptor(const Frame& frame, const std::vector<KeyframeFeature>& view,

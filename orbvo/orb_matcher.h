@@ -3,8 +3,8 @@
 // projection searches of tracking, the descriptor searches that stand in for bag-of-words
 // matching, and the two-view matching of monocular initialisation and triangulation. Each search
 // lets a feature keep only the point that matched it best (ORB-SLAM2's check of a feature's
-// existing match). Departs: no rotation-consistency histogram (checkOrientation), and no
-// vocabulary: a search by descriptor compares with every selected feature.
+// existing match). Departs: the rotation-consistency histogram (checkOrientation) is an option, and
+// there is no vocabulary: a search by descriptor compares with every selected feature.
 
 #include "orbvo/camera.h"
 #include "orbvo/frame.h"
@@ -78,6 +78,11 @@ BestTwoMatches SearchInArea(const Frame& frame, const Eigen::Vector2d& uv, doubl
   offer();
   return match;
 }
+
+// ORB-SLAM2's checkOrientation over matches[from..]: the rotation from each point's last view to
+// its feature, binned as ORB-SLAM2 bins it (round(degrees / 30)), and only the matches in the three
+// fullest bins kept, the second and third when they hold a tenth of the first's (ComputeThreeMaxima).
+void KeepConsistentRotations(const FrameFeatures& features, std::vector<Match>& matches, size_t from);
 
 // A pair (index into a view, pool index of the frame's feature).
 using ViewMatch = std::pair<size_t, uint32_t>;

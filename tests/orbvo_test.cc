@@ -1,5 +1,6 @@
 #include "dataset/sequence_reader.h"
 #include "orbvo/feature_selection.h"
+#include "orbvo/orb_matcher.h"
 #include "orbvo/orbvo.h"
 #include "orbvo/shared_prefixes.h"
 #include "annotator/run_scoring.h"
@@ -8,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 using namespace maskfarm;
@@ -28,8 +30,8 @@ struct Fixture {
     groundtruth = ReadGroundTruth(sequence);
   }
 
-  RunScore Score(const TemporalMask& mask, uint64_t seed = 1) const {
-    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, OrbvoOptions{});
+  RunScore Score(const TemporalMask& mask, uint64_t seed = 1, const OrbvoOptions& options = {}) const {
+    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options);
     ScoringOptions scoring;
     scoring.alignment = cache.Mode() == SensorMode::kMono ? AlignmentKind::kSim3 : AlignmentKind::kSe3;
     return ScoreRun(sequence, groundtruth, run, scoring);
@@ -221,6 +223,60 @@ TEST_CASE("feature selection spreads the budget and never takes a masked feature
     REQUIRE(selected.size() == std::min<size_t>(1000, unmasked));
     REQUIRE(on_object > 300);  // the object dominates the unmasked selection
   }
+}
+
+TEST_CASE("ORB-SLAM2's rotation check keeps the matches of the three fullest 30-degree bins", "[orbvo]") {
+  // Rotation = the point's angle minus its feature's: 40 matches near 3 degrees (bin 0), 10 near
+  // -2 (358, ORB-SLAM2's bin 12), 3 near 90 (bin 3, under a tenth of bin 0's 40).
+  std::vector<float> feature_angle;
+  std::vector<MapPoint> points;
+  const auto add = [&](int n, float point_angle, float angle) {
+    for (int k = 0; k < n; ++k) {
+      points.emplace_back();
+      points.back().SetAngle(point_angle);
+      feature_angle.push_back(angle);
+    }
+  };
+  add(40, 13.0f, 10.0f);
+  add(10, 1.0f, 3.0f);
+  add(3, 100.0f, 10.0f);
+  FrameFeatures frame;
+  frame.count = static_cast<uint32_t>(feature_angle.size());
+  frame.angle = feature_angle.data();
+  std::vector<Match> matches;
+  Match before{nullptr, 0, false};  // matches before `from` are another search's: left alone
+  matches.push_back(before);
+  for (uint32_t i = 0; i < frame.count; ++i) matches.push_back({&points[i], i, false});
+  KeepConsistentRotations(frame, matches, 1);
+  REQUIRE(matches.size() == 1 + 50);
+  REQUIRE(matches[0].point == nullptr);
+  for (size_t k = 1; k < matches.size(); ++k) REQUIRE(matches[k].feature < 50);
+  // With 50 near 90 degrees the third bin holds more than a tenth of the first: all kept.
+  add(47, 100.0f, 10.0f);
+  frame.count = static_cast<uint32_t>(feature_angle.size());
+  frame.angle = feature_angle.data();
+  matches.clear();
+  for (uint32_t i = 0; i < frame.count; ++i) matches.push_back({&points[i], i, false});
+  KeepConsistentRotations(frame, matches, 0);
+  REQUIRE(matches.size() == frame.count);
+}
+
+TEST_CASE("the cache keeps each feature's ORB orientation, and orbvo tracks with the rotation check on", "[orbvo]") {
+  const Fixture f("static", "rgbd");
+  const FrameFeatures& pool = f.cache.Frame(0);
+  std::set<int> degrees;
+  for (uint32_t i = 0; i < pool.count; ++i) {
+    REQUIRE(pool.angle[i] >= 0.0f);
+    REQUIRE(pool.angle[i] < 360.0f);
+    degrees.insert(static_cast<int>(pool.angle[i]));
+  }
+  REQUIRE(degrees.size() > 180);  // orientations of real corners, not a constant
+  OrbvoOptions options;
+  options.orientation_check = true;
+  const RunScore score = f.Score(f.None(), 1, options);
+  INFO(Describe(score));
+  REQUIRE(score.tracked == 300);
+  REQUIRE(*score.ate_rmse < 0.007);
 }
 
 TEST_CASE("a temporal mask of the wrong length is refused", "[orbvo]") {
