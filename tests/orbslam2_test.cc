@@ -48,16 +48,23 @@ std::map<std::string, std::vector<double>> ItemScores(const std::string& db) {
   return scores;
 }
 
-// Whether half the runs of one way or the other lie within tolerance of the other way's median.
-// ORB-SLAM2's runs of one mask are not one value: under load some unmasked runs follow the mover
-// further (0.23 against 0.33), so a median of four lands on either mode, and two medians can
-// differ by more than the runs of the one outcome they share.
+// Whether half the runs of one way or the other lie within tolerance of a middle run of the other
+// way (of an even count, either of the two). ORB-SLAM2's runs of one mask are not one value: under
+// load some unmasked runs follow the mover further (0.23 against 0.33), so a middle run lands on
+// either mode, and two medians can differ by more than the runs of the one outcome they share.
+// The middle runs, not their mean: with two runs in each mode the mean lies between the modes,
+// near no run (2026-12-21: 0.202 0.331 0.324 0.231 against 0.209 0.216 0.329 0.323).
 bool ShareTypicalRun(const std::vector<double>& a, const std::vector<double>& b, double tolerance) {
-  auto half_near = [tolerance](const std::vector<double>& runs, double median) {
-    const auto near = std::count_if(runs.begin(), runs.end(), [&](double s) { return std::abs(s - median) <= tolerance; });
+  auto half_near = [tolerance](const std::vector<double>& runs, double typical) {
+    const auto near = std::count_if(runs.begin(), runs.end(), [&](double s) { return std::abs(s - typical) <= tolerance; });
     return 2 * near >= static_cast<long>(runs.size());
   };
-  return half_near(a, Median(b)) || half_near(b, Median(a));
+  auto near_a_middle_run = [&](const std::vector<double>& runs, std::vector<double> other) {
+    std::sort(other.begin(), other.end());
+    const size_t n = other.size();
+    return n > 0 && (half_near(runs, other[(n - 1) / 2]) || half_near(runs, other[n / 2]));
+  };
+  return near_a_middle_run(a, b) || near_a_middle_run(b, a);
 }
 
 // A fresh folder `root` with ROOT/dataset/SCENARIO rendered at scene seed 9191 (no reference,
