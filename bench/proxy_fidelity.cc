@@ -2,7 +2,8 @@
 // ../shared/refdata/orbslam2_scores (rendered here with `maskfarm synth`, checked against the
 // frames ORB-SLAM2 ran on), orbvo runs every mask ORB-SLAM2 ran (never, always, the oracle and 16
 // samples) with seeds 1-3 (or N to N+2 with --seed N: the spread of rho between seed triples
-// is the benchmark's own noise), and this prints per sequence:
+// is the benchmark's own noise; --runs R: R runs per mask, seeds N to N+R-1, as the farm's runs
+// per mask), and this prints per sequence:
 //   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties);
 //   - the regret of orbvo's best mask: ORB-SLAM2's median USM of its own best mask minus that of
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
@@ -10,8 +11,9 @@
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1]
-// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
-// (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N], then
+// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--hamming N]
+// [--ratio X] [--same-level 0|1] [--radius X]
+// (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
@@ -170,13 +172,13 @@ double Regret(const std::vector<MaskScores>& masks) {
 }
 
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
-                const OrbvoOptions& options, uint64_t first_seed, SensorMode mode, const std::string& trajectories,
-                const std::string& name, MaskScores& scores) {
+                const OrbvoOptions& options, uint64_t first_seed, int runs_per_mask, SensorMode mode,
+                const std::string& trajectories, const std::string& name, MaskScores& scores) {
   TemporalMask mask(sequence.Frames(), 1);
   SetColumnFromText(mask, 0, scores.mask);
   const ScoringOptions scoring = ScoringOptions::For(sequence, mode, std::nullopt);
   RunFigures runs;
-  for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
+  for (uint64_t seed = first_seed; seed < first_seed + runs_per_mask; ++seed) {
     const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options);
     const RunScore score = ScoreRun(sequence, groundtruth, run, scoring);
     if (!trajectories.empty()) WriteRunFrames(trajectories, name, scores.name, seed, run);
@@ -243,6 +245,7 @@ int main(int argc, char** argv) {
   OrbvoOptions options;
   bool print_masks = false;
   uint64_t first_seed = 1;
+  int runs_per_mask = 3;
   std::string against;  // a second scores file, compared with the first instead of orbvo
   std::string trajectories;  // --trajectories DIR: each orbvo run's poses, DIR/<sequence>/<mask>-<seed>.txt
   std::set<std::string> validation_seeds;  // --validation: the sequences of these scene seeds
@@ -274,6 +277,7 @@ int main(int argc, char** argv) {
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},
       {"--seed", [&](const std::string& v) { first_seed = std::stoull(v); }},
+      {"--runs", integer(runs_per_mask)},
       {"--mode", [&](const std::string& v) { cache_options.mode = ParseSensorMode(v); }},
       {"--against", [&](const std::string& v) { against = v; }},
       {"--trajectories", [&](const std::string& v) { trajectories = v; }},
@@ -295,6 +299,10 @@ int main(int argc, char** argv) {
     }
     flag->second(args[1]);
     args.erase(args.begin(), args.begin() + 2);
+  }
+  if (runs_per_mask < 1) {
+    std::fprintf(stderr, "proxy_fidelity: --runs %d: at least one run per mask\n", runs_per_mask);
+    return 2;
   }
   const std::string binary = args.size() > 0 ? args[0] : MASKFARM_BINARY;
   const std::string scores_path = args.size() > 1 ? args[1] : std::string(MASKFARM_SOURCE_DIR) +
@@ -320,7 +328,8 @@ int main(int argc, char** argv) {
   };
   std::printf("proxy_fidelity (%s), orbvo lost rule %s, local map of %d keyframes, seeds %llu-%llu per mask:\n",
               SensorModeName(mode).c_str(), LostRuleName(options.lost).c_str(), options.local_keyframes,
-              static_cast<unsigned long long>(first_seed), static_cast<unsigned long long>(first_seed + 2));
+              static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + runs_per_mask - 1));
   for (auto& [name, masks] : sequences) {
     if (!against.empty()) {  // the second file's scores in orbvo's place
       for (auto& m : masks) {
@@ -347,7 +356,9 @@ int main(int argc, char** argv) {
     const Sequence sequence = ReadSequence(path.string());
     const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
     const Trajectory groundtruth = ReadGroundTruth(sequence);
-    for (auto& m : masks) ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, mode, trajectories, name, m);
+    for (auto& m : masks) {
+      ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, runs_per_mask, mode, trajectories, name, m);
+    }
     Report(name, masks, print_masks, {&all, &half(name)});
   }
   if (!validation_seeds.empty()) {
