@@ -37,7 +37,11 @@ bool PoseEstimator::PoseOptimization(const Frame& frame, const std::vector<Match
   estimate = PnpResult{};
   estimate.world_to_camera = from;
   estimate.inlier.assign(matches.size(), 1);
-  RefinePose(correspondences_, camera_.pinhole, pnp, estimate);
+  if (pnp.orbslam2_pose_optimization) {
+    OptimizePose(correspondences_, camera_.pinhole, pnp, estimate);
+  } else {
+    RefinePose(correspondences_, camera_.pinhole, pnp, estimate);
+  }
   estimate.ok = estimate.inliers >= min_inliers;
   return estimate.ok;
 }

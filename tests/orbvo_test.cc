@@ -2,12 +2,15 @@
 #include "orbvo/feature_selection.h"
 #include "orbvo/orb_matcher.h"
 #include "orbvo/orbvo.h"
+#include "orbvo/pnp_ransac.h"
 #include "orbvo/shared_prefixes.h"
 #include "annotator/run_scoring.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -273,6 +276,60 @@ TEST_CASE("the cache keeps each feature's ORB orientation, and orbvo tracks with
   REQUIRE(degrees.size() > 180);  // orientations of real corners, not a constant
   OrbvoOptions options;
   options.orientation_check = true;
+  const RunScore score = f.Score(f.None(), 1, options);
+  INFO(Describe(score));
+  REQUIRE(score.tracked == 300);
+  REQUIRE(*score.ate_rmse < 0.007);
+}
+
+TEST_CASE("ORB-SLAM2's PoseOptimization finds the pose from a start centimetres off and drops gross outliers", "[orbvo]") {
+  // 200 points 1.5-4 m in front of the camera, half of them with a measured depth; every fifth
+  // observation moved 15-40 pixels (a wrong match). The start is 4 cm and 1.5 degrees off.
+  PinholeIntrinsics camera;
+  camera.fx = camera.fy = 520, camera.cx = 320, camera.cy = 240;
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(0.3, -0.1, 0.5);
+  PnpCorrespondences data;
+  data.bf = camera.fx * 0.08;
+  cv::RNG rng(7);
+  std::vector<uint8_t> outlier;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d in_camera(rng.uniform(-1.0, 1.0), rng.uniform(-0.8, 0.8), rng.uniform(1.5, 4.0));
+    data.world.push_back(truth.inverse() * in_camera);
+    Eigen::Vector2d pixel = camera.Project(in_camera) + Eigen::Vector2d(rng.gaussian(0.3), rng.gaussian(0.3));
+    outlier.push_back(i % 5 == 0);
+    if (outlier.back()) pixel += Eigen::Vector2d(rng.uniform(15.0, 40.0), rng.uniform(-40.0, -15.0));
+    data.pixel.push_back(pixel);
+    data.disparity.push_back(i % 2 ? data.bf / in_camera.z() + rng.gaussian(0.3) : -1.0);
+    data.scale2.push_back(1.0);
+    data.information.push_back(1.0);
+    data.sqrt_information.push_back(1.0);
+  }
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+  start.linear() = Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d(0, 1, 0)).toRotationMatrix();
+  start.translation() = Eigen::Vector3d(0.03, 0.02, -0.0173);
+  PnpResult result;
+  result.world_to_camera = start * truth;
+  OptimizePose(data, camera, PnpOptions{}, result);
+  const Eigen::Isometry3d error = result.world_to_camera * truth.inverse();
+  INFO("translation error " << error.translation().norm() << " m, inliers " << result.inliers);
+  REQUIRE(error.translation().norm() < 0.002);
+  REQUIRE(Eigen::AngleAxisd(error.linear()).angle() < 0.1 * M_PI / 180);
+  int kept_outliers = 0, dropped_inliers = 0;
+  for (size_t i = 0; i < outlier.size(); ++i) {
+    kept_outliers += outlier[i] && result.inlier[i];
+    dropped_inliers += !outlier[i] && !result.inlier[i];
+  }
+  REQUIRE(kept_outliers == 0);
+  REQUIRE(dropped_inliers <= 8);  // 95 % gates: some true observations fall outside
+  REQUIRE(result.inliers == static_cast<int>(std::count(result.inlier.begin(), result.inlier.end(), 1)));
+}
+
+TEST_CASE("orbvo tracks with ORB-SLAM2's PoseOptimization in place of its own refinement", "[orbvo]") {
+  const Fixture f("static", "rgbd");
+  OrbvoOptions options;
+  options.pnp.orbslam2_pose_optimization = true;
   const RunScore score = f.Score(f.None(), 1, options);
   INFO(Describe(score));
   REQUIRE(score.tracked == 300);
