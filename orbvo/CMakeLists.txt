@@ -13,6 +13,7 @@ maskfarm_library(maskfarm_orbvo
   local_map.cc
   orb_matcher.cc
   pnp_ransac.cc
+  pose_optimization.cc
   pose_estimation.cc
   triangulation.cc
   initialization.cc

@@ -14,7 +14,8 @@
 //   orb_matcher.h     ORBmatcher.cc        hamming.h     ORBmatcher::DescriptorDistance
 //   local_map.h       Map.cc               keyframe.h    KeyFrame.cc     map_point.h  MapPoint.cc
 //   frame.h           Frame.cc             camera.h      Frame's camera statics
-//   pose_estimation.h PnPsolver.cc, Optimizer::PoseOptimization (pnp_ransac.h: the solvers)
+//   pose_estimation.h PnPsolver.cc, Optimizer::PoseOptimization (pnp_ransac.h: the solvers;
+//                     pose_optimization.h: ORB-SLAM2's own, an option)
 //   feature_cache.h   ORBextractor.cc, Frame::ComputeStereoMatches (frame_pool.h, stereo_matching.h)
 //   feature_selection.h  ORBextractor::DistributeOctTree
 //   options.h         the settings file

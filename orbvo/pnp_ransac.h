@@ -3,7 +3,7 @@
 // EPnP inside RANSAC, PnPsolver, only to relocalise; orbvo also gives its first tracking stage
 // one), then motion-only refinement (ORB-SLAM2's Optimizer::PoseOptimization: g2o's
 // Levenberg-Marquardt with a Huber kernel, four rounds that drop outliers; here Gauss-Newton, two
-// rounds, or ORB-SLAM2's own, OptimizePose).
+// rounds; ORB-SLAM2's own is pose_optimization.h).
 
 #include "orbvo/camera.h"
 
@@ -70,14 +70,5 @@ PnpResult SolvePnpRansac(const PnpCorrespondences& data, const PinholeIntrinsics
 // Motion-only refinement of `pose` on the given inliers; updates pose, inlier flags and count.
 void RefinePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                 const PnpOptions& options, PnpResult& result);
-
-// ORB-SLAM2's Optimizer::PoseOptimization step for step, from result.world_to_camera over every
-// observation: four rounds of g2o's Levenberg-Marquardt (10 iterations each), each from that same
-// starting pose, on the observations the previous round kept (chi2 <= 5.991, or 7.815 with depth,
-// ORB-SLAM2's gates; an observation dropped may come back); a Huber kernel with the gates' square
-// roots, none in the last round; ORB-SLAM2's stereo error (the right image's u). Sets the pose, the
-// inlier flags and count. Departs: a round also ends at a step under options.refine_tolerance.
-void OptimizePose(const PnpCorrespondences& data, const PinholeIntrinsics& camera, const PnpOptions& options,
-                  PnpResult& result);
 
 }  // namespace maskfarm

@@ -1,5 +1,7 @@
 #include "orbvo/pose_estimation.h"
 
+#include "orbvo/pose_optimization.h"
+
 namespace maskfarm {
 
 PoseEstimator::PoseEstimator(const CameraModel& camera, bool mono, uint64_t seed)

@@ -2,7 +2,7 @@
 #include "orbvo/feature_selection.h"
 #include "orbvo/orb_matcher.h"
 #include "orbvo/orbvo.h"
-#include "orbvo/pnp_ransac.h"
+#include "orbvo/pose_optimization.h"
 #include "orbvo/shared_prefixes.h"
 #include "annotator/run_scoring.h"
 #include "test_data.h"
