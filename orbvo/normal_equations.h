@@ -3,6 +3,8 @@
 // ORB-SLAM2's PoseOptimization (pose_optimization.cc): the update's rows per observation, their
 // sums, and the update applied. Internal to orbvo.
 
+#include "orbvo/camera.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 

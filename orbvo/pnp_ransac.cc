@@ -4,8 +4,6 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include <Eigen/Cholesky>
-
 #include <cmath>
 
 namespace maskfarm {

@@ -33,21 +33,25 @@ double ObservationGate(const PnpCorrespondences& data, size_t i) {
   return data.disparity[i] >= 0 ? kChi2Stereo : kChi2Mono;
 }
 
-// chi2 of the observation: its error weighted by the information, 1 / scale^2.
+// chi2 of a residual of n coordinates: its squared norm weighted by the information, 1 / scale^2.
+double Chi2(const double (&r)[3], int n, double information) {
+  double e2 = 0;
+  for (int k = 0; k < n; ++k) e2 += r[k] * r[k];
+  return e2 * information;
+}
+
 double OrbSlam2Chi2(const PnpCorrespondences& data, const PinholeIntrinsics& camera, size_t i,
                     const Eigen::Vector3d& p) {
   double r[3];
   const int n = OrbSlam2Residual(data, camera, i, p, r);
-  double e2 = 0;
-  for (int k = 0; k < n; ++k) e2 += r[k] * r[k];
-  return e2 * data.information[i];
+  return Chi2(r, n, data.information[i]);
 }
 
 // The normal equations of the active observations at `pose`, with ORB-SLAM2's errors and, when
 // robust, g2o's Huber kernel (RobustKernelHuber: the information times rho'(chi2)); returns the
 // summed cost g2o minimises, rho(chi2) with the kernel, chi2 without (activeRobustChi2). Each
-// active observation's chi2 goes to `chi2s` (OrbSlam2Chi2's, the same figures): the edges' errors
-// g2o leaves where it last computed them.
+// active observation's chi2 goes to `chi2s`: the edges' errors g2o leaves where it last computed
+// them.
 double BuildSystem(const PnpCorrespondences& data, const PinholeIntrinsics& camera, const std::vector<uint8_t>& active,
                    bool robust, const Eigen::Isometry3d& pose, NormalEquations& normal, std::vector<double>& chi2s) {
   normal.Clear();
@@ -59,9 +63,7 @@ double BuildSystem(const PnpCorrespondences& data, const PinholeIntrinsics& came
     const Eigen::Vector3d p = rotation * data.world[i] + translation;
     double r[3];
     const int n = OrbSlam2Residual(data, camera, i, p, r);
-    double e2 = 0;
-    for (int k = 0; k < n; ++k) e2 += r[k] * r[k];
-    const double chi2 = e2 * data.information[i];
+    const double chi2 = Chi2(r, n, data.information[i]);
     chi2s[i] = chi2;
     if (std::abs(p.z()) < 1e-9) continue;
     const double delta2 = ObservationGate(data, i);
