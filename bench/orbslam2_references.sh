@@ -5,16 +5,17 @@
 # format of ../shared/refdata/orbslam2_scores/scores.jsonl. Seeds 301-303 of each scenario are the
 # tuning half, 304-305 the validation half that no tuning decision may look at
 # (build/bench/proxy_fidelity --validation ... reports the halves apart).
-#   bench/orbslam2_references.sh OUT_DIR [JOBS] [MODE]
+#   bench/orbslam2_references.sh OUT_DIR [JOBS] [MODE] [SEEDS]
 # MODE rgbd (the default, every seed), or mono or stereo: a subset, seeds 301 (tuning) and 304
 # (validation) of every scenario, about 570 runs, through DEST/maskfarm/server-MODE.json (the kit's
-# stereo takes no masks: it runs on filled views). Writes OUT_DIR/masks.jsonl (the masks) and
-# OUT_DIR/scores.jsonl; stopped, it resumes where it
-# was when run again (OUT_DIR/scores.jsonl.partial holds every mask done). About 1,425 runs: an
-# hour on 2 cores. two-class is left out: the format holds one class.
+# stereo takes no masks: it runs on filled views). SEEDS ("306 307"): those scene seeds instead,
+# for sequences kept aside from both halves. Writes OUT_DIR/masks.jsonl (the masks) and
+# OUT_DIR/scores.jsonl; stopped, it resumes where it was when run again (OUT_DIR/scores.jsonl.partial
+# holds every mask done). About 1,425 runs: an hour on 2 cores. two-class is left out: the format
+# holds one class.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-out=$1 jobs=${2:-2} mode=${3:-rgbd}
+out=$1 jobs=${2:-2} mode=${3:-rgbd} chosen_seeds=${4:-}
 maskfarm="$here/build/maskfarm"
 mkdir -p "$out/render"
 dest=$(bash "$here/bench/orbslam2_kit.sh")
@@ -25,6 +26,7 @@ case "$mode" in
   mono | stereo) config="$dest/maskfarm/server-$mode.json" seeds="301 304" ;;
   *) echo "orbslam2_references: $mode: the mode is rgbd, mono or stereo" >&2; exit 2 ;;
 esac
+[ -z "$chosen_seeds" ] || seeds=$chosen_seeds
 : > "$out/masks.jsonl"
 # Seeds outer, halves alternating: a run stopped early has whole seeds of every scenario, of both
 # halves.
