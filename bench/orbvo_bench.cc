@@ -3,7 +3,10 @@
 // as a SLAM that owns its front end does). Runs that track every frame and runs that lose
 // tracking are reported apart: a lost frame costs almost nothing, so a run that loses tracking
 // says little of the speed of one that does not (issue 24). Target: >= 2,000 frames/s/core on a
-// fully tracked run with the cache.
+// fully tracked run with the cache. Each run that tracks is run again right after it with the
+// other setting of pnp.orbslam2_pose_optimization (ORB-SLAM2's PoseOptimization or orbvo's
+// Gauss-Newton refinement), and the two are compared on the runs both track fully: a ratio measured
+// in one invocation, as the machine's speed drifts between invocations by up to a tenth.
 //   orbvo_bench [WORK_DIR]
 #include "dataset/sequence_reader.h"
 #include "orbvo/orbvo.h"
@@ -47,6 +50,9 @@ int main(int argc, char** argv) {
   const std::string work = argc > 1 ? argv[1] : (std::filesystem::temp_directory_path() / "maskfarm_orbvo_bench").string();
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   Tally tracked, lost, uncached;
+  Tally paired_default, paired_other;  // the runs both settings track fully
+  OrbvoOptions other;
+  other.pnp.orbslam2_pose_optimization = !other.pnp.orbslam2_pose_optimization;
   for (const char* scenario : {"inversion", "late-mover-near", "late-mover"}) {
     const Sequence sequence = Scene(work, scenario);
     auto start = Clock::now();
@@ -71,6 +77,16 @@ int main(int argc, char** argv) {
         std::printf("  %-16s mask %-4s seed %llu: %3d/%d frames tracked, %.0f frames/s\n", scenario,
                     all ? "all" : "none", static_cast<unsigned long long>(seed), run.TrackedFrames(),
                     sequence.Frames(), sequence.Frames() / seconds);
+        if (!whole) continue;
+        start = Clock::now();
+        const RunResult other_run = RunOrbvo(cache, sequence.calibration, mask, seed, other);
+        const double other_seconds = Seconds(start);
+        if (other_run.TrackedFrames() != sequence.Frames()) continue;
+        for (auto [t, s] : {std::pair<Tally*, double>{&paired_default, seconds}, {&paired_other, other_seconds}}) {
+          t->frames += sequence.Frames();
+          t->seconds += s;
+          ++t->runs;
+        }
       }
     }
   }
@@ -79,5 +95,12 @@ int main(int argc, char** argv) {
               "target >= 2000 on fully tracked runs: %s\n",
               tracked.Fps(), tracked.runs, lost.Fps(), lost.runs, uncached.Fps(),
               tracked.Fps() >= 2000 ? "met" : "MISSED");
+  const bool lm = other.pnp.orbslam2_pose_optimization;
+  const Tally& with_lm = lm ? paired_other : paired_default;
+  const Tally& without = lm ? paired_default : paired_other;
+  std::printf("on the %ld fully tracked runs both settings track: ORB-SLAM2's PoseOptimization%s %.0f frames/s, "
+              "Gauss-Newton%s %.0f: %.3f of its speed\n",
+              with_lm.runs, lm ? "" : " (the default)", with_lm.Fps(), lm ? " (the default)" : "", without.Fps(),
+              without.Fps() > 0 ? with_lm.Fps() / without.Fps() : 0.0);
   return 0;
 }

@@ -51,9 +51,10 @@ double OrbSlam2Chi2(const PnpCorrespondences& data, const PinholeIntrinsics& cam
 // robust, g2o's Huber kernel (RobustKernelHuber: the information times rho'(chi2)); returns the
 // summed cost g2o minimises, rho(chi2) with the kernel, chi2 without (activeRobustChi2). Each
 // active observation's chi2 goes to `chi2s`: the edges' errors g2o leaves where it last computed
-// them.
+// them. `kernel_engaged` is set when the kernel changed an observation's weight.
 double BuildSystem(const PnpCorrespondences& data, const PinholeIntrinsics& camera, const std::vector<uint8_t>& active,
-                   bool robust, const Eigen::Isometry3d& pose, NormalEquations& normal, std::vector<double>& chi2s) {
+                   bool robust, const Eigen::Isometry3d& pose, NormalEquations& normal, std::vector<double>& chi2s,
+                   bool& kernel_engaged) {
   normal.Clear();
   double cost = 0;
   const Eigen::Matrix3d rotation = pose.linear();
@@ -71,6 +72,7 @@ double BuildSystem(const PnpCorrespondences& data, const PinholeIntrinsics& came
     // correspondence's: no square root on that path.
     double sqrt_weight = data.sqrt_information[i];
     if (robust && chi2 > delta2) {
+      kernel_engaged = true;
       const double root = std::sqrt(chi2 * delta2);  // sqrt(chi2) * delta
       sqrt_weight = std::sqrt(data.information[i] * delta2 / root);
       cost += 2 * root - delta2;
@@ -98,16 +100,18 @@ double BuildSystem(const PnpCorrespondences& data, const PinholeIntrinsics& came
 // `tolerance` (PnpOptions::refine_tolerance: a micrometre; g2o's remaining iterations move it by
 // less still, and took an eighth of a tracked run's time, orbvo_bench). `evaluated_chi2`: the
 // active observations' chi2 at the last pose whose errors were computed, taken or not: g2o leaves
-// the edges' errors there, and ORB-SLAM2 classifies its inliers on them.
+// the edges' errors there, and ORB-SLAM2 classifies its inliers on them. Returns whether the
+// kernel changed a weight anywhere: if not, the run without it is this one.
 // A candidate's cost and the system at it are one pass: the system is needed there whenever the
 // step is taken, and most are.
-void LevenbergMarquardt(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
+bool LevenbergMarquardt(const PnpCorrespondences& data, const PinholeIntrinsics& camera,
                         const std::vector<uint8_t>& active, bool robust, int iterations, double tolerance,
                         Eigen::Isometry3d& pose, std::vector<double>& evaluated_chi2) {
   constexpr int kMaxTrials = 10;
+  bool kernel_engaged = false;
   NormalEquations systems[2];  // at the pose, and at the candidate
   int at_pose = 0;
-  double cost = BuildSystem(data, camera, active, robust, pose, systems[at_pose], evaluated_chi2);
+  double cost = BuildSystem(data, camera, active, robust, pose, systems[at_pose], evaluated_chi2, kernel_engaged);
   double lambda = 1e-5 * systems[at_pose].MaxDiagonal(), ni = 2;
   int small_decreases = 0;
   for (int it = 0; it < iterations; ++it) {
@@ -119,7 +123,7 @@ void LevenbergMarquardt(const PnpCorrespondences& data, const PinholeIntrinsics&
       const Eigen::Matrix<double, 6, 1> delta = systems[at_pose].SolveDamped(lambda);
       const Eigen::Isometry3d candidate = ExpSe3(delta) * pose;
       double candidate_cost =
-          BuildSystem(data, camera, active, robust, candidate, systems[1 - at_pose], evaluated_chi2);
+          BuildSystem(data, camera, active, robust, candidate, systems[1 - at_pose], evaluated_chi2, kernel_engaged);
       if (!delta.allFinite()) candidate_cost = std::numeric_limits<double>::max();
       rho = (cost - candidate_cost) / (delta.dot(lambda * delta - g) + 1e-3);
       if (rho > 0 && std::isfinite(candidate_cost)) {
@@ -135,10 +139,11 @@ void LevenbergMarquardt(const PnpCorrespondences& data, const PinholeIntrinsics&
       }
       ++trials;
     } while (rho < 0 && trials < kMaxTrials);
-    if (trials == kMaxTrials || rho == 0) return;
+    if (trials == kMaxTrials || rho == 0) break;
     small_decreases = (initial_cost - cost) * 1e3 < initial_cost ? small_decreases + 1 : 0;
-    if (small_decreases >= 3 || (step >= 0 && step < tolerance)) return;
+    if (small_decreases >= 3 || (step >= 0 && step < tolerance)) break;
   }
+  return kernel_engaged;
 }
 
 }  // namespace
@@ -151,14 +156,16 @@ void OptimizePose(const PnpCorrespondences& data, const PinholeIntrinsics& camer
   std::vector<uint8_t> previous_active;
   Eigen::Isometry3d pose = initial;
   std::vector<double> evaluated_chi2(data.Size());
-  bool robust = true, previous_robust = true;
+  bool robust = true, previous_robust = true, kernel_engaged = true;
   for (int round = 0; round < kRounds; ++round) {
-    // Every round starts from the frame's pose; one on the same observations and kernel as the
-    // round before ends where it did, so that round's result stands.
-    if (round == 0 || robust != previous_robust || result.inlier != previous_active) {
+    // Every round starts from the frame's pose; one on the same observations as the round before,
+    // with the same kernel or one that changed no weight there, ends where it did, so that
+    // round's result stands.
+    const bool same_run = result.inlier == previous_active && (robust == previous_robust || !kernel_engaged);
+    if (round == 0 || !same_run) {
       pose = initial;
-      LevenbergMarquardt(data, camera, result.inlier, robust, kIterations, options.refine_tolerance, pose,
-                         evaluated_chi2);
+      kernel_engaged = LevenbergMarquardt(data, camera, result.inlier, robust, kIterations, options.refine_tolerance,
+                                          pose, evaluated_chi2);
     }
     previous_active = result.inlier;
     previous_robust = robust;
