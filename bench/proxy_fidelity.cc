@@ -11,7 +11,7 @@
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1]
-// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--lm 0|1] [--hamming N]
+// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N]
 // [--ratio X] [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
       {"--ref-obs-stereo", on_off(options.ref_min_observations_stereo)},
       {"--two-stage", on_off(options.two_stage_tracking)},
       {"--orientation", on_off(options.orientation_check)},
+      {"--stereo-window", real(options.motion_model_window_stereo)},
       {"--lm", on_off(options.pnp.orbslam2_pose_optimization)},
       {"--hamming", integer(options.max_descriptor_distance)},
       {"--ratio", real(options.match_ratio)},

@@ -43,6 +43,12 @@ struct OrbvoOptions {
   // its own refinement stops at updates under this (metres and radians: a millimetre, a quarter
   // pixel at 2 m).
   double first_stage_tolerance = 1e-3;
+  // TrackWithMotionModel's window at level 0, in pixels, twice it when too few points match.
+  // ORB-SLAM2's th is 15 for RGB-D and monocular, 7 for stereo; orbvo's stereo keeps 15: with 7 the
+  // stereo references rank masks the same within the noise between orbvo's seeds, and its best
+  // mask on validation's inversion-304 costs ORB-SLAM2 0.159 (docs/orbvo.md, "Stereo's window").
+  double motion_model_window = 15.0;
+  double motion_model_window_stereo = 15.0;
   // ORB-SLAM2's rotation-consistency check (ORBmatcher's checkOrientation) in the first stage's
   // searches and relocalisation: only the matches whose rotation between the point's last view and
   // the feature falls in the three fullest 30-degree bins are kept. Off: on our ORB-SLAM2

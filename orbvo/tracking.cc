@@ -159,14 +159,17 @@ bool Tracking::TrackInTwoStages(const Eigen::Isometry3d& predicted, PnpResult& e
   return TrackLocalMap(first, first_pose, estimate);
 }
 
-// ORB-SLAM2's TrackWithMotionModel: a window of 15 pixels, 30 if fewer than 20 points match; 10
-// inliers. ORB-SLAM2 has no RANSAC; orbvo keeps one here, on these few consistent points.
+// ORB-SLAM2's TrackWithMotionModel: a window of th pixels (OrbvoOptions::motion_model_window), 2 th
+// if fewer than 20 points match; 10 inliers. ORB-SLAM2 has no RANSAC; orbvo keeps one here, on
+// these few consistent points.
 bool Tracking::TrackWithMotionModel(const Eigen::Isometry3d& predicted, std::vector<Match>& matches,
                                     PnpResult& pose) {
   constexpr int kMinMatches = 20, kMinInliers = 10;
   if (!has_velocity_) return false;
   const std::vector<MapPoint*> last = LastFramePoints();
-  for (const double radius : {15.0, 30.0}) {
+  const double th = cache_.Mode() == SensorMode::kStereo ? options_.motion_model_window_stereo
+                                                          : options_.motion_model_window;
+  for (const double radius : {th, 2 * th}) {
     matches.clear();
     matcher_.SearchByProjection(frame_, last, predicted, radius, matches);
     if (static_cast<int>(matches.size()) >= kMinMatches) break;
