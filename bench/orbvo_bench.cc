@@ -3,7 +3,7 @@
 // as a SLAM that owns its front end does). Runs that track every frame and runs that lose
 // tracking are reported apart: a lost frame costs almost nothing, so a run that loses tracking
 // says little of the speed of one that does not (issue 24). Target: >= 2,000 frames/s/core on a
-// fully tracked run with the cache. Each run that tracks is run again right after it with the
+// fully tracked run with the cache. Each fully tracked run is run again right after it with the
 // other setting of pnp.orbslam2_pose_optimization (ORB-SLAM2's PoseOptimization or orbvo's
 // Gauss-Newton refinement), and the two are compared on the runs both track fully: a ratio measured
 // in one invocation, as the machine's speed drifts between invocations by up to a tenth.
