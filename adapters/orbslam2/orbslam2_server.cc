@@ -19,8 +19,10 @@
 //
 // ORBSLAM2_SERVER_TRACE=FILE: appends, per run, a line `run OUTPUT` and then per frame
 // `frame keypoints inliers tracked_close untracked_close points_made keyframes_made state
-// mapping_idle`: the counts NeedNewKeyFrame decides on (points_made: those a keyframe made on this
-// frame; mapping_idle: local mapping accepts keyframes, as the next frame will find it), to see
+// mapping_idle reference ref_matches ref_points`: the counts NeedNewKeyFrame decides on
+// (points_made: those a keyframe made on this frame; mapping_idle: local mapping accepts
+// keyframes, as the next frame will find it; reference: the frame's reference keyframe, its
+// points seen by enough keyframes, nRefMatches, and all its points), to see
 // where orbvo and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do).
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -57,6 +59,7 @@ struct LastFrameOf { using type = ORB_SLAM2::Frame ORB_SLAM2::Tracking::*; frien
 struct NewKeyFramesOf { using type = bool (ORB_SLAM2::LocalMapping::*)(); friend type Get(NewKeyFramesOf); };
 struct ResetRequestedOf { using type = bool ORB_SLAM2::System::*; friend type Get(ResetRequestedOf); };
 struct SensorOf { using type = ORB_SLAM2::System::eSensor ORB_SLAM2::System::*; friend type Get(SensorOf); };
+struct TrackerMapOf { using type = ORB_SLAM2::Map* ORB_SLAM2::Tracking::*; friend type Get(TrackerMapOf); };
 template struct Expose<TrackerOf, &ORB_SLAM2::System::mpTracker>;
 template struct Expose<LocalMapperOf, &ORB_SLAM2::System::mpLocalMapper>;
 template struct Expose<LoopCloserOf, &ORB_SLAM2::System::mpLoopCloser>;
@@ -66,6 +69,7 @@ template struct Expose<LastFrameOf, &ORB_SLAM2::Tracking::mLastFrame>;
 template struct Expose<NewKeyFramesOf, &ORB_SLAM2::LocalMapping::CheckNewKeyFrames>;
 template struct Expose<ResetRequestedOf, &ORB_SLAM2::System::mbReset>;
 template struct Expose<SensorOf, &ORB_SLAM2::System::mSensor>;
+template struct Expose<TrackerMapOf, &ORB_SLAM2::Tracking::mpMap>;
 
 struct Frame {
   double stamp = 0;
@@ -183,6 +187,8 @@ class Server {
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string(e.what()) + " (at " + at + ")");  // and the server ends: main
     }
+    // Whole runs in the trace, should ORB-SLAM2 crash in a later one.
+    if (trace_.is_open()) trace_.flush();
     Reset();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cerr << "orbslam2_server: run of " << frames.size() << " frames: tracking " << tracking << " s, wall " << wall
@@ -258,7 +264,26 @@ class Server {
     }
     trace_ << i << ' ' << f.N << ' ' << inliers << ' ' << tracked_close << ' ' << untracked_close << ' ' << made << ' '
            << ORB_SLAM2::KeyFrame::nNextId << ' ' << tracker->mState << ' '
-           << (((*slam_).*Get(LocalMapperOf()))->AcceptKeyFrames() ? 1 : 0) << '\n';
+           << (((*slam_).*Get(LocalMapperOf()))->AcceptKeyFrames() ? 1 : 0) << ' ' << ReferenceCounts(*tracker) << '\n';
+  }
+
+  // The frame's reference keyframe (UpdateLocalKeyFrames: the one that observes the most of its
+  // points) and its points as NeedNewKeyFrame counts them, TrackedMapPoints(nMinObs) (nRefMatches),
+  // and all of them. Only a tracked frame has one: Frame leaves it uninitialised until then.
+  static std::string ReferenceCounts(const ORB_SLAM2::Tracking& tracker) {
+    ORB_SLAM2::KeyFrame* reference = tracker.mCurrentFrame.mpReferenceKF;
+    if (tracker.mState != ORB_SLAM2::Tracking::OK || !reference) return "-1 0 0";
+    const int min_observations = (tracker.*Get(TrackerMapOf()))->KeyFramesInMap() > 2 ? 3 : 2;
+    // TrackedMapPoints itself reads each point twice, and local mapping may clear it in between
+    // (KeyFrame::ReplaceMapPointMatch takes no lock): from here, just after a keyframe went to
+    // local mapping, that crashed 2 runs in 27. A copy is read once per point.
+    int seen = 0, points = 0;
+    for (ORB_SLAM2::MapPoint* point : reference->GetMapPointMatches()) {
+      if (!point || point->isBad()) continue;
+      ++points;
+      if (point->Observations() >= min_observations) ++seen;
+    }
+    return std::to_string(reference->mnId) + ' ' + std::to_string(seen) + ' ' + std::to_string(points);
   }
 
   void Track(const Images& in, double stamp) {
