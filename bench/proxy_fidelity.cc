@@ -15,7 +15,8 @@
 // [--ratio X] [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
-// --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h).
+// --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
+// what its tracking decided on (<mask>-<seed>.trace, the columns of the adapter's trace).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
 // --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
@@ -171,6 +172,19 @@ double Regret(const std::vector<MaskScores>& masks) {
   return best - chosen->orbslam2.usm;
 }
 
+// DIR/<sequence>/<mask>-<seed>.trace beside the poses: per frame the columns of the ORB-SLAM2
+// server adapter's ORBSLAM2_SERVER_TRACE (local mapping always idle), so that one reader serves
+// both.
+void WriteTrackingTrace(const std::string& dir, const std::string& sequence, const std::string& mask, uint64_t seed,
+                        const TrackingTrace& trace) {
+  std::ofstream out(fs::path(dir) / sequence / (mask + "-" + std::to_string(seed) + ".trace"));
+  for (const TrackingTraceFrame& t : trace) {
+    out << t.frame << ' ' << t.keypoints << ' ' << t.inliers << ' ' << t.tracked_close << ' ' << t.untracked_close
+        << ' ' << t.points_made << ' ' << t.keyframes_made << ' ' << t.state << " 1 " << t.reference << ' '
+        << t.ref_matches << ' ' << t.ref_points << '\n';
+  }
+}
+
 void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Trajectory& groundtruth,
                 const OrbvoOptions& options, uint64_t first_seed, int runs_per_mask, SensorMode mode,
                 const std::string& trajectories, const std::string& name, MaskScores& scores) {
@@ -179,9 +193,13 @@ void ScoreOrbvo(const Sequence& sequence, const FeatureCache& cache, const Traje
   const ScoringOptions scoring = ScoringOptions::For(sequence, mode, std::nullopt);
   RunFigures runs;
   for (uint64_t seed = first_seed; seed < first_seed + runs_per_mask; ++seed) {
-    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options);
+    TrackingTrace trace;
+    const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, options, trajectories.empty() ? nullptr : &trace);
     const RunScore score = ScoreRun(sequence, groundtruth, run, scoring);
-    if (!trajectories.empty()) WriteRunFrames(trajectories, name, scores.name, seed, run);
+    if (!trajectories.empty()) {
+      WriteRunFrames(trajectories, name, scores.name, seed, run);
+      WriteTrackingTrace(trajectories, name, scores.name, seed, trace);
+    }
     runs.Add(score.Value(), score.tracking_rate, score.ate_rmse.value_or(-1));
   }
   scores.orbvo = runs.Medians();

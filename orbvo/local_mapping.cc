@@ -60,6 +60,7 @@ bool LocalMapping::NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& 
       mode_ == SensorMode::kStereo ? options_.ref_min_observations_stereo : options_.ref_min_observations;
   const double ref = min_observations && keyframes_made_ > 2 ? newest.tracked : observed;
   const double ratio = keyframes_made_ < 2 ? 0.4 : 0.75;
+  last_decision_ = {frame.id, static_cast<int>(ref), 0, 0};
   bool need_close = false;
   if (options_.th_depth > 0) {
     const std::vector<uint8_t>& matched = InlierFeatures(frame, estimate, matches);
@@ -69,6 +70,8 @@ bool LocalMapping::NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& 
       if (z > 0 && z < camera_.close_depth) (matched[i] ? tracked_close : untracked_close)++;
     }
     need_close = tracked_close < 100 && untracked_close > 70;
+    last_decision_.tracked_close = tracked_close;
+    last_decision_.untracked_close = untracked_close;
   }
   return (estimate.inliers < ratio * ref || need_close) && estimate.inliers > 15;
 }

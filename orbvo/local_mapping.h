@@ -27,6 +27,15 @@
 
 namespace maskfarm {
 
+// The counts the last RGB-D/stereo keyframe decision (NeedNewKeyFrame) was made on, for the trace
+// (tracking_trace.h); monocular keyframes decide on others.
+struct KeyFrameDecision {
+  int frame = -1;
+  int ref_matches = 0;
+  int tracked_close = 0;
+  int untracked_close = 0;
+};
+
 class LocalMapping {
  public:
   LocalMapping(const CameraModel& camera, const OrbvoOptions& options, SensorMode mode);
@@ -56,6 +65,7 @@ class LocalMapping {
   // Whether the tracked frame becomes a keyframe; `matches` and `estimate` are its pose's.
   bool NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& pose, const PnpResult& estimate,
                        const std::vector<Match>& matches);
+  const KeyFrameDecision& LastDecision() const { return last_decision_; }
   // Makes the tracked frame a keyframe with its new points.
   void InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, const PnpResult& estimate,
                       const std::vector<Match>& matches);
@@ -84,6 +94,7 @@ class LocalMapping {
   int keyframes_made_ = 0;
   int frames_since_keyframe_ = 0;
   std::vector<uint8_t> inlier_features_;
+  KeyFrameDecision last_decision_;
 };
 
 }  // namespace maskfarm

@@ -15,11 +15,13 @@ void CheckMaskFrames(const TemporalMask& mask, const FeatureCache& cache) {
 }
 
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration, const TemporalMask& mask,
-                   uint64_t seed, const OrbvoOptions& options) {
+                   uint64_t seed, const OrbvoOptions& options, TrackingTrace* trace) {
   options.Check();
   CheckMaskFrames(mask, cache);
   const CameraModel camera = CameraModel::Of(calibration, cache, options.th_depth);
-  return Tracking(cache, camera, seed, options).Run(mask);
+  Tracking tracking(cache, camera, seed, options);
+  tracking.Trace(trace);
+  return tracking.Run(mask);
 }
 
 }  // namespace maskfarm

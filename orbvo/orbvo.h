@@ -24,6 +24,7 @@
 #include "core/temporal_mask.h"
 #include "orbvo/feature_cache.h"
 #include "orbvo/options.h"
+#include "orbvo/tracking_trace.h"
 
 #include <cstdint>
 
@@ -34,9 +35,10 @@ struct Calibration;
 // Throws std::invalid_argument when `mask` has another number of frames than the cache.
 void CheckMaskFrames(const TemporalMask& mask, const FeatureCache& cache);
 
-// Runs orbvo over a feature cache: frame f with the classes mask.At(f, c) masked. Throws
-// std::invalid_argument for options that fail Check() or a mask of another length.
+// Runs orbvo over a feature cache: frame f with the classes mask.At(f, c) masked; with `trace`,
+// also what tracking decided on at each frame processed. Throws std::invalid_argument for options
+// that fail Check() or a mask of another length.
 RunResult RunOrbvo(const FeatureCache& cache, const Calibration& calibration, const TemporalMask& mask,
-                   uint64_t seed, const OrbvoOptions& options);
+                   uint64_t seed, const OrbvoOptions& options, TrackingTrace* trace = nullptr);
 
 }  // namespace maskfarm

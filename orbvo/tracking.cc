@@ -33,7 +33,34 @@ void Tracking::TrackFrame(int frame, uint32_t applied_classes) {
   frame_.id = frame;
   frame_.features = &cache_.Frame(frame);
   SelectFeatures(*frame_.features, cache_.Cells(), applied_classes, options_.features, frame_.selected);
+  inliers_ = 0;
   Track();
+  if (trace_) TraceFrame();
+}
+
+void Tracking::TraceFrame() {
+  TrackingTraceFrame t;
+  t.frame = frame_.id;
+  t.keypoints = static_cast<int>(frame_.selected.size());
+  t.inliers = inliers_;
+  t.keyframes_made = local_mapping_.KeyframesMade();
+  const LocalMap& map = local_mapping_.Map();
+  if (map.Empty()) {
+    trace_->push_back(t);
+    return;
+  }
+  t.state = result_.frames[static_cast<size_t>(frame_.id)].tracked ? 2 : 3;
+  const Keyframe& newest = map.Newest();
+  if (newest.frame == frame_.id) t.points_made = static_cast<int>(newest.points.size());
+  t.reference = newest.id;
+  t.ref_points = newest.tracked + static_cast<int>(newest.points.size());
+  const KeyFrameDecision& decision = local_mapping_.LastDecision();
+  if (decision.frame == frame_.id) {
+    t.tracked_close = decision.tracked_close;
+    t.untracked_close = decision.untracked_close;
+    t.ref_matches = decision.ref_matches;
+  }
+  trace_->push_back(t);
 }
 
 RunResult Tracking::Finish() {
@@ -77,6 +104,7 @@ void Tracking::Track() {
     has_velocity_ = frame_.id == last_tracked_ + 1;
     pose_ = estimate.world_to_camera;
     last_tracked_ = frame_.id;
+    inliers_ = estimate.inliers;
     MarkTracked(frame_.id, pose_);
     for (size_t k = 0; k < matches_.size(); ++k) {
       if (!estimate.inlier[k]) continue;

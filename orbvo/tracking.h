@@ -23,6 +23,7 @@
 #include "orbvo/options.h"
 #include "orbvo/orb_matcher.h"
 #include "orbvo/pose_estimation.h"
+#include "orbvo/tracking_trace.h"
 
 #include <Eigen/Geometry>
 
@@ -45,6 +46,8 @@ class Tracking {
   // until the last frame or Failed(); then Finish() once. Run() is these.
   void TrackFrame(int frame, uint32_t applied_classes);
   bool Failed() const { return failed_; }
+  // Appends a TrackingTraceFrame per frame tracked from here on to `trace` (nullptr: none).
+  void Trace(TrackingTrace* trace) { trace_ = trace; }
   RunResult Finish();
   // Roughly the memory a copy takes.
   size_t Bytes() const;
@@ -71,6 +74,7 @@ class Tracking {
   void Reinitialize();
   void Reset();
   bool RestartTooLate() const;
+  void TraceFrame();
 
   const FeatureCache& cache_;
   const OrbvoOptions& options_;
@@ -94,6 +98,8 @@ class Tracking {
   int map_resets_ = 0;
   int reset_frame_ = -1;  // the frame of the last reset, until a new map starts
   bool failed_ = false;   // the run gives no trajectory
+  TrackingTrace* trace_ = nullptr;
+  int inliers_ = 0;  // the frame's, when tracked (for the trace)
 };
 
 }  // namespace maskfarm

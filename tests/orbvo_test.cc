@@ -408,6 +408,47 @@ TEST_CASE("tracking loss as ORB-SLAM2: lost until relocalised, a young map reset
 namespace {
 
 // Same tracked frames, the same poses bit for bit, the same resets.
+bool SameRun(const RunResult& a, const RunResult& b);
+
+}  // namespace
+
+TEST_CASE("the tracking trace says frame by frame what tracking decided on, and changes nothing", "[orbvo]") {
+  const Fixture f("static-dominant", "rgbd");
+  OrbvoOptions mature;  // lost while masked, relocalised after (the test above)
+  mature.reset_max_keyframes = 0;
+  const TemporalMask late = MaskedBetween(f, 30, 150);
+  TrackingTrace trace;
+  const RunResult traced = RunOrbvo(f.cache, f.sequence.calibration, late, 1, mature, &trace);
+  REQUIRE(SameRun(traced, RunOrbvo(f.cache, f.sequence.calibration, late, 1, mature)));
+  REQUIRE(static_cast<int>(trace.size()) == f.sequence.Frames());
+  // The first frame starts the map: a keyframe with every point.
+  REQUIRE(trace[0].state == 2);
+  REQUIRE(trace[0].keyframes_made == 1);
+  REQUIRE(trace[0].points_made > 200);
+  REQUIRE(trace[0].reference == 0);
+  int keyframes = 1;
+  for (size_t i = 0; i < trace.size(); ++i) {
+    const TrackingTraceFrame& t = trace[i];
+    INFO("frame " << i << ": state " << t.state << ", " << t.inliers << " inliers, " << t.points_made << " made");
+    REQUIRE(t.frame == static_cast<int>(i));
+    REQUIRE((t.state == 2) == traced.frames[i].tracked);
+    if (i >= 60 && i < 150) REQUIRE(t.state == 3);
+    if (i == 0) continue;
+    if (t.state == 2) {
+      REQUIRE(t.inliers >= mature.min_tracking_inliers);
+      REQUIRE(t.ref_matches > 0);  // a keyframe decision on every tracked frame
+      REQUIRE(t.tracked_close + t.untracked_close <= t.keypoints);
+    } else {
+      REQUIRE(t.inliers == 0);
+    }
+    if (t.points_made > 0) ++keyframes;
+    REQUIRE(t.keyframes_made == keyframes);  // one more exactly where a keyframe made points
+  }
+  REQUIRE(keyframes > 1);
+}
+
+namespace {
+
 bool SameRun(const RunResult& a, const RunResult& b) {
   if (a.frames.size() != b.frames.size() || a.map_resets != b.map_resets) return false;
   for (size_t i = 0; i < a.frames.size(); ++i) {
