@@ -10,7 +10,8 @@
 //   - never / always / oracle for both.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
-// [--remember N] [--th-depth N] [--features N] [--init N] [--restart N] [--far 0|1] [--ref-obs 0|1]
+// [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
+// [--restart N] [--far 0|1] [--ref-obs 0|1]
 // [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N]
 // [--ratio X] [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
@@ -280,6 +281,8 @@ int main(int argc, char** argv) {
       {"--th-depth", real(options.th_depth)},
       {"--features", integer(options.features)},
       {"--init", integer(options.min_init_features)},
+      {"--init-keypoints", integer(options.min_init_keypoints)},
+      {"--init-keypoints-stereo", integer(options.min_init_keypoints_stereo)},
       {"--restart", integer(options.reset_restart_frames)},
       {"--far", on_off(options.far_points)},
       {"--ref-obs", on_off(options.ref_min_observations)},

@@ -25,7 +25,7 @@ namespace maskfarm {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '2'};
+constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '3'};
 
 struct Header {
   char magic[8];
@@ -38,14 +38,18 @@ struct Header {
 
 size_t Align(size_t n) { return (n + 7) & ~size_t{7}; }
 
-// Serialised size of a frame block: count, then arrays, each 8-byte aligned.
-size_t BlockSize(size_t n) {
-  return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n);
+// Serialised size of a frame block: the feature count, the arrays, each 8-byte aligned, then the
+// count of corner counts and those.
+size_t BlockSize(size_t n, size_t corners) {
+  return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n) +
+         Align(sizeof(uint32_t)) + Align(sizeof(CornerCount) * corners);
 }
+
+size_t BlockSize(const FramePool& pool) { return BlockSize(pool.x.size(), pool.corners.size()); }
 
 void WriteBlock(const FramePool& pool, uint8_t* out) {
   const auto n = static_cast<uint32_t>(pool.x.size());
-  std::memset(out, 0, BlockSize(n));
+  std::memset(out, 0, BlockSize(pool));
   std::memcpy(out, &n, sizeof n);
   uint8_t* p = out + Align(sizeof(uint32_t));
   auto put = [&](const void* src, size_t bytes) {
@@ -60,6 +64,9 @@ void WriteBlock(const FramePool& pool, uint8_t* out) {
   put(pool.octave.data(), n);
   put(pool.angle.data(), 4 * n);
   put(pool.descriptors.data, 32 * static_cast<size_t>(n));
+  const auto corners = static_cast<uint32_t>(pool.corners.size());
+  put(&corners, sizeof corners);
+  put(pool.corners.data(), sizeof(CornerCount) * corners);
 }
 
 FrameFeatures ReadBlock(const uint8_t* block) {
@@ -80,6 +87,8 @@ FrameFeatures ReadBlock(const uint8_t* block) {
   f.octave = take(n);
   f.angle = reinterpret_cast<const float*>(take(4 * n));
   f.descriptors = take(32 * n);
+  std::memcpy(&f.corner_counts, take(sizeof f.corner_counts), sizeof f.corner_counts);
+  f.corners = reinterpret_cast<const CornerCount*>(take(sizeof(CornerCount) * f.corner_counts));
   return f;
 }
 
@@ -140,7 +149,7 @@ FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOpt
   offsets[0] = Align(sizeof(Header)) + Align(8 * offsets.size());
   for (int f = 0; f < frames; ++f) {
     offsets[static_cast<size_t>(f) + 1] =
-        offsets[static_cast<size_t>(f)] + BlockSize(pools[static_cast<size_t>(f)].x.size());
+        offsets[static_cast<size_t>(f)] + BlockSize(pools[static_cast<size_t>(f)]);
   }
   cache.owned_.assign(offsets.back(), 0);
   Header header{};

@@ -13,6 +13,8 @@
 
 namespace maskfarm {
 
+struct CornerCount;
+
 struct FeatureCacheOptions {
   int cell_size = 40;          // grid cell, pixels
   int pool_per_cell = 12;      // strongest keypoints kept per cell
@@ -45,6 +47,9 @@ struct FrameFeatures {
   const uint8_t* octave = nullptr;
   const float* angle = nullptr;  // ORB orientation, degrees in [0, 360) (ORB-SLAM2's KeyPoint::angle)
   const uint8_t* descriptors = nullptr;  // count x 32 bytes
+  // ORB-SLAM2's extractor's corners, counted by level and covering classes (orbslam2_keypoints.h).
+  uint32_t corner_counts = 0;
+  const CornerCount* corners = nullptr;
 
   const uint8_t* Descriptor(uint32_t i) const { return descriptors + 32 * static_cast<size_t>(i); }
 };

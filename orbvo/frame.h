@@ -61,6 +61,7 @@ struct Frame {
   int id = 0;                             // the sequence frame
   const FrameFeatures* features = nullptr;  // its whole pool
   std::vector<uint32_t> selected;         // pool indices the run uses
+  uint32_t applied_classes = 0;           // the classes masked on it
   FeatureGrid grid;                       // the selected ones, once AssignFeaturesToGrid ran
 
   void AssignFeaturesToGrid(const CameraModel& camera) {

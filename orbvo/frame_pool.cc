@@ -106,11 +106,21 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   }
 
   pool.classes.assign(n, 0u);
+  const std::vector<std::vector<cv::Point>> corners = DetectOrbSlam2Corners(gray);
+  std::vector<std::vector<uint32_t>> corner_classes(corners.size());
+  for (size_t level = 0; level < corners.size(); ++level) corner_classes[level].assign(corners[level].size(), 0u);
   const cv::Mat kernel = cv::getStructuringElement(
       cv::MORPH_ELLIPSE, cv::Size(2 * o.mask_margin + 1, 2 * o.mask_margin + 1));
   for (int cls = 0; cls < sequence.Classes(); ++cls) {
     cv::Mat mask = LoadClassMask(sequence, f, cls);
     if (mask.empty()) continue;
+    // ORB-SLAM2's masked extractor drops a corner by the mask at its pixel: the mask as given. The
+    // margin is orbvo's, for its features' patches.
+    for (size_t level = 0; level < corners.size(); ++level) {
+      for (size_t k = 0; k < corners[level].size(); ++k) {
+        if (mask.at<uint8_t>(corners[level][k])) corner_classes[level][k] |= 1u << cls;
+      }
+    }
     if (o.mask_margin > 0) cv::dilate(mask, mask, kernel);
     for (size_t i = 0; i < n; ++i) {
       if (mask.at<uint8_t>(static_cast<int>(std::lround(keypoints[i].pt.y)),
@@ -119,6 +129,7 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
       }
     }
   }
+  pool.corners = CountCorners(corner_classes);
 
   std::vector<cv::Point2f> points;
   for (const auto& k : keypoints) points.push_back(k.pt);

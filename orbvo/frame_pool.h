@@ -7,6 +7,7 @@
 
 #include "dataset/sequence.h"
 #include "orbvo/feature_cache.h"
+#include "orbvo/orbslam2_keypoints.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -23,6 +24,7 @@ struct FramePool {
   std::vector<uint16_t> cell;
   std::vector<uint8_t> octave;
   cv::Mat descriptors;
+  std::vector<CornerCount> corners;
 };
 
 // ORB keypoints kept per grid cell (the strongest `pool_per_cell`), with descriptors; sorted by

@@ -1,5 +1,6 @@
 #include "orbvo/initialization.h"
 
+#include "orbvo/orbslam2_keypoints.h"
 #include "orbvo/pnp_ransac.h"
 #include "orbvo/triangulation.h"
 
@@ -20,17 +21,23 @@ double MedianOf(std::vector<double>& values) {
 
 }  // namespace
 
-bool HasEnoughForMap(const Frame& frame, const OrbvoOptions& options, bool mono) {
-  if (mono) return static_cast<int>(frame.selected.size()) >= 2 * options.mono_init_min_points;
-  if (static_cast<int>(frame.selected.size()) < options.min_init_features) return false;
+bool HasEnoughForMap(const Frame& frame, const OrbvoOptions& options, SensorMode mode) {
+  if (mode == SensorMode::kMono) return static_cast<int>(frame.selected.size()) >= 2 * options.mono_init_min_points;
+  const int min_keypoints = mode == SensorMode::kRgbd ? options.min_init_keypoints : options.min_init_keypoints_stereo;
+  if (min_keypoints > 0) {
+    // ORB-SLAM2's StereoInitialization: more than 500 keypoints, as its extractor would give them.
+    if (OrbSlam2Keypoints(*frame.features, frame.applied_classes, options.features) <= min_keypoints) return false;
+  } else if (static_cast<int>(frame.selected.size()) < options.min_init_features) {
+    return false;
+  }
   int with_depth = 0;
   for (uint32_t i : frame.selected) with_depth += frame.features->depth[i] > 0 ? 1 : 0;
   return with_depth >= options.min_map_features;
 }
 
 bool CreateInitialMapWithDepth(const Frame& frame, const CameraModel& camera, const OrbvoOptions& options,
-                               const Eigen::Isometry3d& world_to_camera, LocalMapping& mapping) {
-  if (!HasEnoughForMap(frame, options, false)) return false;
+                               SensorMode mode, const Eigen::Isometry3d& world_to_camera, LocalMapping& mapping) {
+  if (!HasEnoughForMap(frame, options, mode)) return false;
   Keyframe keyframe = mapping.NewKeyFrame(frame.id, world_to_camera);
   const Eigen::Isometry3d camera_to_world = world_to_camera.inverse();
   for (uint32_t i : frame.selected) {

@@ -4,11 +4,13 @@
 //   - RGB-D/stereo: one frame's features with depth become points, at the last known pose.
 //   - Monocular: a reference frame, then the first frame with enough parallax; the essential
 //     matrix gives the relative pose, and the map's scale is set so that the median depth is 1.
-// Departs: the start needs min_init_features selected features (ORB-SLAM2: 500 keypoints; on a
-// masked frame orbvo's pool is sparser, docs/orbvo.md); a map starts at the last known pose, not
+// Departs: RGB-D needs ORB-SLAM2's 500 keypoints counted as its extractor would give them
+// (orbslam2_keypoints.h; min_init_keypoints), stereo min_init_features selected features (the kit's
+// stereo takes blur-filled views, which that count does not model); a map starts at the last known pose, not
 // the origin (kReinit); monocular initialisation takes OpenCV's essential matrix where ORB-SLAM2
 // scores a homography against a fundamental matrix, and matches by descriptor over the whole frame.
 
+#include "core/sensor_mode.h"
 #include "orbvo/camera.h"
 #include "orbvo/frame.h"
 #include "orbvo/local_mapping.h"
@@ -23,13 +25,13 @@
 
 namespace maskfarm {
 
-// Whether the frame has the features a new map needs.
-bool HasEnoughForMap(const Frame& frame, const OrbvoOptions& options, bool mono);
+// Whether the frame has the features a new map needs with this sensor.
+bool HasEnoughForMap(const Frame& frame, const OrbvoOptions& options, SensorMode mode);
 
 // RGB-D/stereo: a map of one keyframe at `world_to_camera` from the frame's depth; false (and no
 // map) when the frame has too few features.
 bool CreateInitialMapWithDepth(const Frame& frame, const CameraModel& camera, const OrbvoOptions& options,
-                               const Eigen::Isometry3d& world_to_camera, LocalMapping& mapping);
+                               SensorMode mode, const Eigen::Isometry3d& world_to_camera, LocalMapping& mapping);
 
 // The two keyframes of a monocular map, as tracking marks them.
 struct MonocularMap {

@@ -20,6 +20,9 @@ void OrbvoOptions::Check() const {
   if (reset_max_keyframes < 0) throw std::invalid_argument("orbvo reset_max_keyframes must be >= 0");
   if (reset_restart_frames < -1) throw std::invalid_argument("orbvo reset_restart_frames must be >= -1");
   if (features < 50) throw std::invalid_argument("orbvo features must be >= 50");
+  if (min_init_keypoints < 0 || min_init_keypoints_stereo < 0) {
+    throw std::invalid_argument("orbvo min_init_keypoints must be >= 0");
+  }
   if (min_tracking_inliers < 6) throw std::invalid_argument("orbvo min_tracking_inliers must be >= 6");
   if (local_keyframes < 1) throw std::invalid_argument("orbvo local_keyframes must be >= 1");
   if (remember_keyframes < 0) throw std::invalid_argument("orbvo remember_keyframes must be >= 0");

@@ -12,9 +12,14 @@ struct OrbvoOptions {
   int features = 1000;                // per frame, spread over the grid (ORB-SLAM2 uses 1000-3000)
   int min_tracking_inliers = 30;      // fewer: the frame is lost
   int min_map_features = 80;          // features with depth needed to start a map
-  // RGB-D/stereo: selected features a frame needs to start a map. ORB-SLAM2 needs 500 keypoints;
-  // on a masked frame orbvo's pool is sparser than ORB-SLAM2's extractor, and 200 is where the two
-  // start on the shared sequences' masked frames (docs/orbvo.md).
+  // A map starts (RGB-D/stereo) on a frame with more than min_init_keypoints keypoints as
+  // ORB-SLAM2's extractor would give it with its masks (orbslam2_keypoints.h): ORB-SLAM2's own
+  // rule, N > 500. With 0, on one with min_init_features selected features instead, orbvo's rule
+  // before 2026-12-21: its pool does not thin under a mask as ORB-SLAM2's keypoints do, and no
+  // one count of it stands for their 500 (docs/orbvo.md, "Where the runs part, counted"). Stereo
+  // keeps that rule: the kit's stereo takes blur-filled views, which the count does not model.
+  int min_init_keypoints = 500;
+  int min_init_keypoints_stereo = 0;
   int min_init_features = 200;
   int local_keyframes = 6;
   // A keyframe older than the newest local_keyframes stays in the local map while one of those

@@ -1,5 +1,6 @@
 #include "orbvo/shared_prefixes.h"
 
+#include "orbvo/orbslam2_keypoints.h"
 #include "orbvo/orbvo.h"
 #include "orbvo/tracking.h"
 
@@ -26,6 +27,8 @@ SharedPrefixRuns::SharedPrefixRuns(const FeatureCache& cache, const Calibration&
   for (int f = 0; f < cache.Frames(); ++f) {
     const FrameFeatures& features = cache.Frame(f);
     for (uint32_t i = 0; i < features.count; ++i) present_[static_cast<size_t>(f)] |= features.classes[i];
+    // A class covering corners only still changes where a map can start (min_init_keypoints).
+    for (uint32_t k = 0; k < features.corner_counts; ++k) present_[static_cast<size_t>(f)] |= features.corners[k].classes;
   }
 }
 

@@ -32,6 +32,7 @@ RunResult Tracking::Run(const TemporalMask& mask) {
 void Tracking::TrackFrame(int frame, uint32_t applied_classes) {
   frame_.id = frame;
   frame_.features = &cache_.Frame(frame);
+  frame_.applied_classes = applied_classes;
   SelectFeatures(*frame_.features, cache_.Cells(), applied_classes, options_.features, frame_.selected);
   inliers_ = 0;
   Track();
@@ -127,7 +128,7 @@ void Tracking::Track() {
 }
 
 bool Tracking::StereoInitialization() {
-  if (!CreateInitialMapWithDepth(frame_, camera_, options_, pose_, local_mapping_)) return false;
+  if (!CreateInitialMapWithDepth(frame_, camera_, options_, cache_.Mode(), pose_, local_mapping_)) return false;
   has_velocity_ = false;
   last_tracked_ = frame_.id;
   return true;
@@ -273,7 +274,7 @@ bool Tracking::Relocalization(PnpResult& estimate) {
 // kReinit: keep trying to relocalise; once enough features have been seen for a few frames
 // without success, give the map up and start a new one from the last known pose.
 void Tracking::Reinitialize() {
-  if (++lost_streak_ >= options_.frames_before_new_map && HasEnoughForMap(frame_, options_, Mono())) {
+  if (++lost_streak_ >= options_.frames_before_new_map && HasEnoughForMap(frame_, options_, cache_.Mode())) {
     local_mapping_.Clear();
     mono_initializer_.Clear();
     ++map_resets_;

@@ -1,6 +1,7 @@
 #include "dataset/sequence_reader.h"
 #include "orbvo/feature_selection.h"
 #include "orbvo/orb_matcher.h"
+#include "orbvo/orbslam2_keypoints.h"
 #include "orbvo/orbvo.h"
 #include "orbvo/pose_optimization.h"
 #include "orbvo/shared_prefixes.h"
@@ -334,6 +335,57 @@ TEST_CASE("orbvo tracks with ORB-SLAM2's PoseOptimization in place of its own re
   INFO(Describe(score));
   REQUIRE(score.tracked == 300);
   REQUIRE(*score.ate_rmse < 0.007);
+}
+
+TEST_CASE("ORB-SLAM2's keypoints counted as its masked extractor keeps them, and a map starts where they pass 500", "[orbvo]") {
+  // The count: per level the smaller of the level's share of the budget and its unmasked corners.
+  FrameFeatures frame;
+  const std::vector<CornerCount> counts = CountCorners({{0u, 1u, 1u, 0u}, {}, {1u}, {}, {}, {}, {}, {0u}});
+  REQUIRE(counts.size() == 4);  // level 0: uncovered 2, class 0 covers 2; level 2: 1; level 7: 1
+  REQUIRE(counts[0].level == 0);
+  REQUIRE(counts[0].classes == 0u);
+  REQUIRE(counts[0].count == 2);
+  REQUIRE(counts[1].count == 2);
+  frame.corner_counts = static_cast<uint32_t>(counts.size());
+  frame.corners = counts.data();
+  REQUIRE(OrbSlam2Keypoints(frame, 0u, 1000) == 6);
+  REQUIRE(OrbSlam2Keypoints(frame, 1u, 1000) == 3);
+  REQUIRE(OrbSlam2Keypoints(frame, 2u, 1000) == 6);  // a class covering nothing takes nothing
+  // ORBextractor's shares of 1,000 over 8 levels: 217 at level 0, 60 at level 7.
+  const std::vector<CornerCount> many = CountCorners({std::vector<uint32_t>(300, 0u), {}, {}, {}, {}, {}, {},
+                                                      std::vector<uint32_t>(100, 0u)});
+  frame.corner_counts = static_cast<uint32_t>(many.size());
+  frame.corners = many.data();
+  REQUIRE(OrbSlam2Keypoints(frame, 0u, 1000) == 217 + 60);
+  // A flat image has no corner on any level; a rendered frame has some on every one.
+  const std::vector<std::vector<cv::Point>> flat = DetectOrbSlam2Corners(cv::Mat(480, 640, CV_8U, cv::Scalar(128)));
+  REQUIRE(flat.size() == 8);
+  for (const auto& level : flat) REQUIRE(level.empty());
+
+  // late-mover starts masked behind a close object: the map starts on the first frame whose
+  // counted keypoints with the object masked pass 500 (ORB-SLAM2's rule), later than on the 200
+  // selected features of orbvo's earlier rule, which start it where ORB-SLAM2 does not.
+  const Fixture f("late-mover", "rgbd");
+  const TemporalMask all = f.All();
+  int first_over = -1;
+  for (int frame_id = 0; frame_id < f.sequence.Frames() && first_over < 0; ++frame_id) {
+    if (OrbSlam2Keypoints(f.cache.Frame(frame_id), all.ClassBits(frame_id), 1000) > 500) first_over = frame_id;
+  }
+  TrackingTrace trace;
+  RunOrbvo(f.cache, f.sequence.calibration, all, 1, OrbvoOptions{}, &trace);
+  const auto started = std::find_if(trace.begin(), trace.end(), [](const TrackingTraceFrame& t) { return t.state == 2; });
+  REQUIRE(started != trace.end());
+  INFO("first frame over 500 keypoints " << first_over << ", map started at " << started->frame);
+  REQUIRE(first_over > 0);
+  REQUIRE(started->frame >= first_over);
+  REQUIRE(started->frame <= first_over + 2);  // and 80 of the selected features with depth
+  OrbvoOptions earlier;
+  earlier.min_init_keypoints = 0;
+  TrackingTrace before;
+  RunOrbvo(f.cache, f.sequence.calibration, all, 1, earlier, &before);
+  const auto started_before = std::find_if(before.begin(), before.end(), [](const TrackingTraceFrame& t) { return t.state == 2; });
+  REQUIRE(started_before != before.end());
+  REQUIRE(started_before->frame < started->frame);
 }
 
 TEST_CASE("a temporal mask of the wrong length is refused", "[orbvo]") {

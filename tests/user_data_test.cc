@@ -347,6 +347,12 @@ TEST_CASE("a sequence the SLAM cannot track is not labelled: its runs are lost",
   fs::remove_all(root);
   REQUIRE(RunMaskfarm("synth --out " + (root / "data" / "tiny").string() +
                       " --scenario late-mover --seed 2 --frames 60 --size 160x120").exit_code == 0);
+  // Shot with the lens cap on: valid images without a corner, which no SLAM can track. (Until
+  // 2026-12-21 the small render alone did it, under orbvo's start rule of 200 selected features;
+  // ORB-SLAM2's 500 keypoints, which orbvo now counts, pass on it, and orbvo tracks it.)
+  for (const auto& image : fs::directory_iterator(root / "data" / "tiny" / "rgb")) {
+    REQUIRE(cv::imwrite(image.path().string(), cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 90, 90))));
+  }
   Write(root / "farm.json", kSmallConfig);
   const CommandResult r = RunMaskfarm("annotate " + (root / "data").string() + " --db " + (root / "labels.sqlite").string() +
                                       " --config " + (root / "farm.json").string() + " --jobs 2 --quiet");
