@@ -46,8 +46,9 @@ std::vector<cv::Point> LevelCorners(const cv::Mat& image, float scale) {
   const int max_x = image.cols - kEdgeThreshold + 3, max_y = image.rows - kEdgeThreshold + 3;
   const float width = static_cast<float>(max_x - min_x), height = static_cast<float>(max_y - min_y);
   const int cols = static_cast<int>(width / kCellSize), rows = static_cast<int>(height / kCellSize);
-  const int cell_w = static_cast<int>(std::ceil(width / cols)), cell_h = static_cast<int>(std::ceil(height / rows));
   std::vector<cv::Point> corners;
+  if (cols < 1 || rows < 1) return corners;  // a level smaller than a cell (ORB-SLAM2's loops run no cell)
+  const int cell_w = static_cast<int>(std::ceil(width / cols)), cell_h = static_cast<int>(std::ceil(height / rows));
   std::vector<cv::KeyPoint> found;
   for (int i = 0; i < rows; ++i) {
     const int y0 = min_y + i * cell_h;

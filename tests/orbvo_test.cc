@@ -361,6 +361,13 @@ TEST_CASE("ORB-SLAM2's keypoints counted as its masked extractor keeps them, and
   const std::vector<std::vector<cv::Point>> flat = DetectOrbSlam2Corners(cv::Mat(480, 640, CV_8U, cv::Scalar(128)));
   REQUIRE(flat.size() == 8);
   for (const auto& level : flat) REQUIRE(level.empty());
+  // A small noisy image has corners on its fine levels; its coarsest levels are smaller than a
+  // cell and have none (ORB-SLAM2's loop over cells runs no cell there).
+  cv::Mat noise(120, 160, CV_8U);
+  cv::randu(noise, 0, 255);
+  const std::vector<std::vector<cv::Point>> small = DetectOrbSlam2Corners(noise);
+  REQUIRE_FALSE(small[0].empty());
+  REQUIRE(small[7].empty());
 
   // late-mover starts masked behind a close object: the map starts on the first frame whose
   // counted keypoints with the object masked pass 500 (ORB-SLAM2's rule), later than on the 200
