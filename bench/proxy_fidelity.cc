@@ -7,7 +7,8 @@
 //   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties);
 //   - the regret of orbvo's best mask: ORB-SLAM2's median USM of its own best mask minus that of
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
-//   - never / always / oracle for both.
+//   - never / always / oracle for both;
+//   - on how many masks the two median tracking rates agree within 0.02, and the total per half.
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
@@ -37,6 +38,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -227,11 +229,18 @@ void PrintMasks(const std::vector<MaskScores>& masks) {
   }
 }
 
+// Masks whose median tracking rates differ by at most this: 2 frames of the references' 120. What
+// the two SLAMs do (where a map starts, which switch loses it) rather than how they rank.
+constexpr double kSameTracking = 0.02;
+
 // One sequence's line (and its masks): rho, regret, never / always / oracle of both.
 struct Fidelity {
   std::vector<double> rhos;
   double worst_regret = 0;
-  void Add(double rho, double regret) { rhos.push_back(rho), worst_regret = std::max(worst_regret, regret); }
+  size_t masks = 0, same_tracking = 0;
+  void Add(double rho, double regret, size_t n, size_t same) {
+    rhos.push_back(rho), worst_regret = std::max(worst_regret, regret), masks += n, same_tracking += same;
+  }
 };
 
 // Adds the sequence's rho and regret to each of `into` (all sequences, and its half).
@@ -240,7 +249,10 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
   std::map<std::string, const MaskScores*> named;
   for (const auto& m : masks) named[m.name] = &m;
   const double rho = Spearman(masks), regret = Regret(masks);
-  for (Fidelity* fidelity : into) fidelity->Add(rho, regret);
+  const auto same = static_cast<size_t>(std::count_if(masks.begin(), masks.end(), [](const MaskScores& m) {
+    return std::abs(m.orbslam2.tracking_rate - m.orbvo.tracking_rate) <= kSameTracking + 1e-9;
+  }));
+  for (Fidelity* fidelity : into) fidelity->Add(rho, regret, masks.size(), same);
   auto both = [&](const char* key) {
     char text[64];
     std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
@@ -252,8 +264,10 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
     std::snprintf(text, sizeof text, "; run-vs-run rho %.2f-%.2f", range->first, range->second);
     ceiling = text;
   }
-  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s\n", name.c_str(),
-              rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str(), ceiling.c_str());
+  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s; same tracking "
+              "rate %zu/%zu\n",
+              name.c_str(), rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str(),
+              ceiling.c_str(), same, masks.size());
   if (print_masks) PrintMasks(masks);
 }
 
@@ -387,11 +401,13 @@ int main(int argc, char** argv) {
   if (!validation_seeds.empty()) {
     for (const auto& [what, f] : {std::pair<const char*, const Fidelity*>{"tuning", &tuning}, {"validation", &validation}}) {
       if (f->rhos.empty()) continue;
-      std::printf("proxy_fidelity: %s half (%zu sequences): median rho %.3f, worst regret %.3f\n", what, f->rhos.size(),
-                  Median(f->rhos), f->worst_regret);
+      std::printf("proxy_fidelity: %s half (%zu sequences): median rho %.3f, worst regret %.3f, same tracking rate on "
+                  "%zu of %zu masks\n",
+                  what, f->rhos.size(), Median(f->rhos), f->worst_regret, f->same_tracking, f->masks);
     }
   }
-  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02)\n", Median(all.rhos),
-              all.worst_regret);
+  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02), same tracking rate "
+              "(within %.2f) on %zu of %zu masks\n",
+              Median(all.rhos), all.worst_regret, kSameTracking, all.same_tracking, all.masks);
   return 0;
 }
