@@ -1,9 +1,11 @@
 #pragma once
 // One frame's feature pool as the cache builds it (ORB-SLAM2's Frame constructor with its
 // ORBextractor, ComputeStereoFromRGBD and UndistortKeyPoints): ORB keypoints kept per grid cell,
-// their descriptors, depth, the classes whose masks cover them. Departs: a fixed pool per cell of
-// OpenCV's ORB (Harris-ranked) where ORB-SLAM2 spreads its own FAST corners by an octree, and the
-// selection of a run's features happens later (feature_selection.h). Internal to the cache.
+// their descriptors, depth, the classes whose masks cover them; and ORB-SLAM2's own extractor's
+// corners, counted by level and covering classes (orbslam2_keypoints.h), for where a map starts.
+// Departs: a fixed pool per cell of OpenCV's ORB (Harris-ranked) where ORB-SLAM2 spreads its own
+// FAST corners by an octree, and the selection of a run's features happens later
+// (feature_selection.h). Internal to the cache.
 
 #include "dataset/sequence.h"
 #include "orbvo/feature_cache.h"
