@@ -12,9 +12,8 @@
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
-// [--restart N] [--far 0|1] [--ref-obs 0|1]
-// [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N]
-// [--ratio X] [--same-level 0|1] [--radius X]
+// [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1]
+// [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
@@ -180,7 +179,7 @@ double Regret(const std::vector<MaskScores>& masks) {
 // both.
 void WriteTrackingTrace(const std::string& dir, const std::string& sequence, const std::string& mask, uint64_t seed,
                         const TrackingTrace& trace) {
-  std::ofstream out(fs::path(dir) / sequence / (mask + "-" + std::to_string(seed) + ".trace"));
+  std::ofstream out(RunFile(dir, sequence, mask, seed, ".trace"));
   for (const TrackingTraceFrame& t : trace) {
     out << t.frame << ' ' << t.keypoints << ' ' << t.inliers << ' ' << t.tracked_close << ' ' << t.untracked_close
         << ' ' << t.points_made << ' ' << t.keyframes_made << ' ' << t.state << " 1 " << t.reference << ' '

@@ -11,13 +11,20 @@
 
 namespace maskfarm {
 
-// Writes DIR/<sequence>/<mask>-<seed>.txt, the layout both benches and compare_runs.py share.
+// DIR/<sequence>/<mask>-<seed><extension>, the layout both benches and compare_runs.py share; its
+// folder is made.
+inline std::filesystem::path RunFile(const std::string& dir, const std::string& sequence, const std::string& mask,
+                                     uint64_t seed, const std::string& extension) {
+  const std::filesystem::path path =
+      std::filesystem::path(dir) / sequence / (mask + "-" + std::to_string(seed) + extension);
+  std::filesystem::create_directories(path.parent_path());
+  return path;
+}
+
+// Writes the run's poses to RunFile(dir, sequence, mask, seed, ".txt").
 inline void WriteRunFrames(const std::string& dir, const std::string& sequence, const std::string& mask,
                            uint64_t seed, const RunResult& run) {
-  const std::filesystem::path path =
-      std::filesystem::path(dir) / sequence / (mask + "-" + std::to_string(seed) + ".txt");
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream out(path);
+  std::ofstream out(RunFile(dir, sequence, mask, seed, ".txt"));
   for (size_t i = 0; i < run.frames.size(); ++i) {
     const Eigen::Vector3d t = run.frames[i].tracked ? Eigen::Vector3d(run.frames[i].camera_to_world.translation())
                                                     : Eigen::Vector3d::Zero();
