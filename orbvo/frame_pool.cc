@@ -106,7 +106,9 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   }
 
   pool.classes.assign(n, 0u);
-  const std::vector<std::vector<cv::Point>> corners = DetectOrbSlam2Corners(gray);
+  // Only a map started from depth reads them (ORB-SLAM2's StereoInitialization): none for monocular.
+  const std::vector<std::vector<cv::Point>> corners =
+      o.mode == SensorMode::kMono ? std::vector<std::vector<cv::Point>>{} : DetectOrbSlam2Corners(gray);
   std::vector<std::vector<uint32_t>> corner_classes(corners.size());
   for (size_t level = 0; level < corners.size(); ++level) corner_classes[level].assign(corners[level].size(), 0u);
   const cv::Mat kernel = cv::getStructuringElement(
