@@ -2,14 +2,18 @@
 // the format of ../shared/refdata/orbslam2_scores/scores.jsonl (one line per sequence and mask,
 // three runs each): for every (sequence, mask) of a reference file, the sequence is rendered as
 // its name says (`<scenario>-<seed>`, as many frames as the mask: `maskfarm synth`), and the
-// config's command or server backend runs the mask `--runs` times (seeds 1..N), each run scored as the farm
+// config's command or server backend runs the mask `--runs` times (seeds S..S+N-1, S from `--seed`, 1 by
+// default), each run scored as the farm
 // scores runs. Used with the ORB-SLAM2 kit (bench/orbslam2_kit.sh) to make ORB-SLAM2 reference
 // scores and to compare two ways of masking (docs/orbslam2.md); `proxy_fidelity --against`
 // compares two such files.
 //
 //   orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl
-//                   [--runs 3] [--jobs 2] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]
+//                   [--runs 3] [--seed 1] [--jobs 2] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]
 //                   [--trajectories DIR]
+// --seed S: a second file made with other seeds (4 after a file of seeds 1-3) holds ORB-SLAM2's runs
+// of the same masks independent of the first's; proxy_fidelity --against ranks one file against the
+// other, which is what a stand-in that ranked exactly as ORB-SLAM2 does would score.
 // --mode: the sensor the sequences are rendered for and the runs scored as (mono: Sim(3)).
 #include "annotator/farm_config.h"
 #include "annotator/run_scoring.h"
@@ -50,7 +54,7 @@ struct Item {
 struct Arguments {
   std::string config, masks_from, out, work = (fs::temp_directory_path() / "maskfarm_orbslam2_scores").string();
   std::string trajectories;  // --trajectories DIR: each run's poses, DIR/<sequence>/<mask>-<seed>.txt
-  int runs = 3, jobs = 2;
+  int runs = 3, first_seed = 1, jobs = 2;
   std::set<std::string> sequences;
   SensorMode mode = SensorMode::kRgbd;
 };
@@ -66,6 +70,7 @@ Arguments Parse(std::vector<std::string> args) {
     else if (flag == "--work") a.work = value;
     else if (flag == "--trajectories") a.trajectories = value;
     else if (flag == "--runs") a.runs = std::stoi(value);
+    else if (flag == "--seed") a.first_seed = std::stoi(value);
     else if (flag == "--jobs") a.jobs = std::stoi(value);
     else if (flag == "--mode") a.mode = ParseSensorMode(value);
     else if (flag == "--sequences") {
@@ -75,9 +80,10 @@ Arguments Parse(std::vector<std::string> args) {
       throw std::invalid_argument(flag + ": unknown flag");
     }
   }
-  if (args.size() % 2 != 0 || a.config.empty() || a.masks_from.empty() || a.out.empty() || a.runs < 1 || a.jobs < 1) {
+  if (args.size() % 2 != 0 || a.config.empty() || a.masks_from.empty() || a.out.empty() || a.runs < 1 ||
+      a.first_seed < 1 || a.jobs < 1) {
     throw std::invalid_argument("usage: orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl "
-                                "[--runs N] [--jobs N] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo] "
+                                "[--runs N] [--seed S] [--jobs N] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo] "
                                 "[--trajectories DIR]");
   }
   return a;
@@ -187,11 +193,12 @@ int main(int argc, char** argv) {
           TemporalMask mask(sequence.Frames(), 1);
           SetColumnFromText(mask, 0, item.mask);
           const ScoringOptions scoring = ScoringOptions::For(sequence, a.mode, config.lambda);
-          for (int seed = 1; seed <= a.runs; ++seed) {
+          for (int seed = a.first_seed; seed < a.first_seed + a.runs; ++seed) {
             const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
             if (!a.trajectories.empty()) WriteRunFrames(a.trajectories, item.sequence, item.mask_name, seed, run);
-            item.runs.push_back({{"usm", score.Value()},
+            item.runs.push_back({{"seed", seed},
+                                 {"usm", score.Value()},
                                  {"tracking_rate", score.tracking_rate},
                                  {"ate_rmse", score.ate_rmse ? nlohmann::json(*score.ate_rmse) : nlohmann::json()},
                                  {"status", RunStatusName(run.status)},
