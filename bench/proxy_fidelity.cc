@@ -19,13 +19,20 @@
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
 // what its tracking decided on (<mask>-<seed>.trace, the columns of the adapter's trace).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
-// (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc).
+// (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc); a sequence it lacks masks of is
+// left out. Against a file of ORB-SLAM2's runs with other seeds (orbslam2_scores --seed 4) it
+// gives what a stand-in ranking exactly as ORB-SLAM2 does, with as many runs, would score: the
+// benchmark's ceiling.
+// --more-runs FILE: the reference is the scores file's runs pooled with FILE's runs of the same
+// masks (medians over 6 runs with two files of 3, say), which narrows the reference's own noise; a
+// mask FILE lacks keeps the reference's runs alone.
 // --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
 // half, the others the tuning half; both halves are reported apart (bench/orbslam2_references.sh).
 // --mode rgbd|mono|stereo: the sensor the references were made with; the sequences are rendered so
 // and orbvo runs so (mono is scored with Sim(3) alignment, as the farm scores it).
 // Each sequence's line also gives the reference's run-vs-run rho (its runs 1, 2, 3 ranked against
-// one another, min-max over the pairs): the ceiling no stand-in can beat.
+// one another, min-max over the pairs): how much one run of ORB-SLAM2 agrees with another. A
+// median of 3 runs is steadier than one run, so this is not the ceiling; --against is.
 #include "annotator/run_scoring.h"
 #include "bench/run_frames.h"
 #include "core/sensor_mode.h"
@@ -79,22 +86,42 @@ struct MaskScores {
   std::vector<double> orbslam2_runs;  // each run's USM, in the file's order
 };
 
-// The median figures of every (sequence, mask) of a scores file (the shared format).
-std::map<std::string, std::vector<MaskScores>> ReadScores(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the scores");
-  std::map<std::string, std::vector<MaskScores>> sequences;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty()) continue;
-    const auto j = nlohmann::json::parse(line);
-    RunFigures runs;
+// The median figures of every (sequence, mask) of scores files (the shared format): the runs of a
+// mask that several files hold are pooled (the same mask under the same name, or an error), so a
+// second file of other seeds makes a reference of more runs.
+std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std::string>& paths) {
+  struct Runs {
+    std::string mask;
+    RunFigures figures;
     std::vector<double> usms;
-    for (const auto& run : j.at("runs")) {
-      runs.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
-               run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
-      usms.push_back(run.at("usm").get<double>());
+  };
+  std::map<std::string, std::vector<std::pair<std::string, Runs>>> read;  // in the first file's order
+  for (const std::string& path : paths) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot read the scores");
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty()) continue;
+      const auto j = nlohmann::json::parse(line);
+      auto& masks = read[j.at("sequence")];
+      const std::string name = j.at("mask_name"), mask = j.at("mask");
+      auto it = std::find_if(masks.begin(), masks.end(), [&](const auto& m) { return m.first == name; });
+      if (it == masks.end()) it = masks.insert(masks.end(), {name, Runs{mask, {}, {}}});
+      if (it->second.mask != mask) {
+        throw std::runtime_error(path + ": " + j.at("sequence").get<std::string>() + " " + name +
+                                 " is another mask than in the files before");
+      }
+      for (const auto& run : j.at("runs")) {
+        it->second.figures.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
+                               run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
+        it->second.usms.push_back(run.at("usm").get<double>());
+      }
     }
-    sequences[j.at("sequence")].push_back({j.at("mask_name"), j.at("mask"), runs.Medians(), RunMedians{}, usms});
+  }
+  std::map<std::string, std::vector<MaskScores>> sequences;
+  for (const auto& [sequence, masks] : read) {
+    for (const auto& [name, runs] : masks) {
+      sequences[sequence].push_back({name, runs.mask, runs.figures.Medians(), RunMedians{}, runs.usms});
+    }
   }
   return sequences;
 }
@@ -257,16 +284,16 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
     std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
     return std::string(text);
   };
-  std::string ceiling;
+  std::string run_vs_run;
   if (const auto range = RunVsRun(masks)) {
     char text[64];
     std::snprintf(text, sizeof text, "; run-vs-run rho %.2f-%.2f", range->first, range->second);
-    ceiling = text;
+    run_vs_run = text;
   }
   std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s; same tracking "
               "rate %zu/%zu\n",
               name.c_str(), rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str(),
-              ceiling.c_str(), same, masks.size());
+              run_vs_run.c_str(), same, masks.size());
   if (print_masks) PrintMasks(masks);
 }
 
@@ -279,6 +306,7 @@ int main(int argc, char** argv) {
   uint64_t first_seed = 1;
   int runs_per_mask = 3;
   std::string against;  // a second scores file, compared with the first instead of orbvo
+  std::vector<std::string> more_runs;  // --more-runs FILE: its runs of the same masks pooled with the reference's
   std::string trajectories;  // --trajectories DIR: each orbvo run's poses, DIR/<sequence>/<mask>-<seed>.txt
   std::set<std::string> validation_seeds;  // --validation: the sequences of these scene seeds
   FeatureCacheOptions cache_options;
@@ -316,6 +344,7 @@ int main(int argc, char** argv) {
       {"--runs", integer(runs_per_mask)},
       {"--mode", [&](const std::string& v) { cache_options.mode = ParseSensorMode(v); }},
       {"--against", [&](const std::string& v) { against = v; }},
+      {"--more-runs", [&](const std::string& v) { more_runs.push_back(v); }},
       {"--trajectories", [&](const std::string& v) { trajectories = v; }},
       {"--validation", [&](const std::string& v) {
          std::stringstream in(v);
@@ -345,8 +374,10 @@ int main(int argc, char** argv) {
                                                                  "/../shared/refdata/orbslam2_scores/scores.jsonl";
   std::map<std::string, std::vector<MaskScores>> sequences, others;
   try {
-    sequences = ReadScores(scores_path);
-    if (!against.empty()) others = ReadScores(against);
+    std::vector<std::string> reference = {scores_path};
+    reference.insert(reference.end(), more_runs.begin(), more_runs.end());
+    sequences = ReadScores(reference);
+    if (!against.empty()) others = ReadScores({against});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "proxy_fidelity: %s\n", e.what());
     return 1;
@@ -368,10 +399,16 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(first_seed + runs_per_mask - 1));
   for (auto& [name, masks] : sequences) {
     if (!against.empty()) {  // the second file's scores in orbvo's place
+      size_t found = 0;
       for (auto& m : masks) {
         for (const auto& o : others[name]) {
-          if (o.name == m.name) m.orbvo = o.orbslam2;
+          if (o.name == m.name && o.mask == m.mask) m.orbvo = o.orbslam2, ++found;
         }
+      }
+      if (found < masks.size()) {  // a second file still being made, say: no line on half the masks
+        std::printf("  %-20s left out: %s has %zu of its %zu masks\n", name.c_str(), against.c_str(), found,
+                    masks.size());
+        continue;
       }
       Report(name, masks, print_masks, {&all, &half(name)});
       continue;
@@ -396,6 +433,10 @@ int main(int argc, char** argv) {
       ScoreOrbvo(sequence, cache, groundtruth, options, first_seed, runs_per_mask, mode, trajectories, name, m);
     }
     Report(name, masks, print_masks, {&all, &half(name)});
+  }
+  if (all.rhos.empty()) {
+    std::fprintf(stderr, "proxy_fidelity: no sequence to compare\n");
+    return 1;
   }
   if (!validation_seeds.empty()) {
     for (const auto& [what, f] : {std::pair<const char*, const Fidelity*>{"tuning", &tuning}, {"validation", &validation}}) {
