@@ -12,8 +12,8 @@
 // Targets (issue: orbvo as a stand-in for ORB-SLAM2): median rho >= 0.9, regret <= 0.02 on every
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
-// [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--two-stage 0|1] [--orientation 0|1]
-// [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
+// [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--close-count 0|1]
+// [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
@@ -328,6 +328,7 @@ int main(int argc, char** argv) {
       {"--far", on_off(options.far_points)},
       {"--ref-obs", on_off(options.ref_min_observations)},
       {"--ref-obs-stereo", on_off(options.ref_min_observations_stereo)},
+      {"--close-count", on_off(options.close_points_count_tracked)},
       {"--two-stage", on_off(options.two_stage_tracking)},
       {"--orientation", on_off(options.orientation_check)},
       {"--stereo-window", real(options.motion_model_window_stereo)},

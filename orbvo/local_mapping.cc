@@ -126,18 +126,22 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
 
 // An RGB-D/stereo keyframe's new points (ORB-SLAM2's Tracking::CreateNewKeyFrame): of its
 // unmatched features with depth, nearest first, until they are farther than ThDepth and more than
-// 100 (every one of them without th_depth).
+// 100 (every one of them without th_depth); with close_points_count_tracked the 100 count the
+// features it tracks too, as ORB-SLAM2's nPoints does.
 void LocalMapping::CreateClosePoints(const Frame& frame, const Eigen::Isometry3d& pose,
                                      std::vector<uint8_t>& mapped, Keyframe& keyframe) const {
+  const bool count_tracked = options_.close_points_count_tracked;
   std::vector<std::pair<float, uint32_t>> by_depth;
   for (uint32_t i : frame.selected) {
-    if (!mapped[i] && frame.features->depth[i] > 0) by_depth.emplace_back(frame.features->depth[i], i);
+    const float depth = frame.features->depth[i];
+    if ((count_tracked || !mapped[i]) && depth > 0) by_depth.emplace_back(depth, i);
   }
   if (options_.th_depth > 0) std::sort(by_depth.begin(), by_depth.end());
   const Eigen::Isometry3d camera_to_world = pose.inverse();
   for (size_t k = 0; k < by_depth.size(); ++k) {
     if (by_depth[k].first > camera_.close_depth && k >= 100) break;
     const uint32_t i = by_depth[k].second;
+    if (mapped[i]) continue;  // tracked: counted among the 100, not made again
     keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_)));
     mapped[i] = 1;
   }

@@ -87,6 +87,10 @@ struct OrbvoOptions {
   // of the 100 closest, and a keyframe is also made when few close points are tracked (ORB-SLAM2's
   // ThDepth, 40 in its TUM settings). 0: points of every feature with depth.
   double th_depth = 40;
+  // With th_depth: the 100 closest count the features the keyframe already tracks, as
+  // CreateNewKeyFrame's nPoints does, so a keyframe that tracks 100 near points makes only those
+  // nearer than ThDepth. false: 100 new points at least (orbvo before 2026-12-21).
+  bool close_points_count_tracked = false;
   // With th_depth: a keyframe also maps a far feature that a local keyframe at least a baseline
   // away saw too (ORB-SLAM2's local mapping, CreateNewMapPoints, for RGB-D and stereo).
   bool far_points = true;

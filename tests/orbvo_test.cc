@@ -506,6 +506,40 @@ TEST_CASE("the tracking trace says frame by frame what tracking decided on, and 
   REQUIRE(keyframes > 1);
 }
 
+TEST_CASE("with close_points_count_tracked a keyframe's 100 closest count what it tracks, as ORB-SLAM2's do",
+          "[orbvo]") {
+  const Fixture f("inversion", "rgbd");
+  const TemporalMask always = MaskedBetween(f, 0, f.sequence.Frames());
+  // The points made by each keyframe after a map's first, with its inliers.
+  const auto keyframes = [&](const OrbvoOptions& options) {
+    TrackingTrace trace;
+    RunOrbvo(f.cache, f.sequence.calibration, always, 1, options, &trace);
+    std::vector<std::pair<int, int>> made_inliers;
+    for (const TrackingTraceFrame& t : trace) {
+      if (t.points_made == 0 || t.ref_matches == 0) continue;  // no keyframe, or a map's first
+      REQUIRE(t.tracked_close + t.untracked_close == 0);
+      made_inliers.emplace_back(t.points_made, t.inliers);
+    }
+    return made_inliers;
+  };
+  OrbvoOptions orbslam2;
+  orbslam2.th_depth = 15;       // the render is a small room: ThDepth nearer, so every feature is far
+  orbslam2.far_points = false;  // far points are made with a neighbour, not counted among the 100
+  orbslam2.close_points_count_tracked = true;
+  OrbvoOptions before = orbslam2;
+  before.close_points_count_tracked = false;
+  // Before, a keyframe made its 100 nearest untracked features points; now the features it tracks
+  // take some of the 100, and it makes the rest.
+  for (const auto& [made, inliers] : keyframes(before)) REQUIRE(made == 100);
+  const auto now = keyframes(orbslam2);
+  REQUIRE(now.size() >= 2);
+  for (const auto& [made, inliers] : now) {
+    INFO(made << " points made, " << inliers << " inliers");
+    REQUIRE(made < 100);
+    REQUIRE(made >= 100 - inliers);
+  }
+}
+
 namespace {
 
 bool SameRun(const RunResult& a, const RunResult& b) {
