@@ -530,7 +530,9 @@ TEST_CASE("with close_points_count_tracked a keyframe's 100 closest count what i
   before.close_points_count_tracked = false;
   // Before, a keyframe made its 100 nearest untracked features points; now the features it tracks
   // take some of the 100, and it makes the rest.
-  for (const auto& [made, inliers] : keyframes(before)) REQUIRE(made == 100);
+  const auto then = keyframes(before);
+  REQUIRE(then.size() >= 2);
+  for (const auto& [made, inliers] : then) REQUIRE(made == 100);
   const auto now = keyframes(orbslam2);
   REQUIRE(now.size() >= 2);
   for (const auto& [made, inliers] : now) {
