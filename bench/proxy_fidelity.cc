@@ -86,9 +86,9 @@ struct MaskScores {
   std::vector<double> orbslam2_runs;  // each run's USM, in the file's order
 };
 
-// The median figures of every (sequence, mask) of scores files (the shared format): the runs of a
-// mask that several files hold are pooled (the same mask under the same name, or an error), so a
-// second file of other seeds makes a reference of more runs.
+// The median figures of every (sequence, mask) of the first scores file (the shared format), with
+// the runs the other files hold of the same masks pooled in (the same mask under the same name, or
+// an error), so that a second file of other seeds makes a reference of more runs.
 std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std::string>& paths) {
   struct Runs {
     std::string mask;
@@ -102,10 +102,15 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
     for (std::string line; std::getline(in, line);) {
       if (line.empty()) continue;
       const auto j = nlohmann::json::parse(line);
+      const bool first = &path == &paths.front();
+      if (!first && !read.count(j.at("sequence"))) continue;  // the first file says what is compared
       auto& masks = read[j.at("sequence")];
       const std::string name = j.at("mask_name"), mask = j.at("mask");
       auto it = std::find_if(masks.begin(), masks.end(), [&](const auto& m) { return m.first == name; });
-      if (it == masks.end()) it = masks.insert(masks.end(), {name, Runs{mask, {}, {}}});
+      if (it == masks.end()) {
+        if (!first) continue;
+        it = masks.insert(masks.end(), {name, Runs{mask, {}, {}}});
+      }
       if (it->second.mask != mask) {
         throw std::runtime_error(path + ": " + j.at("sequence").get<std::string>() + " " + name +
                                  " is another mask than in the files before");
