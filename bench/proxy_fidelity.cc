@@ -25,7 +25,8 @@
 // benchmark's ceiling.
 // --more-runs FILE: the reference is the scores file's runs pooled with FILE's runs of the same
 // masks (medians over 6 runs with two files of 3, say), which narrows the reference's own noise; a
-// mask FILE lacks keeps the reference's runs alone.
+// mask FILE lacks keeps the reference's runs alone, and what FILE holds beyond the reference's
+// masks is not read.
 // --validation SEEDS (comma-separated): the sequences of those scene seeds are the validation
 // half, the others the tuning half; both halves are reported apart (bench/orbslam2_references.sh).
 // --mode rgbd|mono|stereo: the sensor the references were made with; the sequences are rendered so
@@ -83,7 +84,7 @@ class RunFigures {
 struct MaskScores {
   std::string name, mask;
   RunMedians orbslam2, orbvo;
-  std::vector<double> orbslam2_runs;  // each run's USM, in the file's order
+  std::vector<double> orbslam2_runs;  // each run's USM, in the files' order
 };
 
 // The median figures of every (sequence, mask) of the first scores file (the shared format), with
@@ -99,10 +100,10 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
   for (const std::string& path : paths) {
     std::ifstream in(path);
     if (!in) throw std::runtime_error(path + ": cannot read the scores");
+    const bool first = &path == &paths.front();
     for (std::string line; std::getline(in, line);) {
       if (line.empty()) continue;
       const auto j = nlohmann::json::parse(line);
-      const bool first = &path == &paths.front();
       if (!first && !read.count(j.at("sequence"))) continue;  // the first file says what is compared
       auto& masks = read[j.at("sequence")];
       const std::string name = j.at("mask_name"), mask = j.at("mask");
@@ -406,8 +407,9 @@ int main(int argc, char** argv) {
   for (auto& [name, masks] : sequences) {
     if (!against.empty()) {  // the second file's scores in orbvo's place
       size_t found = 0;
+      const std::vector<MaskScores>& other = others[name];
       for (auto& m : masks) {
-        for (const auto& o : others[name]) {
+        for (const auto& o : other) {
           if (o.name == m.name && o.mask == m.mask) m.orbvo = o.orbslam2, ++found;
         }
       }
