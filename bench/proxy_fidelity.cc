@@ -17,7 +17,7 @@
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
-// what its tracking decided on (<mask>-<seed>.trace, the columns of the adapter's trace).
+// what its tracking decided on (<mask>-<seed>.trace, the adapter's trace's first twelve columns).
 // --against OTHER.jsonl: no orbvo; the second file's scores of the same masks in its place
 // (two ways of running ORB-SLAM2, say: bench/orbslam2_scores.cc); a sequence it lacks masks of is
 // left out. Against a file of ORB-SLAM2's runs with other seeds (orbslam2_scores --seed 4) it
@@ -207,9 +207,9 @@ double Regret(const std::vector<MaskScores>& masks) {
   return best - chosen->orbslam2.usm;
 }
 
-// DIR/<sequence>/<mask>-<seed>.trace beside the poses: per frame the columns of the ORB-SLAM2
-// server adapter's ORBSLAM2_SERVER_TRACE (local mapping always idle), so that one reader serves
-// both.
+// DIR/<sequence>/<mask>-<seed>.trace beside the poses: per frame the first twelve columns of the
+// ORB-SLAM2 server adapter's ORBSLAM2_SERVER_TRACE (local mapping always idle), so that one reader
+// serves both.
 void WriteTrackingTrace(const std::string& dir, const std::string& sequence, const std::string& mask, uint64_t seed,
                         const TrackingTrace& trace) {
   std::ofstream out(RunFile(dir, sequence, mask, seed, ".trace"));

@@ -19,11 +19,14 @@
 //
 // ORBSLAM2_SERVER_TRACE=FILE: appends, per run, a line `run OUTPUT` and then per frame
 // `frame keypoints inliers tracked_close untracked_close points_made keyframes_made state
-// mapping_idle reference ref_matches ref_points`: the counts NeedNewKeyFrame decides on
-// (points_made: those a keyframe made on this frame; mapping_idle: local mapping accepts
-// keyframes, as the next frame will find it; reference: the frame's reference keyframe, its
-// points seen by enough keyframes, nRefMatches, and all its points), to see
-// where orbvo and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do).
+// mapping_idle reference ref_matches ref_points ref_own ref_own_seen ref_own_far_seen`: the counts
+// NeedNewKeyFrame decides on (points_made: those a keyframe made on this frame; mapping_idle:
+// local mapping accepts keyframes, as the next frame will find it; reference: the frame's
+// reference keyframe, its points seen by enough keyframes, nRefMatches, and all its points; then
+// those of its points it made itself, by CreateNewKeyFrame or local mapping's CreateNewMapPoints,
+// how many of them nRefMatches counts, and how many of those lie beyond ThDepth), to see where
+// orbvo and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do). orbvo's trace has
+// the first twelve columns.
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -269,21 +272,34 @@ class Server {
 
   // The frame's reference keyframe (UpdateLocalKeyFrames: the one that observes the most of its
   // points) and its points as NeedNewKeyFrame counts them, TrackedMapPoints(nMinObs) (nRefMatches),
-  // and all of them. Only a tracked frame has one: Frame leaves it uninitialised until then.
+  // and all of them; then the same two counts of the points it made itself (mnFirstKFid), and how
+  // many of those it counts lie beyond ThDepth in it (local mapping's triangulated far points: a
+  // keyframe's own close points have only its observation until another keyframe sees them). Only
+  // a tracked frame has one: Frame leaves it uninitialised until then.
   static std::string ReferenceCounts(const ORB_SLAM2::Tracking& tracker) {
     ORB_SLAM2::KeyFrame* reference = tracker.mCurrentFrame.mpReferenceKF;
-    if (tracker.mState != ORB_SLAM2::Tracking::OK || !reference) return "-1 0 0";
+    if (tracker.mState != ORB_SLAM2::Tracking::OK || !reference) return "-1 0 0 0 0 0";
     const int min_observations = (tracker.*Get(TrackerMapOf()))->KeyFramesInMap() > 2 ? 3 : 2;
+    const cv::Mat rotation = reference->GetRotation(), translation = reference->GetTranslation();
+    const float th_depth = tracker.mCurrentFrame.mThDepth;
     // TrackedMapPoints itself reads each point twice, and local mapping may clear it in between
     // (KeyFrame::ReplaceMapPointMatch takes no lock): from here, just after a keyframe went to
     // local mapping, that crashed 2 runs in 27. A copy is read once per point.
-    int seen = 0, points = 0;
+    int seen = 0, points = 0, own = 0, own_seen = 0, own_far_seen = 0;
     for (ORB_SLAM2::MapPoint* point : reference->GetMapPointMatches()) {
       if (!point || point->isBad()) continue;
       ++points;
-      if (point->Observations() >= min_observations) ++seen;
+      const bool counted = point->Observations() >= min_observations;
+      seen += counted ? 1 : 0;
+      if (static_cast<unsigned long>(point->mnFirstKFid) != reference->mnId) continue;
+      ++own;
+      if (!counted) continue;
+      ++own_seen;
+      const cv::Mat in_reference = rotation * point->GetWorldPos() + translation;
+      own_far_seen += in_reference.at<float>(2) > th_depth ? 1 : 0;
     }
-    return std::to_string(reference->mnId) + ' ' + std::to_string(seen) + ' ' + std::to_string(points);
+    return std::to_string(reference->mnId) + ' ' + std::to_string(seen) + ' ' + std::to_string(points) + ' ' +
+           std::to_string(own) + ' ' + std::to_string(own_seen) + ' ' + std::to_string(own_far_seen);
   }
 
   void Track(const Images& in, double stamp) {
