@@ -2,10 +2,10 @@
 // the format of ../shared/refdata/orbslam2_scores/scores.jsonl (one line per sequence and mask,
 // three runs each): for every (sequence, mask) of a reference file, the sequence is rendered as
 // its name says (`<scenario>-<seed>`, as many frames as the mask: `maskfarm synth`), and the
-// config's command or server backend runs the mask `--runs` times (seeds S..S+N-1, S from `--seed`,
-// 1 by default), each run scored as the farm scores runs. Used with the ORB-SLAM2 kit (bench/orbslam2_kit.sh) to make ORB-SLAM2 reference
-// scores and to compare two ways of masking (docs/orbslam2.md); `proxy_fidelity --against`
-// compares two such files.
+// config's command or server backend runs the mask `--runs` times (seeds S..S+N-1, S from
+// `--seed`, 1 by default), each run scored as the farm scores runs. Used with the ORB-SLAM2 kit
+// (bench/orbslam2_kit.sh) to make ORB-SLAM2 reference scores and to compare two ways of masking
+// (docs/orbslam2.md); `proxy_fidelity --against` compares two such files.
 //
 //   orbslam2_scores --config FARM.json --masks-from REF.jsonl --out OUT.jsonl
 //                   [--runs 3] [--seed 1] [--jobs 2] [--work DIR] [--sequences a,b] [--mode rgbd|mono|stereo]

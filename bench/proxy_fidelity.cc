@@ -13,7 +13,8 @@
 // sequence. Arguments, in any order: [--masks] [--lost relocalize|reinit] [--keyframes N]
 // [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
 // [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--close-count 0|1]
-// [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X] [--same-level 0|1] [--radius X]
+// [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X]
+// [--same-level 0|1] [--radius X]
 // (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
