@@ -3,6 +3,7 @@
 maskfarm_library(maskfarm_orbvo
   options.cc
   camera.cc
+  orbslam2_extractor.cc
   orbslam2_keypoints.cc
   frame_pool.cc
   stereo_matching.cc

@@ -4,6 +4,7 @@
 #include "core/content_hash.h"
 #include "orbvo/frame_pool.h"
 #include "orbvo/image_grid.h"
+#include "orbvo/orbslam2_extractor.h"
 
 #include <tbb/parallel_for.h>
 
@@ -25,13 +26,13 @@ namespace maskfarm {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '3'};
+constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '4'};
 
 struct Header {
   char magic[8];
   uint32_t frames;
   int32_t grid_cols, grid_rows, levels, mode;
-  uint32_t reserved;
+  uint32_t extractor;  // FeatureCacheOptions::Extractor
   double scale_factor;
 };
 
@@ -39,10 +40,10 @@ struct Header {
 size_t Align(size_t n) { return (n + 7) & ~size_t{7}; }
 
 // Serialised size of a frame block: the feature count, the arrays, each 8-byte aligned, then the
-// count of corner counts and those.
+// count of corner counts and those, then the classes covering corners.
 size_t BlockSize(size_t n, size_t corners) {
-  return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + Align(2 * n) + Align(n) + Align(32 * n) +
-         Align(sizeof(uint32_t)) + Align(sizeof(CornerCount) * corners);
+  return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + 2 * Align(2 * n) + Align(n) + Align(32 * n) +
+         Align(sizeof(uint32_t)) + Align(sizeof(CornerCount) * corners) + Align(sizeof(uint32_t));
 }
 
 size_t BlockSize(const FramePool& pool) { return BlockSize(pool.x.size(), pool.corners.size()); }
@@ -67,6 +68,12 @@ void WriteBlock(const FramePool& pool, uint8_t* out) {
   const auto corners = static_cast<uint32_t>(pool.corners.size());
   put(&corners, sizeof corners);
   put(pool.corners.data(), sizeof(CornerCount) * corners);
+  if (pool.kept_in.empty()) {
+    p += Align(2 * static_cast<size_t>(n));  // a pool's: zeros
+  } else {
+    put(pool.kept_in.data(), 2 * static_cast<size_t>(n));
+  }
+  put(&pool.present, sizeof pool.present);
 }
 
 FrameFeatures ReadBlock(const uint8_t* block) {
@@ -89,10 +96,22 @@ FrameFeatures ReadBlock(const uint8_t* block) {
   f.descriptors = take(32 * n);
   std::memcpy(&f.corner_counts, take(sizeof f.corner_counts), sizeof f.corner_counts);
   f.corners = reinterpret_cast<const CornerCount*>(take(sizeof(CornerCount) * f.corner_counts));
+  f.kept_in = reinterpret_cast<const uint16_t*>(take(2 * n));
+  std::memcpy(&f.present, take(sizeof f.present), sizeof f.present);
   return f;
 }
 
 }  // namespace
+
+FeatureCacheOptions::Extractor ParseExtractor(const std::string& name) {
+  if (name == "pool") return FeatureCacheOptions::Extractor::kPool;
+  if (name == "orbslam2") return FeatureCacheOptions::Extractor::kOrbSlam2;
+  throw std::invalid_argument("unknown extractor '" + name + "' (pool or orbslam2)");
+}
+
+std::string ExtractorName(FeatureCacheOptions::Extractor extractor) {
+  return extractor == FeatureCacheOptions::Extractor::kOrbSlam2 ? "orbslam2" : "pool";
+}
 
 void FeatureCacheOptions::Check() const {
   if (cell_size < 8) throw std::invalid_argument("feature cache cell_size must be >= 8");
@@ -100,15 +119,17 @@ void FeatureCacheOptions::Check() const {
   if (levels < 1 || levels > 8) throw std::invalid_argument("feature cache levels must be 1..8");
   if (!(scale_factor > 1.0)) throw std::invalid_argument("feature cache scale_factor must be > 1");
   if (mask_margin < 0) throw std::invalid_argument("feature cache mask_margin must be >= 0");
+  if (orbslam2_features < 1) throw std::invalid_argument("feature cache orbslam2_features must be >= 1");
 }
 
 std::string FeatureCacheOptions::Key() const {
   char key[160];
   // The depth-edge rule is always in the key: caches made before it was an option skipped edges
   // and must not be taken for caches that do not.
-  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17ge%d-%s", kMagic, cell_size,
+  std::snprintf(key, sizeof key, "%.8s-c%dp%dl%ds%.17gf%dm%dd%.17ge%d-%s-x%d", kMagic, cell_size,
                 pool_per_cell, levels, scale_factor, fast_threshold, mask_margin, max_depth,
-                skip_depth_edges ? 1 : 0, SensorModeName(mode).c_str());
+                skip_depth_edges ? 1 : 0, SensorModeName(mode).c_str(),
+                extractor == Extractor::kOrbSlam2 ? orbslam2_features : 0);
   ContentHash hash;
   hash.Add(std::string(key));
   return SensorModeName(mode) + "-" + hash.Hex().substr(0, 8);
@@ -128,8 +149,10 @@ FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOpt
   FeatureCache cache;
   cache.grid_cols_ = GridCells(c.width, options.cell_size);
   cache.grid_rows_ = GridCells(c.height, options.cell_size);
-  cache.levels_ = options.levels;
-  cache.scale_factor_ = options.scale_factor;
+  const bool orbslam2 = options.extractor == FeatureCacheOptions::Extractor::kOrbSlam2;
+  cache.levels_ = orbslam2 ? kOrbSlam2Levels : options.levels;
+  cache.scale_factor_ = orbslam2 ? kOrbSlam2ScaleFactor : options.scale_factor;
+  cache.extractor_ = options.extractor;
   cache.mode_ = options.mode;
   const int frames = sequence.Frames();
   std::vector<FramePool> pools(static_cast<size_t>(frames));
@@ -160,6 +183,7 @@ FeatureCache FeatureCache::Build(const Sequence& sequence, const FeatureCacheOpt
   header.levels = cache.levels_;
   header.mode = static_cast<int32_t>(cache.mode_);
   header.scale_factor = cache.scale_factor_;
+  header.extractor = static_cast<uint32_t>(cache.extractor_);
   std::memcpy(cache.owned_.data(), &header, sizeof header);
   std::memcpy(cache.owned_.data() + Align(sizeof(Header)), offsets.data(), 8 * offsets.size());
   tbb::parallel_for(0, frames, [&](int f) {
@@ -183,6 +207,10 @@ void FeatureCache::Index() {
   levels_ = header.levels;
   mode_ = static_cast<SensorMode>(header.mode);
   scale_factor_ = header.scale_factor;
+  if (header.extractor > static_cast<uint32_t>(FeatureCacheOptions::Extractor::kOrbSlam2)) {
+    throw std::runtime_error("feature cache: unknown extractor " + std::to_string(header.extractor));
+  }
+  extractor_ = static_cast<FeatureCacheOptions::Extractor>(header.extractor);
   std::vector<uint64_t> offsets(header.frames + 1);
   if (Align(sizeof(Header)) + 8 * offsets.size() > size_) {
     throw std::runtime_error("feature cache: truncated file");
@@ -190,7 +218,10 @@ void FeatureCache::Index() {
   std::memcpy(offsets.data(), data_ + Align(sizeof(Header)), 8 * offsets.size());
   if (offsets.back() != size_) throw std::runtime_error("feature cache: truncated file");
   frames_.clear();
-  for (uint32_t f = 0; f < header.frames; ++f) frames_.push_back(ReadBlock(data_ + offsets[f]));
+  for (uint32_t f = 0; f < header.frames; ++f) {
+    frames_.push_back(ReadBlock(data_ + offsets[f]));
+    if (extractor_ == FeatureCacheOptions::Extractor::kPool) frames_.back().kept_in = nullptr;
+  }
 }
 
 void FeatureCache::Save(const std::string& path) const {
@@ -232,6 +263,7 @@ FeatureCache& FeatureCache::operator=(FeatureCache&& other) noexcept {
   levels_ = other.levels_;
   scale_factor_ = other.scale_factor_;
   mode_ = other.mode_;
+  extractor_ = other.extractor_;
   // The views stay valid: a moved vector keeps its buffer, and a mapping does not move.
   frames_ = std::move(other.frames_);
   other.frames_.clear();

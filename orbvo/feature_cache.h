@@ -1,7 +1,8 @@
 #pragma once
 // The per-frame feature pool of a sequence, computed once and shared by every run: ORB keypoints
-// spread over a grid, their descriptors, depth (RGB-D, or stereo matching) and which classes'
-// semantic masks cover them. A run only selects from the pool, so it never detects or describes.
+// (orbvo's pool spread over a grid, or what ORB-SLAM2's extractor keeps under each set of masked
+// classes), their descriptors, depth (RGB-D, or stereo matching) and which classes' semantic masks
+// cover them. A run only selects from the pool, so it never detects or describes.
 
 #include "dataset/sequence.h"
 
@@ -28,12 +29,27 @@ struct FeatureCacheOptions {
   // close object is mostly such corners (docs/orbvo.md).
   bool skip_depth_edges = false;
   SensorMode mode = SensorMode::kRgbd;
+  // The front end the cache holds (docs/orbvo.md, "ORB-SLAM2's extractor"):
+  //   kPool: orbvo's pool, the strongest pool_per_cell of OpenCV's ORB per cell over `levels`
+  //     levels, from which a run selects its budget outside the applied masks (feature_selection.h);
+  //   kOrbSlam2: ORB-SLAM2's extractor, run for every set of the classes covering the frame
+  //     (orbslam2_extractor.h), and a run takes what it kept under the frame's applied classes:
+  //     8 levels of scale 1.2, orbslam2_features a frame; levels, scale_factor, cell_size,
+  //     pool_per_cell, fast_threshold and the run's budget do not apply. Classes are masked as
+  //     given: mask_margin dilates them only for `classes`.
+  enum class Extractor { kPool, kOrbSlam2 };
+  Extractor extractor = Extractor::kPool;
+  int orbslam2_features = 1000;  // kOrbSlam2: ORBextractor.nFeatures, as in the kit's settings
 
   void Check() const;  // throws std::invalid_argument
   // Everything that shapes a cache built with these options, and the cache's format version: part
   // of a cache file's name, so a cache is never reused across a change of either.
   std::string Key() const;
 };
+
+// "pool" or "orbslam2"; ParseExtractor throws std::invalid_argument for any other name.
+FeatureCacheOptions::Extractor ParseExtractor(const std::string& name);
+std::string ExtractorName(FeatureCacheOptions::Extractor extractor);
 
 // A frame's pool, sorted by grid cell and, within a cell, by decreasing response. Views into the
 // cache's storage (owned or memory-mapped).
@@ -50,6 +66,10 @@ struct FrameFeatures {
   // ORB-SLAM2's extractor's corners, counted by level and covering classes (orbslam2_keypoints.h).
   uint32_t corner_counts = 0;
   const CornerCount* corners = nullptr;
+  // ORB-SLAM2's extractor only (null for a pool): per feature, the sets of masked classes it is
+  // kept in, numbered over `present` (orbslam2_extractor.h: MaskedSet).
+  const uint16_t* kept_in = nullptr;
+  uint32_t present = 0;
 
   const uint8_t* Descriptor(uint32_t i) const { return descriptors + 32 * static_cast<size_t>(i); }
 };
@@ -75,6 +95,7 @@ class FeatureCache {
   int Levels() const { return levels_; }
   double ScaleFactor() const { return scale_factor_; }
   SensorMode Mode() const { return mode_; }
+  FeatureCacheOptions::Extractor Extractor() const { return extractor_; }
   size_t Bytes() const { return size_; }
 
   FeatureCache() = default;
@@ -93,6 +114,7 @@ class FeatureCache {
   int grid_cols_ = 0, grid_rows_ = 0, levels_ = 0;
   double scale_factor_ = 1.2;
   SensorMode mode_ = SensorMode::kRgbd;
+  FeatureCacheOptions::Extractor extractor_ = FeatureCacheOptions::Extractor::kPool;
 };
 
 }  // namespace maskfarm

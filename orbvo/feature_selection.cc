@@ -1,5 +1,7 @@
 #include "orbvo/feature_selection.h"
 
+#include "orbvo/orbslam2_extractor.h"
+
 #include <algorithm>
 
 namespace maskfarm {
@@ -7,6 +9,14 @@ namespace maskfarm {
 void SelectFeatures(const FrameFeatures& frame, int cells, uint32_t applied_classes, int budget,
                     std::vector<uint32_t>& selected) {
   selected.clear();
+  if (frame.kept_in) {
+    // ORB-SLAM2's extractor ran for this set of masked classes at build time.
+    const uint32_t set = MaskedSet(applied_classes, frame.present);
+    for (uint32_t i = 0; i < frame.count; ++i) {
+      if ((frame.kept_in[i] >> set) & 1u) selected.push_back(i);
+    }
+    return;
+  }
   // The pool is sorted by cell: one pass finds each cell's available features.
   thread_local std::vector<uint32_t> available;
   thread_local std::vector<uint32_t> begin;  // into `available`, per cell

@@ -4,6 +4,7 @@
 #include "dataset/frame_image.h"
 #include "dataset/semantic_masks.h"
 #include "orbvo/image_grid.h"
+#include "orbvo/orbslam2_extractor.h"
 #include "orbvo/stereo_matching.h"
 
 #include <opencv2/calib3d.hpp>
@@ -40,6 +41,22 @@ float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const 
   }
   if (hi - lo > 0.02 * centre + 0.01 * factor) return 0.0f;
   return static_cast<float>(centre / factor);
+}
+
+// ORB-SLAM2's extractor's keypoints for every set of masked classes (orbslam2_extractor.h), with
+// OpenCV's ORB descriptors of them; the corners' classes go to the pool.
+void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks, const FeatureCacheOptions& o,
+                    const std::string& name, std::vector<cv::KeyPoint>& keypoints, FramePool& pool,
+                    std::vector<std::vector<uint32_t>>& corner_classes) {
+  OrbSlam2Extraction extraction = ExtractOrbSlam2(gray, masks, o.orbslam2_features, name);
+  keypoints = extraction.keypoints;
+  for (size_t i = 0; i < keypoints.size(); ++i) keypoints[i].class_id = static_cast<int>(i);
+  auto orb = cv::ORB::create(o.orbslam2_features, kOrbSlam2ScaleFactor, kOrbSlam2Levels, 19, 0, 2,
+                             cv::ORB::HARRIS_SCORE, 31, 20);
+  orb->compute(gray, keypoints, pool.descriptors);  // drops a keypoint too close to the border
+  for (const cv::KeyPoint& k : keypoints) pool.kept_in.push_back(extraction.kept_in[static_cast<size_t>(k.class_id)]);
+  pool.present = extraction.present;
+  corner_classes = std::move(extraction.corner_classes);
 }
 
 }  // namespace
@@ -82,9 +99,31 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   const SequenceFrame& frame = sequence.frames[static_cast<size_t>(f)];
   const Calibration& c = sequence.calibration;
   const cv::Mat gray = ReadFrameImage(frame.image, cv::IMREAD_GRAYSCALE, c);
+  std::vector<cv::Mat> masks;
+  for (int cls = 0; cls < sequence.Classes(); ++cls) masks.push_back(LoadClassMask(sequence, f, cls));
   std::vector<cv::KeyPoint> keypoints;
   FramePool pool;
-  DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
+  // ORB-SLAM2's extractor's corners, per level, by the classes covering them: only a map started
+  // from depth reads them with the pool (ORB-SLAM2's StereoInitialization), so none for monocular.
+  std::vector<std::vector<uint32_t>> corner_classes;
+  if (o.extractor == FeatureCacheOptions::Extractor::kOrbSlam2) {
+    DetectOrbSlam2(gray, masks, o, frame.image, keypoints, pool, corner_classes);
+  } else {
+    DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
+    const std::vector<std::vector<cv::Point>> corners =
+        o.mode == SensorMode::kMono ? std::vector<std::vector<cv::Point>>{} : DetectOrbSlam2Corners(gray);
+    corner_classes.resize(corners.size());
+    for (size_t level = 0; level < corners.size(); ++level) {
+      // ORB-SLAM2's masked extractor drops a corner by the mask at its pixel: the mask as given.
+      for (const cv::Point& at : corners[level]) {
+        uint32_t covering = 0;
+        for (size_t cls = 0; cls < masks.size(); ++cls) {
+          if (!masks[cls].empty() && masks[cls].at<uint8_t>(at)) covering |= 1u << cls;
+        }
+        corner_classes[level].push_back(covering);
+      }
+    }
+  }
   const size_t n = keypoints.size();
   if (pool.descriptors.empty()) pool.descriptors = cv::Mat(0, 32, CV_8U);
 
@@ -106,24 +145,17 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   }
 
   pool.classes.assign(n, 0u);
-  // Only a map started from depth reads them (ORB-SLAM2's StereoInitialization): none for monocular.
-  const std::vector<std::vector<cv::Point>> corners =
-      o.mode == SensorMode::kMono ? std::vector<std::vector<cv::Point>>{} : DetectOrbSlam2Corners(gray);
-  std::vector<std::vector<uint32_t>> corner_classes(corners.size());
-  for (size_t level = 0; level < corners.size(); ++level) corner_classes[level].assign(corners[level].size(), 0u);
   const cv::Mat kernel = cv::getStructuringElement(
       cv::MORPH_ELLIPSE, cv::Size(2 * o.mask_margin + 1, 2 * o.mask_margin + 1));
   for (int cls = 0; cls < sequence.Classes(); ++cls) {
-    cv::Mat mask = LoadClassMask(sequence, f, cls);
-    if (mask.empty()) continue;
-    // ORB-SLAM2's masked extractor drops a corner by the mask at its pixel: the mask as given. The
-    // margin is orbvo's, for its features' patches.
-    for (size_t level = 0; level < corners.size(); ++level) {
-      for (size_t k = 0; k < corners[level].size(); ++k) {
-        if (mask.at<uint8_t>(corners[level][k])) corner_classes[level][k] |= 1u << cls;
-      }
+    if (masks[static_cast<size_t>(cls)].empty()) continue;
+    // The margin is orbvo's, for its features' patches.
+    cv::Mat mask;
+    if (o.mask_margin > 0) {
+      cv::dilate(masks[static_cast<size_t>(cls)], mask, kernel);
+    } else {
+      mask = masks[static_cast<size_t>(cls)];
     }
-    if (o.mask_margin > 0) cv::dilate(mask, mask, kernel);
     for (size_t i = 0; i < n; ++i) {
       if (mask.at<uint8_t>(static_cast<int>(std::lround(keypoints[i].pt.y)),
                            static_cast<int>(std::lround(keypoints[i].pt.x)))) {
@@ -142,7 +174,9 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   for (size_t i = 0; i < n; ++i) {
     pool.x.push_back(points[i].x);
     pool.y.push_back(points[i].y);
-    pool.cell.push_back(static_cast<uint16_t>(keypoints[i].class_id));
+    pool.cell.push_back(static_cast<uint16_t>(o.extractor == FeatureCacheOptions::Extractor::kOrbSlam2
+                                                  ? GridCell(keypoints[i].pt.x, keypoints[i].pt.y, o.cell_size, cols, rows)
+                                                  : keypoints[i].class_id));
     pool.octave.push_back(static_cast<uint8_t>(keypoints[i].octave));
     pool.angle.push_back(keypoints[i].angle);
   }

@@ -3,9 +3,10 @@
 // ORBextractor, ComputeStereoFromRGBD and UndistortKeyPoints): ORB keypoints kept per grid cell,
 // their descriptors, depth, the classes whose masks cover them; and ORB-SLAM2's own extractor's
 // corners, counted by level and covering classes (orbslam2_keypoints.h), for where a map starts.
-// Departs: a fixed pool per cell of OpenCV's ORB (Harris-ranked) where ORB-SLAM2 spreads its own
-// FAST corners by an octree, and the selection of a run's features happens later
-// (feature_selection.h). Internal to the cache.
+// Departs, with the pool extractor: a fixed pool per cell of OpenCV's ORB (Harris-ranked) where
+// ORB-SLAM2 spreads its own FAST corners by an octree; with ORB-SLAM2's (orbslam2_extractor.h), its
+// keypoints for every set of masked classes. Either way the selection of a run's features happens
+// later (feature_selection.h). Internal to the cache.
 
 #include "dataset/sequence.h"
 #include "orbvo/feature_cache.h"
@@ -27,6 +28,8 @@ struct FramePool {
   std::vector<uint8_t> octave;
   cv::Mat descriptors;
   std::vector<CornerCount> corners;
+  std::vector<uint16_t> kept_in;  // ORB-SLAM2's extractor only
+  uint32_t present = 0;
 };
 
 // ORB keypoints kept per grid cell (the strongest `pool_per_cell`), with descriptors; sorted by

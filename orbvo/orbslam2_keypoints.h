@@ -1,9 +1,10 @@
 #pragma once
 // How many keypoints ORB-SLAM2's extractor would give a frame with some classes masked
-// (ORBextractor::operator() as the kit's masked variant runs it, counted, not extracted): its
-// FAST corners per pyramid level (8 levels of scale 1.2, 30-pixel cells with threshold 20, 7 in a
-// cell where 20 finds none), those on masked pixels dropped, then DistributeOctTree keeping at
-// most the level's share of the budget. The cache records the corners per level and per set of
+// (ORBextractor::operator() as the kit's masked variant runs it, counted, not extracted:
+// orbslam2_extractor.h extracts): its FAST corners per pyramid level (8 levels of scale 1.2,
+// 30-pixel cells with threshold 20, 7 in a cell where 20 finds none), those on masked pixels
+// dropped, then DistributeOctTree keeping at most the level's share of the budget (fewer when the
+// corners are fewer). The cache records the corners per level and per set of
 // classes covering them; a frame's count is then a sum, for any mask. ORB-SLAM2 starts a map on a
 // frame with more than 500 (StereoInitialization), and orbvo's pool, 12 per cell, does not thin
 // under a mask as ORB-SLAM2's keypoints do (docs/orbvo.md, "Where the runs part, counted").

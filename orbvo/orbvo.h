@@ -17,7 +17,9 @@
 //   pose_estimation.h PnPsolver.cc, Optimizer::PoseOptimization (pnp_ransac.h: the solvers;
 //                     pose_optimization.h: ORB-SLAM2's own, an option)
 //   feature_cache.h   ORBextractor.cc, Frame::ComputeStereoMatches (frame_pool.h, stereo_matching.h)
-//   feature_selection.h  ORBextractor::DistributeOctTree
+//   feature_selection.h  ORBextractor::DistributeOctTree, for orbvo's pool
+//   orbslam2_extractor.h ORBextractor.cc itself, the cache's other front end (orbslam2_keypoints.h:
+//                     its count)
 //   options.h         the settings file
 
 #include "core/run_result.h"

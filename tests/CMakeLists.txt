@@ -13,6 +13,7 @@ add_executable(maskfarm_tests
   synth_test.cc
   dataset_test.cc
   orbvo_test.cc
+  orbslam2_extractor_test.cc
   farm_test.cc
   shard_test.cc
   slurm_test.cc
