@@ -2,6 +2,7 @@
 
 #include "aggregator/aggregation_options.h"
 #include "sampler/random.h"
+#include "orbvo/feature_cache.h"
 #include "orbvo/options.h"
 
 #include <cmath>
@@ -94,7 +95,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
                                               "mode", "run_timeout", "retries", "features", "lost",
                                               "label_min_runs", "max_failure_rate", "eval_runs",
                                               "method", "refine_budget", "max_planned_runs", "noise",
-                                              "share_prefixes"};
+                                              "share_prefixes", "extractor"};
   for (const auto& [key, value] : json.items()) {
     if (!known.count(key)) Bad(source, "unknown key '" + key + "'");
   }
@@ -119,6 +120,7 @@ FarmConfig FarmConfig::FromJson(const nlohmann::json& json, const std::string& s
   if (json.contains("retries")) c.retries = GetInt(json, "retries", source);
   if (json.contains("features")) c.features = GetInt(json, "features", source);
   if (json.contains("lost")) c.lost = Get<std::string>(json, "lost", source);
+  if (json.contains("extractor")) c.extractor = Get<std::string>(json, "extractor", source);
   if (json.contains("label_min_runs")) c.label_min_runs = Get<bool>(json, "label_min_runs", source);
   if (json.contains("method")) c.method = Get<std::string>(json, "method", source);
   if (json.contains("refine_budget") && !json.at("refine_budget").is_null()) {
@@ -181,6 +183,8 @@ nlohmann::json FarmConfig::ToJson() const {
   // It changes no result: Hash leaves it out, so raising it never invalidates a database.
   j["max_planned_runs"] = max_planned_runs;
   if (!share_prefixes) j["share_prefixes"] = false;  // the same: left out of the hash
+  // Only when not the default: configs (and their hashes) from before the key stay what they were.
+  if (extractor != "pool") j["extractor"] = extractor;
   // Only when measured: orbvo's configs (and their hashes) stay what they were.
   if (Noise() == "runs") j["noise"] = "runs";
   if (backend == "orbvo") {
@@ -244,6 +248,7 @@ void FarmConfig::Check() const {
     throw std::invalid_argument("backend.mask_margin must be in 0..1000 pixels");
   }
   ParseLostRule(lost);  // throws for a rule orbvo does not have
+  ParseExtractor(extractor);  // the same for a front end
   if (method != "paper" && method != "joint" && method != "refined") {
     throw std::invalid_argument("method must be \"paper\", \"joint\" or \"refined\", got '" +
                                 method + "'");

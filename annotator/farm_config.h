@@ -54,6 +54,9 @@ struct FarmConfig {
   int retries = 1;                // re-tries of a run whose process crashed or hung
   int features = 1000;            // orbvo: features per frame
   std::string lost = "relocalize";  // orbvo's tracking-loss rule: "relocalize" (ORB-SLAM2's) or "reinit"
+  // orbvo's front end: "pool" (its own) or "orbslam2" (ORB-SLAM2's extractor under each mask,
+  // orbvo/feature_cache.h).
+  std::string extractor = "pool";
   // Project threshold candidates onto E(l, k0, k1), so labels change no faster than the samples
   // do (docs/method.md); false: the paper's raw [R >= t] columns.
   bool label_min_runs = true;

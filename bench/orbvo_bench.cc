@@ -6,7 +6,9 @@
 // fully tracked run with the cache. Each fully tracked run is run again right after it with the
 // other setting of pnp.orbslam2_pose_optimization (ORB-SLAM2's PoseOptimization or orbvo's
 // Gauss-Newton refinement), and the two are compared on the runs both track fully: a ratio measured
-// in one invocation, as the machine's speed drifts between invocations by up to a tenth.
+// in one invocation, as the machine's speed drifts between invocations by up to a tenth. The same
+// is done for a cache of ORB-SLAM2's extractor (FeatureCacheOptions::extractor), whose build time
+// is printed beside the pool's.
 //   orbvo_bench [WORK_DIR]
 #include "dataset/sequence_reader.h"
 #include "orbvo/orbvo.h"
@@ -51,6 +53,11 @@ int main(int argc, char** argv) {
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   Tally tracked, lost, uncached;
   Tally paired_default, paired_other;  // the runs both settings track fully
+  Tally paired_pool, paired_orbslam2;  // the runs both caches track fully
+  double pool_build = 0, orbslam2_build = 0;
+  int frames_built = 0;
+  FeatureCacheOptions orbslam2_options;
+  orbslam2_options.extractor = FeatureCacheOptions::Extractor::kOrbSlam2;
   OrbvoOptions other;
   other.pnp.orbslam2_pose_optimization = !other.pnp.orbslam2_pose_optimization;
   for (const char* scenario : {"inversion", "late-mover-near", "late-mover"}) {
@@ -58,6 +65,11 @@ int main(int argc, char** argv) {
     auto start = Clock::now();
     const FeatureCache cache = FeatureCache::Build(sequence, FeatureCacheOptions{});
     const double build = Seconds(start);
+    start = Clock::now();
+    const FeatureCache orbslam2_cache = FeatureCache::Build(sequence, orbslam2_options);
+    pool_build += build;
+    frames_built += sequence.Frames();
+    orbslam2_build += Seconds(start);
     for (int all = 0; all <= 1; ++all) {
       const TemporalMask mask(sequence.Frames(), sequence.Classes(), static_cast<uint8_t>(all));
       for (uint64_t seed = 1; seed <= 3; ++seed) {
@@ -78,6 +90,16 @@ int main(int argc, char** argv) {
                     all ? "all" : "none", static_cast<unsigned long long>(seed), run.TrackedFrames(),
                     sequence.Frames(), sequence.Frames() / seconds);
         if (!whole) continue;
+        start = Clock::now();
+        const RunResult orbslam2_run = RunOrbvo(orbslam2_cache, sequence.calibration, mask, seed, OrbvoOptions{});
+        const double orbslam2_seconds = Seconds(start);
+        if (orbslam2_run.TrackedFrames() == sequence.Frames()) {
+          for (auto [t, s] : {std::pair<Tally*, double>{&paired_pool, seconds}, {&paired_orbslam2, orbslam2_seconds}}) {
+            t->frames += sequence.Frames();
+            t->seconds += s;
+            ++t->runs;
+          }
+        }
         start = Clock::now();
         const RunResult other_run = RunOrbvo(cache, sequence.calibration, mask, seed, other);
         const double other_seconds = Seconds(start);
@@ -102,5 +124,10 @@ int main(int argc, char** argv) {
               "Gauss-Newton%s %.0f: %.3f of its speed\n",
               with_lm.runs, lm ? "" : " (the default)", with_lm.Fps(), lm ? " (the default)" : "", without.Fps(),
               without.Fps() > 0 ? with_lm.Fps() / without.Fps() : 0.0);
+  std::printf("on the %ld fully tracked runs both caches track: orbvo's pool (the default) %.0f frames/s, "
+              "ORB-SLAM2's extractor %.0f: %.3f of its speed; cache builds %.2f s and %.2f s for the %d frames\n",
+              paired_pool.runs, paired_pool.Fps(), paired_orbslam2.Fps(),
+              paired_pool.Fps() > 0 ? paired_orbslam2.Fps() / paired_pool.Fps() : 0.0, pool_build, orbslam2_build,
+              frames_built);
   return 0;
 }

@@ -15,7 +15,8 @@
 // [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--close-count 0|1]
 // [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X]
 // [--same-level 0|1] [--radius X]
-// (orbvo) [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache) [--seed N] [--runs R], then
+// (orbvo) [--extractor pool|orbslam2] [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache)
+// [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
 // what its tracking decided on (<mask>-<seed>.trace, the adapter's trace's first twelve columns).
@@ -345,6 +346,7 @@ int main(int argc, char** argv) {
       {"--same-level", on_off(options.ratio_same_level)},
       {"--radius", real(options.match_radius)},
       {"--pool", integer(cache_options.pool_per_cell)},
+      {"--extractor", [&](const std::string& v) { cache_options.extractor = ParseExtractor(v); }},
       {"--cell", integer(cache_options.cell_size)},
       {"--levels", integer(cache_options.levels)},
       {"--margin", integer(cache_options.mask_margin)},

@@ -70,6 +70,7 @@ int RunSlam(const po::variables_map& v) {
 
   FeatureCacheOptions cache_options;
   cache_options.mode = mode;
+  cache_options.extractor = ParseOption(v, "extractor", ParseExtractor);
   const auto start = std::chrono::steady_clock::now();
   const bool cached = v.count("cache") && std::ifstream(v["cache"].as<std::string>()).good();
   const FeatureCache cache = cached ? FeatureCache::Load(v["cache"].as<std::string>())
@@ -77,9 +78,9 @@ int RunSlam(const po::variables_map& v) {
   if (v.count("cache") && !cached) cache.Save(v["cache"].as<std::string>());
   const double cache_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (cache.Frames() != sequence.Frames() || cache.Mode() != mode) {
+  if (cache.Frames() != sequence.Frames() || cache.Mode() != mode || cache.Extractor() != cache_options.extractor) {
     throw std::runtime_error(v["cache"].as<std::string>() + ": feature cache is for another " +
-                             "sequence or mode");
+                             "sequence, mode or extractor");
   }
 
   const RunResult run =
@@ -180,6 +181,8 @@ int SlamCommand(const std::vector<std::string>& args) {
       ("mask", po::value<std::string>(), "temporal mask file: one line in `maskfarm sample` format")
       ("seed", po::value<unsigned long long>()->default_value(0), "RANSAC seed of the run")
       ("lost", po::value<std::string>()->default_value("relocalize"), "tracking loss: relocalize (as ORB-SLAM2) or reinit")
+      ("extractor", po::value<std::string>()->default_value("pool"),
+       "front end: pool (orbvo's) or orbslam2 (ORB-SLAM2's extractor under each mask)")
       ("out", po::value<std::string>(), "trajectory to write (TUM format)")
       ("cache", po::value<std::string>(), "feature cache file: loaded if present, else built and saved")
       ("lambda", po::value<double>(), "USM lambda, 1/m (default 10, 0.1 for KITTI)")
