@@ -67,8 +67,9 @@ std::string FileStem(const std::string& sequence) {
 }
 
 // The feature cache is derived data, keyed by the content it was built from.
-std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode, FeatureCacheOptions::Extractor extractor,
-                              const std::string& hash, const std::string& cache_dir, bool show_progress) {
+std::string BuildFeatureCache(const Sequence& sequence, SensorMode mode,
+                              FeatureCacheOptions::Extractor extractor, const std::string& hash,
+                              const std::string& cache_dir, bool show_progress) {
   const fs::path dir = fs::absolute(cache_dir).lexically_normal();
   fs::create_directories(dir);
   FeatureCacheOptions options;
@@ -173,7 +174,8 @@ PreparedSequence Prepare(Sequence sequence, const FarmConfig& config, const std:
   if (p.data_hash.empty()) p.data_hash = DataHash(sequence, cache_dir);
   if (!sequence.oracle.empty()) p.oracle = ReadOracle(sequence);
   if (config.backend == "orbvo") {
-    p.cache_path = BuildFeatureCache(sequence, p.mode, ParseExtractor(config.extractor), p.data_hash, cache_dir, progress);
+    p.cache_path = BuildFeatureCache(sequence, p.mode, ParseExtractor(config.extractor),
+                                     p.data_hash, cache_dir, progress);
   } else {
     CheckImages(sequence);
   }

@@ -91,10 +91,12 @@ int main(int argc, char** argv) {
                     sequence.Frames(), sequence.Frames() / seconds);
         if (!whole) continue;
         start = Clock::now();
-        const RunResult orbslam2_run = RunOrbvo(orbslam2_cache, sequence.calibration, mask, seed, OrbvoOptions{});
+        const RunResult orbslam2_run =
+            RunOrbvo(orbslam2_cache, sequence.calibration, mask, seed, OrbvoOptions{});
         const double orbslam2_seconds = Seconds(start);
         if (orbslam2_run.TrackedFrames() == sequence.Frames()) {
-          for (auto [t, s] : {std::pair<Tally*, double>{&paired_pool, seconds}, {&paired_orbslam2, orbslam2_seconds}}) {
+          for (auto [t, s] : {std::pair<Tally*, double>{&paired_pool, seconds},
+                              {&paired_orbslam2, orbslam2_seconds}}) {
             t->frames += sequence.Frames();
             t->seconds += s;
             ++t->runs;
@@ -124,10 +126,12 @@ int main(int argc, char** argv) {
               "Gauss-Newton%s %.0f: %.3f of its speed\n",
               with_lm.runs, lm ? "" : " (the default)", with_lm.Fps(), lm ? " (the default)" : "", without.Fps(),
               without.Fps() > 0 ? with_lm.Fps() / without.Fps() : 0.0);
-  std::printf("on the %ld fully tracked runs both caches track: orbvo's pool (the default) %.0f frames/s, "
-              "ORB-SLAM2's extractor %.0f: %.3f of its speed; cache builds %.2f s and %.2f s for the %d frames\n",
-              paired_pool.runs, paired_pool.Fps(), paired_orbslam2.Fps(),
-              paired_pool.Fps() > 0 ? paired_orbslam2.Fps() / paired_pool.Fps() : 0.0, pool_build, orbslam2_build,
-              frames_built);
+  std::printf(
+      "on the %ld fully tracked runs both caches track: orbvo's pool (the default) %.0f frames/s, "
+      "ORB-SLAM2's extractor %.0f: %.3f of its speed; cache builds %.2f s and %.2f s for the %d "
+      "frames\n",
+      paired_pool.runs, paired_pool.Fps(), paired_orbslam2.Fps(),
+      paired_pool.Fps() > 0 ? paired_orbslam2.Fps() / paired_pool.Fps() : 0.0, pool_build,
+      orbslam2_build, frames_built);
   return 0;
 }

@@ -15,8 +15,8 @@
 // [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--close-count 0|1]
 // [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X]
 // [--same-level 0|1] [--radius X]
-// (orbvo) [--extractor pool|orbslam2] [--pool N] [--cell N] [--levels N] [--margin N] (its feature cache)
-// [--seed N] [--runs R], then
+// (orbvo) [--extractor pool|orbslam2] [--pool N] [--cell N] [--levels N] [--margin N] (its
+// feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
 // --trajectories DIR: each orbvo run's poses frame by frame (bench/run_frames.h), and beside them
 // what its tracking decided on (<mask>-<seed>.trace, the adapter's trace's first twelve columns).

@@ -78,7 +78,8 @@ int RunSlam(const po::variables_map& v) {
   if (v.count("cache") && !cached) cache.Save(v["cache"].as<std::string>());
   const double cache_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (cache.Frames() != sequence.Frames() || cache.Mode() != mode || cache.Extractor() != cache_options.extractor) {
+  if (cache.Frames() != sequence.Frames() || cache.Mode() != mode ||
+      cache.Extractor() != cache_options.extractor) {
     throw std::runtime_error(v["cache"].as<std::string>() + ": feature cache is for another " +
                              "sequence, mode or extractor");
   }

@@ -119,7 +119,9 @@ void FeatureCacheOptions::Check() const {
   if (levels < 1 || levels > 8) throw std::invalid_argument("feature cache levels must be 1..8");
   if (!(scale_factor > 1.0)) throw std::invalid_argument("feature cache scale_factor must be > 1");
   if (mask_margin < 0) throw std::invalid_argument("feature cache mask_margin must be >= 0");
-  if (orbslam2_features < 1) throw std::invalid_argument("feature cache orbslam2_features must be >= 1");
+  if (orbslam2_features < 1) {
+    throw std::invalid_argument("feature cache orbslam2_features must be >= 1");
+  }
 }
 
 std::string FeatureCacheOptions::Key() const {
@@ -208,7 +210,8 @@ void FeatureCache::Index() {
   mode_ = static_cast<SensorMode>(header.mode);
   scale_factor_ = header.scale_factor;
   if (header.extractor > static_cast<uint32_t>(FeatureCacheOptions::Extractor::kOrbSlam2)) {
-    throw std::runtime_error("feature cache: unknown extractor " + std::to_string(header.extractor));
+    throw std::runtime_error("feature cache: unknown extractor " +
+                             std::to_string(header.extractor));
   }
   extractor_ = static_cast<FeatureCacheOptions::Extractor>(header.extractor);
   std::vector<uint64_t> offsets(header.frames + 1);

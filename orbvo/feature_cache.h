@@ -31,7 +31,8 @@ struct FeatureCacheOptions {
   SensorMode mode = SensorMode::kRgbd;
   // The front end the cache holds (docs/orbvo.md, "ORB-SLAM2's extractor"):
   //   kPool: orbvo's pool, the strongest pool_per_cell of OpenCV's ORB per cell over `levels`
-  //     levels, from which a run selects its budget outside the applied masks (feature_selection.h);
+  //     levels, from which a run selects its budget outside the applied masks
+  //     (feature_selection.h);
   //   kOrbSlam2: ORB-SLAM2's extractor, run for every set of the classes covering the frame
   //     (orbslam2_extractor.h), and a run takes what it kept under the frame's applied classes:
   //     8 levels of scale 1.2, orbslam2_features a frame; levels, scale_factor, cell_size,
@@ -51,8 +52,8 @@ struct FeatureCacheOptions {
 FeatureCacheOptions::Extractor ParseExtractor(const std::string& name);
 std::string ExtractorName(FeatureCacheOptions::Extractor extractor);
 
-// A frame's pool, sorted by grid cell and, within a cell, by decreasing response. Views into the
-// cache's storage (owned or memory-mapped).
+// A frame's pool, sorted by grid cell and, within a cell, by decreasing response (ORB-SLAM2's
+// extractor's: by pyramid level). Views into the cache's storage (owned or memory-mapped).
 struct FrameFeatures {
   uint32_t count = 0;
   const float* x = nullptr;  // pixel coordinates, undistorted

@@ -45,8 +45,9 @@ float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const 
 
 // ORB-SLAM2's extractor's keypoints for every set of masked classes (orbslam2_extractor.h), with
 // OpenCV's ORB descriptors of them; the corners' classes go to the pool.
-void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks, const FeatureCacheOptions& o,
-                    const std::string& name, std::vector<cv::KeyPoint>& keypoints, FramePool& pool,
+void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks,
+                    const FeatureCacheOptions& o, const std::string& name,
+                    std::vector<cv::KeyPoint>& keypoints, FramePool& pool,
                     std::vector<std::vector<uint32_t>>& corner_classes) {
   OrbSlam2Extraction extraction = ExtractOrbSlam2(gray, masks, o.orbslam2_features, name);
   keypoints = extraction.keypoints;
@@ -54,7 +55,9 @@ void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks, cons
   auto orb = cv::ORB::create(o.orbslam2_features, kOrbSlam2ScaleFactor, kOrbSlam2Levels, 19, 0, 2,
                              cv::ORB::HARRIS_SCORE, 31, 20);
   orb->compute(gray, keypoints, pool.descriptors);  // drops a keypoint too close to the border
-  for (const cv::KeyPoint& k : keypoints) pool.kept_in.push_back(extraction.kept_in[static_cast<size_t>(k.class_id)]);
+  for (const cv::KeyPoint& k : keypoints) {
+    pool.kept_in.push_back(extraction.kept_in[static_cast<size_t>(k.class_id)]);
+  }
   pool.present = extraction.present;
   corner_classes = std::move(extraction.corner_classes);
 }
@@ -100,7 +103,9 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   const Calibration& c = sequence.calibration;
   const cv::Mat gray = ReadFrameImage(frame.image, cv::IMREAD_GRAYSCALE, c);
   std::vector<cv::Mat> masks;
-  for (int cls = 0; cls < sequence.Classes(); ++cls) masks.push_back(LoadClassMask(sequence, f, cls));
+  for (int cls = 0; cls < sequence.Classes(); ++cls) {
+    masks.push_back(LoadClassMask(sequence, f, cls));
+  }
   std::vector<cv::KeyPoint> keypoints;
   FramePool pool;
   // ORB-SLAM2's extractor's corners, per level, by the classes covering them: only a map started
@@ -110,8 +115,9 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
     DetectOrbSlam2(gray, masks, o, frame.image, keypoints, pool, corner_classes);
   } else {
     DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
-    const std::vector<std::vector<cv::Point>> corners =
-        o.mode == SensorMode::kMono ? std::vector<std::vector<cv::Point>>{} : DetectOrbSlam2Corners(gray);
+    const std::vector<std::vector<cv::Point>> corners = o.mode == SensorMode::kMono
+                                                            ? std::vector<std::vector<cv::Point>>{}
+                                                            : DetectOrbSlam2Corners(gray);
     corner_classes.resize(corners.size());
     for (size_t level = 0; level < corners.size(); ++level) {
       // ORB-SLAM2's masked extractor drops a corner by the mask at its pixel: the mask as given.
@@ -174,9 +180,10 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
   for (size_t i = 0; i < n; ++i) {
     pool.x.push_back(points[i].x);
     pool.y.push_back(points[i].y);
-    pool.cell.push_back(static_cast<uint16_t>(o.extractor == FeatureCacheOptions::Extractor::kOrbSlam2
-                                                  ? GridCell(keypoints[i].pt.x, keypoints[i].pt.y, o.cell_size, cols, rows)
-                                                  : keypoints[i].class_id));
+    pool.cell.push_back(static_cast<uint16_t>(
+        o.extractor == FeatureCacheOptions::Extractor::kOrbSlam2
+            ? GridCell(keypoints[i].pt.x, keypoints[i].pt.y, o.cell_size, cols, rows)
+            : keypoints[i].class_id));
     pool.octave.push_back(static_cast<uint8_t>(keypoints[i].octave));
     pool.angle.push_back(keypoints[i].angle);
   }

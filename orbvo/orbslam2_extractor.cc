@@ -25,15 +25,16 @@ std::vector<cv::Mat> ComputePyramid(const cv::Mat& gray, std::vector<float>& sca
   for (int level = 0; level < kOrbSlam2Levels; ++level) {
     if (level > 0) scale[level] = scale[level - 1] * kOrbSlam2ScaleFactor;
     const cv::Size size(cvRound(gray.cols / scale[level]), cvRound(gray.rows / scale[level]));
-    cv::Mat bordered(size.height + 2 * kEdgeThreshold, size.width + 2 * kEdgeThreshold, gray.type());
+    cv::Mat bordered(size.height + 2 * kEdgeThreshold, size.width + 2 * kEdgeThreshold,
+                     gray.type());
     pyramid[level] = bordered(cv::Rect(kEdgeThreshold, kEdgeThreshold, size.width, size.height));
     if (level == 0) {
-      cv::copyMakeBorder(gray, bordered, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold,
-                         cv::BORDER_REFLECT_101);
+      cv::copyMakeBorder(gray, bordered, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold,
+                         kEdgeThreshold, cv::BORDER_REFLECT_101);
     } else {
       cv::resize(pyramid[level - 1], pyramid[level], size, 0, 0, cv::INTER_LINEAR);
-      cv::copyMakeBorder(pyramid[level], bordered, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold,
-                         cv::BORDER_REFLECT_101 + cv::BORDER_ISOLATED);
+      cv::copyMakeBorder(pyramid[level], bordered, kEdgeThreshold, kEdgeThreshold, kEdgeThreshold,
+                         kEdgeThreshold, cv::BORDER_REFLECT_101 + cv::BORDER_ISOLATED);
     }
   }
   return pyramid;
@@ -50,10 +51,13 @@ cv::Rect2f SearchedArea(const cv::Mat& level) {
 std::vector<cv::KeyPoint> LevelCorners(const cv::Mat& image) {
   const cv::Rect2f area = SearchedArea(image);
   const int min_x = static_cast<int>(area.x), min_y = static_cast<int>(area.y);
-  const int max_x = static_cast<int>(area.x + area.width), max_y = static_cast<int>(area.y + area.height);
-  const int cols = static_cast<int>(area.width / kCellSize), rows = static_cast<int>(area.height / kCellSize);
+  const int max_x = static_cast<int>(area.x + area.width),
+            max_y = static_cast<int>(area.y + area.height);
+  const int cols = static_cast<int>(area.width / kCellSize),
+            rows = static_cast<int>(area.height / kCellSize);
   std::vector<cv::KeyPoint> corners;
-  if (cols < 1 || rows < 1) return corners;  // a level smaller than a cell (ORB-SLAM2's loops run no cell)
+  if (cols < 1 || rows < 1)
+    return corners;  // a level smaller than a cell (ORB-SLAM2's loops run no cell)
   const int cell_w = static_cast<int>(std::ceil(area.width / cols));
   const int cell_h = static_cast<int>(std::ceil(area.height / rows));
   std::vector<cv::KeyPoint> found;
@@ -84,8 +88,10 @@ struct OctNode {
 };
 
 // ExtractorNode::DivideNode: the four quarters that hold corners.
-void DivideNode(const OctNode& node, const std::vector<cv::KeyPoint>& corners, std::vector<OctNode>& out) {
-  const float half_x = std::ceil((node.x1 - node.x0) / 2), half_y = std::ceil((node.y1 - node.y0) / 2);
+void DivideNode(const OctNode& node, const std::vector<cv::KeyPoint>& corners,
+                std::vector<OctNode>& out) {
+  const float half_x = std::ceil((node.x1 - node.x0) / 2),
+              half_y = std::ceil((node.y1 - node.y0) / 2);
   const float mid_x = node.x0 + half_x, mid_y = node.y0 + half_y;
   OctNode quarters[4] = {{node.x0, node.y0, mid_x, mid_y, {}},
                          {mid_x, node.y0, node.x1, mid_y, {}},
@@ -104,24 +110,28 @@ void DivideNode(const OctNode& node, const std::vector<cv::KeyPoint>& corners, s
 // into squares, then nodes split into quarters, every node while that stays short of `target`,
 // then the fullest first until there are `target` nodes or none can split; the strongest corner
 // of each node is kept.
-std::vector<int> DistributeOctTree(const std::vector<cv::KeyPoint>& corners, const std::vector<int>& candidates,
-                                   const cv::Rect2f& area, int target) {
+std::vector<int> DistributeOctTree(const std::vector<cv::KeyPoint>& corners,
+                                   const std::vector<int>& candidates, const cv::Rect2f& area,
+                                   int target) {
   if (candidates.empty() || target <= 0) return {};
   const int initial = std::max(1, static_cast<int>(std::lround(area.width / area.height)));
   const float step = area.width / static_cast<float>(initial);
   std::vector<OctNode> nodes(static_cast<size_t>(initial));
   for (int i = 0; i < initial; ++i) {
-    nodes[static_cast<size_t>(i)] = {area.x + step * i, area.y, area.x + step * (i + 1), area.y + area.height, {}};
+    nodes[static_cast<size_t>(i)] = {
+        area.x + step * i, area.y, area.x + step * (i + 1), area.y + area.height, {}};
   }
   for (int k : candidates) {
     const float x = corners[static_cast<size_t>(k)].pt.x - area.x;
-    nodes[static_cast<size_t>(std::clamp(static_cast<int>(x / step), 0, initial - 1))].corners.push_back(k);
+    nodes[static_cast<size_t>(std::clamp(static_cast<int>(x / step), 0, initial - 1))]
+        .corners.push_back(k);
   }
-  nodes.erase(std::remove_if(nodes.begin(), nodes.end(), [](const OctNode& n) { return n.corners.empty(); }),
+  nodes.erase(std::remove_if(nodes.begin(), nodes.end(),
+                             [](const OctNode& n) { return n.corners.empty(); }),
               nodes.end());
   while (static_cast<int>(nodes.size()) < target) {
-    const auto splittable = static_cast<int>(
-        std::count_if(nodes.begin(), nodes.end(), [](const OctNode& n) { return n.corners.size() > 1; }));
+    const auto splittable = static_cast<int>(std::count_if(
+        nodes.begin(), nodes.end(), [](const OctNode& n) { return n.corners.size() > 1; }));
     if (splittable == 0) break;
     std::vector<OctNode> next;
     if (static_cast<int>(nodes.size()) + 3 * splittable <= target) {
@@ -133,10 +143,12 @@ std::vector<int> DistributeOctTree(const std::vector<cv::KeyPoint>& corners, con
         }
       }
     } else {
-      std::stable_sort(nodes.begin(), nodes.end(),
-                       [](const OctNode& a, const OctNode& b) { return a.corners.size() > b.corners.size(); });
+      std::stable_sort(nodes.begin(), nodes.end(), [](const OctNode& a, const OctNode& b) {
+        return a.corners.size() > b.corners.size();
+      });
       size_t count = nodes.size(), i = 0;
-      for (; i < nodes.size() && static_cast<int>(count) < target && nodes[i].corners.size() > 1; ++i) {
+      for (; i < nodes.size() && static_cast<int>(count) < target && nodes[i].corners.size() > 1;
+           ++i) {
         const size_t before = next.size();
         DivideNode(nodes[i], corners, next);
         count += next.size() - before - 1;
@@ -162,7 +174,8 @@ float IntensityCentroidAngle(const cv::Mat& image, cv::Point2f pt) {
   static const std::vector<int> half_width = [] {
     std::vector<int> w(kHalfPatch + 1);
     for (int v = 0; v <= kHalfPatch; ++v) {
-      w[static_cast<size_t>(v)] = cvRound(std::sqrt(static_cast<double>(kHalfPatch * kHalfPatch - v * v)));
+      w[static_cast<size_t>(v)] =
+          cvRound(std::sqrt(static_cast<double>(kHalfPatch * kHalfPatch - v * v)));
     }
     return w;
   }();
@@ -192,7 +205,8 @@ uint32_t ClassesAt(const std::vector<cv::Mat>& class_masks, cv::Point at) {
 
 int OrbSlam2LevelBudget(int level, int features) {
   const float factor = 1.0f / kOrbSlam2ScaleFactor;
-  float share = features * (1 - factor) / (1 - std::pow(factor, static_cast<float>(kOrbSlam2Levels)));
+  float share =
+      features * (1 - factor) / (1 - std::pow(factor, static_cast<float>(kOrbSlam2Levels)));
   int given = 0;
   for (int l = 0; l < kOrbSlam2Levels - 1; ++l) {
     const int budget = cvRound(share);
@@ -210,8 +224,8 @@ OrbSlam2Corners DetectOrbSlam2LevelCorners(const cv::Mat& gray) {
   return corners;
 }
 
-OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks, int features,
-                                   const std::string& frame_name) {
+OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks,
+                                   int features, const std::string& frame_name) {
   const OrbSlam2Corners corners = DetectOrbSlam2LevelCorners(gray);
   OrbSlam2Extraction out;
   // The masked variant looks a corner up in the mask at its level pixel times the level's scale.
@@ -227,7 +241,8 @@ OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Ma
   }
   const auto present = static_cast<int>(std::bitset<32>(out.present).count());
   if (present > kOrbSlam2MaxMaskedClasses) {
-    throw std::runtime_error(frame_name + ": " + std::to_string(present) + " classes cover corners, more than the " +
+    throw std::runtime_error(frame_name + ": " + std::to_string(present) +
+                             " classes cover corners, more than the " +
                              std::to_string(kOrbSlam2MaxMaskedClasses) +
                              " ORB-SLAM2's extractor is run for (use the pool extractor)");
   }

@@ -51,8 +51,8 @@ struct OrbSlam2Extraction {
 // `class_masks[c]`: class c's mask as given (nonzero = masked; empty = none on this frame).
 // Throws std::runtime_error naming `frame_name` when more than kOrbSlam2MaxMaskedClasses classes
 // cover corners of the frame.
-OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks, int features,
-                                   const std::string& frame_name);
+OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks,
+                                   int features, const std::string& frame_name);
 
 // The index of the set `applied & present` among the subsets of `present` (OrbSlam2Extraction).
 inline uint32_t MaskedSet(uint32_t applied, uint32_t present) {

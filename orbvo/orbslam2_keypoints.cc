@@ -12,10 +12,11 @@ std::vector<std::vector<cv::Point>> DetectOrbSlam2Corners(const cv::Mat& gray) {
   const OrbSlam2Corners detected = DetectOrbSlam2LevelCorners(gray);
   std::vector<std::vector<cv::Point>> corners(detected.levels.size());
   for (size_t level = 0; level < detected.levels.size(); ++level) {
+    const float scale = detected.scale[level];
     for (const cv::KeyPoint& k : detected.levels[level]) {
       // The masked variant's lookup: level pixels times the level's scale.
-      corners[level].emplace_back(std::clamp(cvRound(k.pt.x * detected.scale[level]), 0, gray.cols - 1),
-                                  std::clamp(cvRound(k.pt.y * detected.scale[level]), 0, gray.rows - 1));
+      corners[level].emplace_back(std::clamp(cvRound(k.pt.x * scale), 0, gray.cols - 1),
+                                  std::clamp(cvRound(k.pt.y * scale), 0, gray.rows - 1));
     }
   }
   return corners;

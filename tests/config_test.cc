@@ -121,14 +121,15 @@ TEST_CASE("noise: orbvo keeps the fixed sigma_a, an external SLAM's is measured 
   CHECK(SequenceNoise(runs, SequenceState{}).sigma_a == 0.5);  // no sample run yet: the config's
 }
 
-TEST_CASE("config: orbvo's extractor is pool unless set, part of the hash when set, and refused when unknown",
+TEST_CASE("config: the extractor is pool unless set, in the hash when set, refused when unknown",
           "[config]") {
   const FarmConfig pool = Read("{}");
   CHECK(pool.extractor == "pool");
-  CHECK_FALSE(pool.ToJson().contains("extractor"));  // configs and hashes from before the key stay as they were
+  CHECK_FALSE(pool.ToJson().contains("extractor"));  // older configs and hashes stay as they were
   CHECK(Read(R"({"extractor": "pool"})").Hash() == pool.Hash());
   const FarmConfig orbslam2 = Read(R"({"extractor": "orbslam2"})");
   CHECK(orbslam2.ToJson()["extractor"] == "orbslam2");
   CHECK(orbslam2.Hash() != pool.Hash());
-  CHECK_THAT(ErrorOf(R"({"extractor": "sift"})"), Catch::Contains("unknown extractor 'sift' (pool or orbslam2)"));
+  CHECK_THAT(ErrorOf(R"({"extractor": "sift"})"),
+             Catch::Contains("unknown extractor 'sift' (pool or orbslam2)"));
 }

@@ -1,9 +1,10 @@
 // ORB-SLAM2's extractor as the feature cache runs it (orbvo/orbslam2_extractor.h), and orbvo on a
 // cache of it.
+#include "orbvo/orbslam2_extractor.h"
+
 #include "dataset/semantic_masks.h"
 #include "dataset/sequence_reader.h"
 #include "orbvo/feature_selection.h"
-#include "orbvo/orbslam2_extractor.h"
 #include "orbvo/orbvo.h"
 #include "orbvo/shared_prefixes.h"
 #include "test_data.h"
@@ -38,14 +39,17 @@ int Kept(const OrbSlam2Extraction& e, int level, uint32_t set) {
 // Corners of `level` no class of `set` covers.
 int Candidates(const OrbSlam2Extraction& e, int level, uint32_t set) {
   const std::vector<uint32_t>& classes = e.corner_classes[static_cast<size_t>(level)];
-  return static_cast<int>(std::count_if(classes.begin(), classes.end(),
-                                        [&](uint32_t c) { return (MaskedSet(c, e.present) & set) == 0; }));
+  return static_cast<int>(std::count_if(classes.begin(), classes.end(), [&](uint32_t c) {
+    return (MaskedSet(c, e.present) & set) == 0;
+  }));
 }
 
 }  // namespace
 
-TEST_CASE("ORB-SLAM2's extractor keeps each level's share, spread over the image, and spends it outside the mask",
-          "[orbvo][extractor]") {
+TEST_CASE(
+    "ORB-SLAM2's extractor keeps each level's share, spread over the image, and spends it outside "
+    "the mask",
+    "[orbvo][extractor]") {
   const cv::Mat image = Texture();
   cv::Mat left(image.size(), CV_8U, cv::Scalar(0));
   left.colRange(0, 320).setTo(255);
@@ -56,7 +60,8 @@ TEST_CASE("ORB-SLAM2's extractor keeps each level's share, spread over the image
   for (int level = 0; level < kOrbSlam2Levels; ++level) {
     for (uint32_t set : {0u, 1u}) {
       const int budget = OrbSlam2LevelBudget(level, 1000);
-      INFO("level " << level << ", set " << set << ": budget " << budget << ", corners " << Candidates(e, level, set));
+      INFO("level " << level << ", set " << set << ": budget " << budget << ", corners "
+                    << Candidates(e, level, set));
       // DistributeOctTree stops splitting once it has the level's share: up to 3 nodes more.
       REQUIRE(Kept(e, level, set) >= std::min(budget, Candidates(e, level, set)));
       REQUIRE(Kept(e, level, set) <= budget + 3);
@@ -65,28 +70,34 @@ TEST_CASE("ORB-SLAM2's extractor keeps each level's share, spread over the image
     masked += Kept(e, level, 1);
   }
   INFO(unmasked << " keypoints unmasked, " << masked << " with the left half masked");
-  REQUIRE(unmasked >= 900);  // near the budget: the coarsest levels have fewer corners than their share
+  REQUIRE(unmasked >=
+          900);  // near the budget: the coarsest levels have fewer corners than their share
   REQUIRE(masked >= 0.9 * unmasked);  // the budget goes to the pixels the mask leaves
   int quarters[4] = {};
   for (size_t i = 0; i < e.keypoints.size(); ++i) {
     const cv::Point2f& p = e.keypoints[i].pt;
     if (e.kept_in[i] & 2u) REQUIRE(left.at<uint8_t>(cv::Point(cvRound(p.x), cvRound(p.y))) == 0);
-    if (e.keypoints[i].octave == 0 && (e.kept_in[i] & 1u)) ++quarters[(p.x < 320 ? 0 : 1) + (p.y < 240 ? 0 : 2)];
+    if (e.keypoints[i].octave == 0 && (e.kept_in[i] & 1u))
+      ++quarters[(p.x < 320 ? 0 : 1) + (p.y < 240 ? 0 : 2)];
   }
-  for (int q : quarters) REQUIRE(q >= 0.15 * Kept(e, 0, 0));  // the octree spreads, not the strongest first
+  for (int q : quarters)
+    REQUIRE(q >= 0.15 * Kept(e, 0, 0));  // the octree spreads, not the strongest first
 
   // A budget above the corners keeps every corner; no mask covering corners gives one set.
-  const OrbSlam2Extraction all = ExtractOrbSlam2(image, {cv::Mat(), cv::Mat(image.size(), CV_8U, cv::Scalar(0))},
-                                                 1000000, "noise.png");
+  const OrbSlam2Extraction all = ExtractOrbSlam2(
+      image, {cv::Mat(), cv::Mat(image.size(), CV_8U, cv::Scalar(0))}, 1000000, "noise.png");
   REQUIRE(all.present == 0u);
-  for (int level = 0; level < kOrbSlam2Levels; ++level) REQUIRE(Kept(all, level, 0) == Candidates(all, level, 0));
+  for (int level = 0; level < kOrbSlam2Levels; ++level)
+    REQUIRE(Kept(all, level, 0) == Candidates(all, level, 0));
   REQUIRE(std::all_of(all.kept_in.begin(), all.kept_in.end(), [](uint16_t k) { return k == 1u; }));
 }
 
-TEST_CASE("ORB-SLAM2's extractor numbers the sets of masked classes, and refuses more than 4 classes on a frame",
-          "[orbvo][extractor]") {
+TEST_CASE(
+    "ORB-SLAM2's extractor numbers the sets of masked classes, and refuses more than 4 classes on "
+    "a frame",
+    "[orbvo][extractor]") {
   REQUIRE(MaskedSet(0b1010u, 0b1110u) == 0b101u);  // classes 1 and 3 of the present 1, 2, 3
-  REQUIRE(MaskedSet(0b0001u, 0b1110u) == 0u);     // a class not present is no set
+  REQUIRE(MaskedSet(0b0001u, 0b1110u) == 0u);      // a class not present is no set
   REQUIRE(MaskedSet(0u, 0b1111u) == 0u);
   const cv::Mat image = Texture();
   std::vector<cv::Mat> bands;
@@ -108,8 +119,10 @@ TEST_CASE("ORB-SLAM2's extractor numbers the sets of masked classes, and refuses
   }
 }
 
-TEST_CASE("a cache of ORB-SLAM2's extractor: a run takes what it kept under the run's mask, tracks, saves and shares",
-          "[orbvo][extractor]") {
+TEST_CASE(
+    "a cache of ORB-SLAM2's extractor: a run takes what it kept under the run's mask, tracks, "
+    "saves and shares",
+    "[orbvo][extractor]") {
   FeatureCacheOptions options;
   options.extractor = FeatureCacheOptions::Extractor::kOrbSlam2;
   REQUIRE(options.Key() != FeatureCacheOptions{}.Key());
@@ -120,8 +133,9 @@ TEST_CASE("a cache of ORB-SLAM2's extractor: a run takes what it kept under the 
   const FeatureCache still_cache = FeatureCache::Build(still, options);
   REQUIRE(still_cache.Extractor() == FeatureCacheOptions::Extractor::kOrbSlam2);
   REQUIRE(still_cache.Levels() == 8);
-  const RunResult steady = RunOrbvo(still_cache, still.calibration, TemporalMask(still.Frames(), still.Classes(), 0),
-                                    1, OrbvoOptions{});
+  const RunResult steady =
+      RunOrbvo(still_cache, still.calibration, TemporalMask(still.Frames(), still.Classes(), 0), 1,
+               OrbvoOptions{});
   REQUIRE(steady.TrackedFrames() == still.Frames());
 
   const Sequence sequence = ReadSequence(SyntheticSequence("two-class", "rgbd"));
@@ -146,7 +160,8 @@ TEST_CASE("a cache of ORB-SLAM2's extractor: a run takes what it kept under the 
   REQUIRE(masked >= 0.9 * unmasked);
 
   const TemporalMask oracle = ReadOracle(sequence);
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "maskfarm_orbslam2_extractor.features";
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "maskfarm_orbslam2_extractor.features";
   cache.Save(path.string());
   const FeatureCache loaded = FeatureCache::Load(path.string());
   REQUIRE(loaded.Extractor() == FeatureCacheOptions::Extractor::kOrbSlam2);
@@ -163,7 +178,8 @@ TEST_CASE("a cache of ORB-SLAM2's extractor: a run takes what it kept under the 
   // snapshot is the run from the start.
   SharedPrefixRuns shared(cache, sequence.calibration, OrbvoOptions{});
   TemporalMask later = oracle;
-  for (int f = sequence.Frames() - 30; f < sequence.Frames(); ++f) later.Set(f, 0, !oracle.At(f, 0));
+  for (int f = sequence.Frames() - 30; f < sequence.Frames(); ++f)
+    later.Set(f, 0, !oracle.At(f, 0));
   shared.Run(oracle, 3);
   const RunResult resumed = shared.Run(later, 3);
   const RunResult fresh = RunOrbvo(cache, sequence.calibration, later, 3, OrbvoOptions{});
