@@ -56,8 +56,8 @@ std::vector<cv::KeyPoint> LevelCorners(const cv::Mat& image) {
   const int cols = static_cast<int>(area.width / kCellSize),
             rows = static_cast<int>(area.height / kCellSize);
   std::vector<cv::KeyPoint> corners;
-  if (cols < 1 || rows < 1)
-    return corners;  // a level smaller than a cell (ORB-SLAM2's loops run no cell)
+  // A level smaller than a cell has none: ORB-SLAM2's loops run no cell there.
+  if (cols < 1 || rows < 1) return corners;
   const int cell_w = static_cast<int>(std::ceil(area.width / cols));
   const int cell_h = static_cast<int>(std::ceil(area.height / rows));
   std::vector<cv::KeyPoint> found;

@@ -2,11 +2,12 @@
 // ORB-SLAM2's ORBextractor as the kit's masked variant runs it (ORBextractor::operator()): an image
 // pyramid of 8 levels of scale 1.2, FAST corners per 30-pixel cell (threshold 20, or 7 in a cell
 // where 20 finds none), the corners on masked pixels dropped, then per level DistributeOctTree
-// keeps at most the level's share of the budget, spread over the level by a quadtree, and each
-// kept corner gets its intensity-centroid orientation (IC_Angle). The feature cache runs it once
-// per frame for every set of the classes that cover a corner there, so a run selects what ORB-SLAM2
-// would have extracted under its mask. Departs: descriptors are OpenCV's ORB on the same keypoints
-// (the same test pattern, on OpenCV's pyramid).
+// keeps the level's share of the budget (up to 3 more, or all corners if fewer), spread over the
+// level by a quadtree, and each kept corner gets its intensity-centroid orientation (IC_Angle).
+// The feature cache runs it once per frame for every set of the classes that cover a corner there,
+// so a run selects what ORB-SLAM2 would have extracted under its mask. Departs: descriptors are
+// OpenCV's ORB on the same keypoints (the same test pattern, on OpenCV's pyramid); the centroid's
+// disc is rounded row by row, without ORB-SLAM2's symmetry correction of its rows' widths.
 
 #include <opencv2/core.hpp>
 
