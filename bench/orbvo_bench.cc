@@ -44,6 +44,11 @@ struct Tally {
   long frames = 0, runs = 0;
   double seconds = 0.0;
   double Fps() const { return seconds > 0 ? static_cast<double>(frames) / seconds : 0.0; }
+  void Add(int run_frames, double run_seconds) {
+    frames += run_frames;
+    seconds += run_seconds;
+    ++runs;
+  }
 };
 
 }  // namespace
@@ -77,15 +82,9 @@ int main(int argc, char** argv) {
         const RunResult run = RunOrbvo(cache, sequence.calibration, mask, seed, OrbvoOptions{});
         const double seconds = Seconds(start);
         const bool whole = run.TrackedFrames() == sequence.Frames();
-        Tally& t = whole ? tracked : lost;
-        t.frames += sequence.Frames();
-        t.seconds += seconds;
-        ++t.runs;
-        if (seed == 1) {  // the same run without the cache: the cache's build is its front end
-          uncached.frames += sequence.Frames();
-          uncached.seconds += seconds + build;
-          ++uncached.runs;
-        }
+        (whole ? tracked : lost).Add(sequence.Frames(), seconds);
+        // The same run without the cache: the cache's build is its front end.
+        if (seed == 1) uncached.Add(sequence.Frames(), seconds + build);
         std::printf("  %-16s mask %-4s seed %llu: %3d/%d frames tracked, %.0f frames/s\n", scenario,
                     all ? "all" : "none", static_cast<unsigned long long>(seed), run.TrackedFrames(),
                     sequence.Frames(), sequence.Frames() / seconds);
@@ -95,22 +94,15 @@ int main(int argc, char** argv) {
             RunOrbvo(orbslam2_cache, sequence.calibration, mask, seed, OrbvoOptions{});
         const double orbslam2_seconds = Seconds(start);
         if (orbslam2_run.TrackedFrames() == sequence.Frames()) {
-          for (auto [t, s] : {std::pair<Tally*, double>{&paired_pool, seconds},
-                              {&paired_orbslam2, orbslam2_seconds}}) {
-            t->frames += sequence.Frames();
-            t->seconds += s;
-            ++t->runs;
-          }
+          paired_pool.Add(sequence.Frames(), seconds);
+          paired_orbslam2.Add(sequence.Frames(), orbslam2_seconds);
         }
         start = Clock::now();
         const RunResult other_run = RunOrbvo(cache, sequence.calibration, mask, seed, other);
         const double other_seconds = Seconds(start);
         if (other_run.TrackedFrames() != sequence.Frames()) continue;
-        for (auto [t, s] : {std::pair<Tally*, double>{&paired_default, seconds}, {&paired_other, other_seconds}}) {
-          t->frames += sequence.Frames();
-          t->seconds += s;
-          ++t->runs;
-        }
+        paired_default.Add(sequence.Frames(), seconds);
+        paired_other.Add(sequence.Frames(), other_seconds);
       }
     }
   }

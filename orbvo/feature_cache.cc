@@ -26,7 +26,7 @@ namespace maskfarm {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '4'};
+constexpr char kMagic[8] = {'M', 'F', 'F', 'C', 'A', 'C', 'H', '5'};
 
 struct Header {
   char magic[8];
@@ -40,10 +40,10 @@ struct Header {
 size_t Align(size_t n) { return (n + 7) & ~size_t{7}; }
 
 // Serialised size of a frame block: the feature count, the arrays, each 8-byte aligned, then the
-// count of corner counts and those, then the classes covering corners.
+// count of corner counts and those.
 size_t BlockSize(size_t n, size_t corners) {
   return Align(sizeof(uint32_t)) + 5 * Align(4 * n) + 2 * Align(2 * n) + Align(n) + Align(32 * n) +
-         Align(sizeof(uint32_t)) + Align(sizeof(CornerCount) * corners) + Align(sizeof(uint32_t));
+         Align(sizeof(uint32_t)) + Align(sizeof(CornerCount) * corners);
 }
 
 size_t BlockSize(const FramePool& pool) { return BlockSize(pool.x.size(), pool.corners.size()); }
@@ -64,16 +64,15 @@ void WriteBlock(const FramePool& pool, uint8_t* out) {
   put(pool.cell.data(), 2 * n);
   put(pool.octave.data(), n);
   put(pool.angle.data(), 4 * n);
-  put(pool.descriptors.data, 32 * static_cast<size_t>(n));
-  const auto corners = static_cast<uint32_t>(pool.corners.size());
-  put(&corners, sizeof corners);
-  put(pool.corners.data(), sizeof(CornerCount) * corners);
   if (pool.kept_in.empty()) {
     p += Align(2 * static_cast<size_t>(n));  // a pool's: zeros
   } else {
     put(pool.kept_in.data(), 2 * static_cast<size_t>(n));
   }
-  put(&pool.present, sizeof pool.present);
+  put(pool.descriptors.data, 32 * static_cast<size_t>(n));
+  const auto corners = static_cast<uint32_t>(pool.corners.size());
+  put(&corners, sizeof corners);
+  put(pool.corners.data(), sizeof(CornerCount) * corners);
 }
 
 FrameFeatures ReadBlock(const uint8_t* block) {
@@ -93,11 +92,11 @@ FrameFeatures ReadBlock(const uint8_t* block) {
   f.cell = reinterpret_cast<const uint16_t*>(take(2 * n));
   f.octave = take(n);
   f.angle = reinterpret_cast<const float*>(take(4 * n));
+  f.kept_in = reinterpret_cast<const uint16_t*>(take(2 * n));
   f.descriptors = take(32 * n);
   std::memcpy(&f.corner_counts, take(sizeof f.corner_counts), sizeof f.corner_counts);
   f.corners = reinterpret_cast<const CornerCount*>(take(sizeof(CornerCount) * f.corner_counts));
-  f.kept_in = reinterpret_cast<const uint16_t*>(take(2 * n));
-  std::memcpy(&f.present, take(sizeof f.present), sizeof f.present);
+  for (uint32_t k = 0; k < f.corner_counts; ++k) f.present |= f.corners[k].classes;
   return f;
 }
 

@@ -67,10 +67,10 @@ struct FrameFeatures {
   // ORB-SLAM2's extractor's corners, counted by level and covering classes (orbslam2_keypoints.h).
   uint32_t corner_counts = 0;
   const CornerCount* corners = nullptr;
+  uint32_t present = 0;  // the classes covering a corner: those of `corners`
   // ORB-SLAM2's extractor only (null for a pool): per feature, the sets of masked classes it is
   // kept in, numbered over `present` (orbslam2_extractor.h: MaskedSet).
   const uint16_t* kept_in = nullptr;
-  uint32_t present = 0;
 
   const uint8_t* Descriptor(uint32_t i) const { return descriptors + 32 * static_cast<size_t>(i); }
 };

@@ -44,7 +44,7 @@ float DepthAt(const cv::Mat& depth, const cv::KeyPoint& k, double factor, const 
 }
 
 // ORB-SLAM2's extractor's keypoints for every set of masked classes (orbslam2_extractor.h), with
-// OpenCV's ORB descriptors of them; the corners' classes go to the pool.
+// OpenCV's ORB descriptors of them, and the classes covering its corners.
 void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks,
                     const FeatureCacheOptions& o, const std::string& name,
                     std::vector<cv::KeyPoint>& keypoints, FramePool& pool,
@@ -58,7 +58,6 @@ void DetectOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& masks,
   for (const cv::KeyPoint& k : keypoints) {
     pool.kept_in.push_back(extraction.kept_in[static_cast<size_t>(k.class_id)]);
   }
-  pool.present = extraction.present;
   corner_classes = std::move(extraction.corner_classes);
 }
 
@@ -115,19 +114,8 @@ FramePool BuildPool(const Sequence& sequence, int f, const FeatureCacheOptions& 
     DetectOrbSlam2(gray, masks, o, frame.image, keypoints, pool, corner_classes);
   } else {
     DetectPool(gray, o, cols, rows, keypoints, pool.descriptors);
-    const std::vector<std::vector<cv::Point>> corners = o.mode == SensorMode::kMono
-                                                            ? std::vector<std::vector<cv::Point>>{}
-                                                            : DetectOrbSlam2Corners(gray);
-    corner_classes.resize(corners.size());
-    for (size_t level = 0; level < corners.size(); ++level) {
-      // ORB-SLAM2's masked extractor drops a corner by the mask at its pixel: the mask as given.
-      for (const cv::Point& at : corners[level]) {
-        uint32_t covering = 0;
-        for (size_t cls = 0; cls < masks.size(); ++cls) {
-          if (!masks[cls].empty() && masks[cls].at<uint8_t>(at)) covering |= 1u << cls;
-        }
-        corner_classes[level].push_back(covering);
-      }
+    if (o.mode != SensorMode::kMono) {
+      corner_classes = ClassesOfCorners(DetectOrbSlam2LevelCorners(gray), masks);
     }
   }
   const size_t n = keypoints.size();

@@ -29,7 +29,6 @@ struct FramePool {
   cv::Mat descriptors;
   std::vector<CornerCount> corners;
   std::vector<uint16_t> kept_in;  // ORB-SLAM2's extractor only
-  uint32_t present = 0;
 };
 
 // ORB keypoints kept per grid cell (the strongest `pool_per_cell`), with descriptors; sorted by

@@ -193,14 +193,6 @@ float IntensityCentroidAngle(const cv::Mat& image, cv::Point2f pt) {
   return cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
 }
 
-uint32_t ClassesAt(const std::vector<cv::Mat>& class_masks, cv::Point at) {
-  uint32_t covering = 0;
-  for (size_t c = 0; c < class_masks.size(); ++c) {
-    if (!class_masks[c].empty() && class_masks[c].at<uint8_t>(at)) covering |= 1u << c;
-  }
-  return covering;
-}
-
 }  // namespace
 
 int OrbSlam2LevelBudget(int level, int features) {
@@ -224,20 +216,32 @@ OrbSlam2Corners DetectOrbSlam2LevelCorners(const cv::Mat& gray) {
   return corners;
 }
 
+std::vector<std::vector<uint32_t>> ClassesOfCorners(const OrbSlam2Corners& corners,
+                                                    const std::vector<cv::Mat>& class_masks) {
+  const cv::Size image = corners.pyramid.front().size();
+  std::vector<std::vector<uint32_t>> classes(corners.levels.size());
+  for (size_t level = 0; level < corners.levels.size(); ++level) {
+    const float scale = corners.scale[level];
+    for (const cv::KeyPoint& k : corners.levels[level]) {
+      const cv::Point at(std::clamp(cvRound(k.pt.x * scale), 0, image.width - 1),
+                         std::clamp(cvRound(k.pt.y * scale), 0, image.height - 1));
+      uint32_t covering = 0;
+      for (size_t c = 0; c < class_masks.size(); ++c) {
+        if (!class_masks[c].empty() && class_masks[c].at<uint8_t>(at)) covering |= 1u << c;
+      }
+      classes[level].push_back(covering);
+    }
+  }
+  return classes;
+}
+
 OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks,
                                    int features, const std::string& frame_name) {
   const OrbSlam2Corners corners = DetectOrbSlam2LevelCorners(gray);
   OrbSlam2Extraction out;
-  // The masked variant looks a corner up in the mask at its level pixel times the level's scale.
-  for (int level = 0; level < kOrbSlam2Levels; ++level) {
-    const float scale = corners.scale[static_cast<size_t>(level)];
-    std::vector<uint32_t>& classes = out.corner_classes.emplace_back();
-    for (const cv::KeyPoint& k : corners.levels[static_cast<size_t>(level)]) {
-      const cv::Point at(std::clamp(cvRound(k.pt.x * scale), 0, gray.cols - 1),
-                         std::clamp(cvRound(k.pt.y * scale), 0, gray.rows - 1));
-      classes.push_back(ClassesAt(class_masks, at));
-      out.present |= classes.back();
-    }
+  out.corner_classes = ClassesOfCorners(corners, class_masks);
+  for (const std::vector<uint32_t>& level : out.corner_classes) {
+    for (const uint32_t classes : level) out.present |= classes;
   }
   const auto present = static_cast<int>(std::bitset<32>(out.present).count());
   if (present > kOrbSlam2MaxMaskedClasses) {
@@ -250,13 +254,14 @@ OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Ma
     const std::vector<cv::KeyPoint>& level_corners = corners.levels[static_cast<size_t>(level)];
     const std::vector<uint32_t>& classes = out.corner_classes[static_cast<size_t>(level)];
     const cv::Mat& image = corners.pyramid[static_cast<size_t>(level)];
+    std::vector<uint32_t> covering;  // per corner, the set of its classes
+    for (const uint32_t c : classes) covering.push_back(MaskedSet(c, out.present));
     std::vector<uint16_t> kept_in(level_corners.size(), 0);
     std::vector<int> candidates;
     for (uint32_t set = 0; set < (1u << present); ++set) {
       candidates.clear();
       for (size_t k = 0; k < level_corners.size(); ++k) {
-        if (MaskedSet(classes[k], out.present) & set) continue;
-        candidates.push_back(static_cast<int>(k));
+        if ((covering[k] & set) == 0) candidates.push_back(static_cast<int>(k));
       }
       for (int k : DistributeOctTree(level_corners, candidates, SearchedArea(image),
                                      OrbSlam2LevelBudget(level, features))) {

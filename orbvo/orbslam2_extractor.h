@@ -36,6 +36,12 @@ struct OrbSlam2Corners {
 };
 OrbSlam2Corners DetectOrbSlam2LevelCorners(const cv::Mat& gray);
 
+// Per level, the classes covering each corner, looked up as the masked variant does: in the mask
+// at the corner's level pixel times the level's scale. `class_masks[c]`: class c's mask as given
+// (nonzero = masked; empty = none on this frame).
+std::vector<std::vector<uint32_t>> ClassesOfCorners(const OrbSlam2Corners& corners,
+                                                    const std::vector<cv::Mat>& class_masks);
+
 // One frame extracted for every set of masked classes.
 struct OrbSlam2Extraction {
   // Every keypoint kept under some set: level-0 pixels (ORB-SLAM2's mvKeys: level pixels times the
@@ -49,9 +55,8 @@ struct OrbSlam2Extraction {
   std::vector<std::vector<uint32_t>> corner_classes;
 };
 
-// `class_masks[c]`: class c's mask as given (nonzero = masked; empty = none on this frame).
-// Throws std::runtime_error naming `frame_name` when more than kOrbSlam2MaxMaskedClasses classes
-// cover corners of the frame.
+// `class_masks` as for ClassesOfCorners. Throws std::runtime_error naming `frame_name` when more
+// than kOrbSlam2MaxMaskedClasses classes cover corners of the frame.
 OrbSlam2Extraction ExtractOrbSlam2(const cv::Mat& gray, const std::vector<cv::Mat>& class_masks,
                                    int features, const std::string& frame_name);
 

@@ -8,20 +8,6 @@
 
 namespace maskfarm {
 
-std::vector<std::vector<cv::Point>> DetectOrbSlam2Corners(const cv::Mat& gray) {
-  const OrbSlam2Corners detected = DetectOrbSlam2LevelCorners(gray);
-  std::vector<std::vector<cv::Point>> corners(detected.levels.size());
-  for (size_t level = 0; level < detected.levels.size(); ++level) {
-    const float scale = detected.scale[level];
-    for (const cv::KeyPoint& k : detected.levels[level]) {
-      // The masked variant's lookup: level pixels times the level's scale.
-      corners[level].emplace_back(std::clamp(cvRound(k.pt.x * scale), 0, gray.cols - 1),
-                                  std::clamp(cvRound(k.pt.y * scale), 0, gray.rows - 1));
-    }
-  }
-  return corners;
-}
-
 std::vector<CornerCount> CountCorners(const std::vector<std::vector<uint32_t>>& classes) {
   std::vector<CornerCount> counts;
   for (size_t level = 0; level < classes.size(); ++level) {

@@ -9,8 +9,6 @@
 // frame with more than 500 (StereoInitialization), and orbvo's pool, 12 per cell, does not thin
 // under a mask as ORB-SLAM2's keypoints do (docs/orbvo.md, "Where the runs part, counted").
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
 #include <vector>
 
@@ -25,10 +23,6 @@ struct CornerCount {
   uint16_t count = 0;
 };
 static_assert(sizeof(CornerCount) == 8, "CornerCount is part of the feature cache's file format");
-
-// Per pyramid level, ORB-SLAM2's FAST corners in level-0 pixels (as its masked variant maps them
-// onto the mask).
-std::vector<std::vector<cv::Point>> DetectOrbSlam2Corners(const cv::Mat& gray);
 
 // Corners counted by level and covering classes, from the classes covering each corner of each
 // level.

@@ -26,9 +26,10 @@ SharedPrefixRuns::SharedPrefixRuns(const FeatureCache& cache, const Calibration&
   sharing_.Check();
   for (int f = 0; f < cache.Frames(); ++f) {
     const FrameFeatures& features = cache.Frame(f);
+    // A class covering corners only still changes where a map can start (min_init_keypoints),
+    // and, with ORB-SLAM2's extractor, which keypoints the frame has.
+    present_[static_cast<size_t>(f)] = features.present;
     for (uint32_t i = 0; i < features.count; ++i) present_[static_cast<size_t>(f)] |= features.classes[i];
-    // A class covering corners only still changes where a map can start (min_init_keypoints).
-    for (uint32_t k = 0; k < features.corner_counts; ++k) present_[static_cast<size_t>(f)] |= features.corners[k].classes;
   }
 }
 

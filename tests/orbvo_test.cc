@@ -1,6 +1,7 @@
 #include "dataset/sequence_reader.h"
 #include "orbvo/feature_selection.h"
 #include "orbvo/orb_matcher.h"
+#include "orbvo/orbslam2_extractor.h"
 #include "orbvo/orbslam2_keypoints.h"
 #include "orbvo/orbvo.h"
 #include "orbvo/pose_optimization.h"
@@ -358,14 +359,15 @@ TEST_CASE("ORB-SLAM2's keypoints counted as its masked extractor keeps them, and
   frame.corners = many.data();
   REQUIRE(OrbSlam2Keypoints(frame, 0u, 1000) == 217 + 60);
   // A flat image has no corner on any level; a rendered frame has some on every one.
-  const std::vector<std::vector<cv::Point>> flat = DetectOrbSlam2Corners(cv::Mat(480, 640, CV_8U, cv::Scalar(128)));
+  const std::vector<std::vector<cv::KeyPoint>> flat =
+      DetectOrbSlam2LevelCorners(cv::Mat(480, 640, CV_8U, cv::Scalar(128))).levels;
   REQUIRE(flat.size() == 8);
   for (const auto& level : flat) REQUIRE(level.empty());
   // A small noisy image has corners on its fine levels; its coarsest levels are smaller than a
   // cell and have none (ORB-SLAM2's loop over cells runs no cell there).
   cv::Mat noise(120, 160, CV_8U);
   cv::randu(noise, 0, 255);
-  const std::vector<std::vector<cv::Point>> small = DetectOrbSlam2Corners(noise);
+  const std::vector<std::vector<cv::KeyPoint>> small = DetectOrbSlam2LevelCorners(noise).levels;
   REQUIRE_FALSE(small[0].empty());
   REQUIRE(small[7].empty());
 
