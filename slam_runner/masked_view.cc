@@ -57,6 +57,13 @@ void WriteCached(const fs::path& target, const cv::Mat& image) {
   CommitPartial(partial, target.string());
 }
 
+// A link of the view to `target`, which may be relative to our working folder. The link leads to
+// its absolute path: a relative target would resolve from the link's folder, so a relative cache
+// folder would leave links to nothing, and a SLAM that finds no mask runs that frame unmasked.
+void Link(const std::string& target, const fs::path& link) {
+  fs::create_symlink(fs::absolute(target).lexically_normal(), link);
+}
+
 }  // namespace
 
 std::string MaskFile(const Sequence& sequence, int frame, uint32_t classes, const MaskedViewOptions& options) {
@@ -121,10 +128,10 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     for (int f = 0; f < sequence.Frames(); ++f) {
       char name[16];
       std::snprintf(name, sizeof name, "%06d.png", f);
-      fs::create_symlink(images[static_cast<size_t>(f)], dir / "image_0" / name);
-      if (!masks[static_cast<size_t>(f)].empty()) fs::create_symlink(masks[static_cast<size_t>(f)], dir / "masks" / name);
+      Link(images[static_cast<size_t>(f)], dir / "image_0" / name);
+      if (!masks[static_cast<size_t>(f)].empty()) Link(masks[static_cast<size_t>(f)], dir / "masks" / name);
       if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
-        fs::create_symlink(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
+        Link(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
       }
       std::snprintf(stamp, sizeof stamp, options.time_scale == 1 ? "%.6e\n" : "%.9e\n",
                     view.clock.View(sequence.frames[static_cast<size_t>(f)].stamp));
@@ -143,7 +150,7 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     std::snprintf(name, sizeof name, "%06d", f);
     const std::string relative = folder + "/" + name + fs::path(target).extension().string();
     fs::create_directories(dir / folder);
-    fs::create_symlink(target, dir / relative);
+    Link(target, dir / relative);
     return relative;
   };
   std::string rgb = "# timestamp filename\n", depth = rgb, right = rgb, association;
@@ -152,7 +159,7 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
     std::snprintf(stamp, sizeof stamp, stamp_format, view.clock.View(frame.stamp));
     const std::string image = link("rgb", f, images[static_cast<size_t>(f)]);
     if (!masks[static_cast<size_t>(f)].empty()) {  // named as the view's image, as the kit's masked examples look
-      fs::create_symlink(masks[static_cast<size_t>(f)], dir / "masks" / fs::path(image).filename());
+      Link(masks[static_cast<size_t>(f)], dir / "masks" / fs::path(image).filename());
     }
     rgb += std::string(stamp) + " " + image + "\n";
     if (!frame.depth.empty() && mode == SensorMode::kRgbd) {

@@ -396,6 +396,39 @@ TEST_CASE("{masks}: a SLAM that takes masks sees the original images and one mas
   REQUIRE(cv::countNonZero(file) > cv::countNonZero(cls));
 }
 
+TEST_CASE("a view made with relative folders leads to its files: no mask silently missing", "[farm][command]") {
+  const Sequence sequence = ReadSequence(SmallSequence("inversion"));
+  const fs::path root = fs::temp_directory_path() / "maskfarm_relative_view_test";
+  fs::remove_all(root);
+  fs::create_directories(root / "here");
+  TemporalMask mask(sequence.Frames(), sequence.Classes());
+  for (int f = 30; f < 70; ++f) mask.Set(f, 0, 1);
+  // The folders are given relative to root/here, as a user's --work may be.
+  struct WorkingFolder {
+    fs::path before = fs::current_path();
+    ~WorkingFolder() { fs::current_path(before); }
+  } restore;
+  fs::current_path(root / "here");
+  MaskedViewOptions options;
+  options.cache_dir = "cache";
+  for (const bool mask_files : {true, false}) {
+    options.mask_files = mask_files;
+    const std::string dir = mask_files ? "view-masks" : "view-filled";
+    WriteSequenceView(sequence, mask, SensorMode::kRgbd, dir, options);
+    int links = 0, masks = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+      if (!entry.is_symlink()) continue;
+      ++links;
+      masks += entry.path().parent_path().filename() == "masks";
+      INFO(entry.path() << " -> " << fs::read_symlink(entry.path()));
+      REQUIRE(fs::read_symlink(entry.path()).is_absolute());
+      REQUIRE(fs::exists(entry.path()));  // follows the link
+    }
+    REQUIRE(links >= 2 * sequence.Frames());  // rgb and depth
+    if (mask_files) REQUIRE(masks > 20);
+  }
+}
+
 TEST_CASE("a full disk stops the job with a clear message, and the database stays as it was", "[farm]") {
   const fs::path mount = fs::temp_directory_path() / "maskfarm_full_disk";
   fs::create_directories(mount);

@@ -31,6 +31,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <System.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -93,6 +94,12 @@ std::vector<std::string> Split(const std::string& line, char separator) {
 
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 
+// Whether the folder holds an entry of that name, a link that leads nowhere included.
+bool Listed(const std::string& path) {
+  struct stat entry;
+  return lstat(path.c_str(), &entry) == 0;
+}
+
 std::string FileName(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
 
 // The view's frames: the list maskfarm gives (the TUM association file for RGB-D, rgb.txt
@@ -114,7 +121,10 @@ std::vector<Frame> ReadFrames(const Run& run, ORB_SLAM2::System::eSensor sensor)
     f.image = run.view + "/" + f.image;
     if (!f.depth.empty()) f.depth = run.view + "/" + f.depth;
     const std::string mask = run.view + "/masks/" + FileName(f.image);
-    if (Exists(mask)) f.mask = mask;
+    if (Listed(mask)) {  // a mask that is there but cannot be read must not run as no mask
+      if (!Exists(mask)) throw std::runtime_error(mask + ": the view's mask cannot be read (a link to nothing?)");
+      f.mask = mask;
+    }
     frames.push_back(f);
   }
   if (sensor == ORB_SLAM2::System::STEREO) {
@@ -220,7 +230,10 @@ class Server {
     Images in;
     in.image = cv::imread(f.image, cv::IMREAD_UNCHANGED);
     if (in.image.empty()) throw std::runtime_error(f.image + ": unreadable image");
-    if (!f.mask.empty()) in.mask = cv::imread(f.mask, cv::IMREAD_GRAYSCALE);
+    if (!f.mask.empty()) {
+      in.mask = cv::imread(f.mask, cv::IMREAD_GRAYSCALE);
+      if (in.mask.empty()) throw std::runtime_error(f.mask + ": unreadable mask");
+    }
     if (sensor_ == ORB_SLAM2::System::RGBD) {
       in.depth = cv::imread(f.depth, cv::IMREAD_UNCHANGED);
       if (in.depth.empty()) throw std::runtime_error(f.depth + ": unreadable depth image");
