@@ -129,7 +129,8 @@ SequenceView WriteSequenceView(const Sequence& sequence, const TemporalMask& mas
       char name[16];
       std::snprintf(name, sizeof name, "%06d.png", f);
       Link(images[static_cast<size_t>(f)], dir / "image_0" / name);
-      if (!masks[static_cast<size_t>(f)].empty()) Link(masks[static_cast<size_t>(f)], dir / "masks" / name);
+      const std::string& mask_file = masks[static_cast<size_t>(f)];
+      if (!mask_file.empty()) Link(mask_file, dir / "masks" / name);
       if (!sequence.frames[static_cast<size_t>(f)].right.empty()) {
         Link(sequence.frames[static_cast<size_t>(f)].right, dir / "image_1" / name);
       }

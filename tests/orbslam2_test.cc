@@ -4,10 +4,12 @@
 // nothing here runs two ORB-SLAM2 jobs at once.
 #include "annotator/planned_run.h"
 #include "core/statistics.h"
+#include "dataset/sequence_reader.h"
 #include "db/database.h"
 #include "farm_fixture.h"
 #include "run_command.h"
 #include "skip.h"
+#include "slam_runner/masked_view.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -190,4 +192,37 @@ TEST_CASE("the server adapter's monocular runs have a pose for every frame they 
     best_rate = std::max(best_rate, run.tracking_rate);
   }
   REQUIRE(best_rate > 0.4);
+}
+
+// A relative cache folder once left the views' mask links leading nowhere, and the adapter,
+// finding no mask, tracked those frames unmasked: unmasked runs, scored as masked ones.
+TEST_CASE("the server adapter fails a run whose view lists a mask it cannot read", "[orbslam2]") {
+  const std::string dest = KitDestination();
+  if (dest.empty()) {
+    MASKFARM_SKIP("no ORB-SLAM2 kit (../shared/orbslam2) to build from");
+    return;
+  }
+  const fs::path root = fs::temp_directory_path() / "maskfarm_orbslam2_mask_link_test";
+  fs::remove_all(root);
+  const Sequence sequence = ReadSequence(SmallSequence("inversion"));
+  TemporalMask mask(sequence.Frames(), sequence.Classes());
+  for (int f = 30; f < 70; ++f) mask.Set(f, 0, 1);
+  MaskedViewOptions options;
+  options.cache_dir = (root / "cache").string();
+  options.mask_files = true;
+  const SequenceView view =
+      WriteSequenceView(sequence, mask, SensorMode::kRgbd, (root / "view").string(), options);
+  const fs::path broken = root / "view" / "masks" / "000040.png";
+  REQUIRE(fs::is_symlink(broken));
+  fs::remove(broken);
+  fs::create_symlink(root / "nowhere.png", broken);
+  std::ifstream in(dest + "/maskfarm/server.json");
+  const std::string server = nlohmann::json::parse(in).at("backend").at("command");
+  const std::string run_line = "maskfarm run\\t1\\t" + view.directory + "\\t" + view.list + "\\t" +
+                               (root / "trajectory.txt").string() + "\\n";
+  const CommandResult r = RunCommand("printf '" + run_line + "' | " + server);
+  INFO(r.out);
+  REQUIRE(r.out.find("maskfarm ready") != std::string::npos);
+  REQUIRE(r.out.find("maskfarm failed " + broken.string()) != std::string::npos);
+  REQUIRE(!fs::exists(root / "trajectory.txt"));
 }

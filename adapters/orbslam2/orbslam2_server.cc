@@ -31,6 +31,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <System.h>
+
 #include <sys/stat.h>
 
 #include <chrono>
@@ -122,7 +123,7 @@ std::vector<Frame> ReadFrames(const Run& run, ORB_SLAM2::System::eSensor sensor)
     if (!f.depth.empty()) f.depth = run.view + "/" + f.depth;
     const std::string mask = run.view + "/masks/" + FileName(f.image);
     if (Listed(mask)) {  // a mask that is there but cannot be read must not run as no mask
-      if (!Exists(mask)) throw std::runtime_error(mask + ": the view's mask cannot be read (a link to nothing?)");
+      if (!Exists(mask)) throw std::runtime_error(mask + ": unreadable mask (a broken link?)");
       f.mask = mask;
     }
     frames.push_back(f);
