@@ -8,7 +8,7 @@
 // Gauss-Newton refinement), and the two are compared on the runs both track fully: a ratio measured
 // in one invocation, as the machine's speed drifts between invocations by up to a tenth. The same
 // is done for a cache of ORB-SLAM2's extractor (FeatureCacheOptions::extractor), whose build time
-// is printed beside the pool's.
+// is printed beside the pool's, and for OrbvoOptions::local_bundle_adjustment.
 //   orbvo_bench [WORK_DIR]
 #include "dataset/sequence_reader.h"
 #include "orbvo/orbvo.h"
@@ -59,12 +59,15 @@ int main(int argc, char** argv) {
   Tally tracked, lost, uncached;
   Tally paired_default, paired_other;  // the runs both settings track fully
   Tally paired_pool, paired_orbslam2;  // the runs both caches track fully
+  Tally paired_plain, paired_ba;       // the runs both track fully, without and with local BA
   double pool_build = 0, orbslam2_build = 0;
   int frames_built = 0;
   FeatureCacheOptions orbslam2_options;
   orbslam2_options.extractor = FeatureCacheOptions::Extractor::kOrbSlam2;
   OrbvoOptions other;
   other.pnp.orbslam2_pose_optimization = !other.pnp.orbslam2_pose_optimization;
+  OrbvoOptions with_ba;
+  with_ba.local_bundle_adjustment = true;
   for (const char* scenario : {"inversion", "late-mover-near", "late-mover"}) {
     const Sequence sequence = Scene(work, scenario);
     auto start = Clock::now();
@@ -98,6 +101,13 @@ int main(int argc, char** argv) {
           paired_orbslam2.Add(sequence.Frames(), orbslam2_seconds);
         }
         start = Clock::now();
+        const RunResult ba_run = RunOrbvo(cache, sequence.calibration, mask, seed, with_ba);
+        const double ba_seconds = Seconds(start);
+        if (ba_run.TrackedFrames() == sequence.Frames()) {
+          paired_plain.Add(sequence.Frames(), seconds);
+          paired_ba.Add(sequence.Frames(), ba_seconds);
+        }
+        start = Clock::now();
         const RunResult other_run = RunOrbvo(cache, sequence.calibration, mask, seed, other);
         const double other_seconds = Seconds(start);
         if (other_run.TrackedFrames() != sequence.Frames()) continue;
@@ -125,5 +135,9 @@ int main(int argc, char** argv) {
       paired_pool.runs, paired_pool.Fps(), paired_orbslam2.Fps(),
       paired_pool.Fps() > 0 ? paired_orbslam2.Fps() / paired_pool.Fps() : 0.0, pool_build,
       orbslam2_build, frames_built);
+  std::printf("on the %ld fully tracked runs both track: without local BA (the default) %.0f "
+              "frames/s, with it %.0f: %.3f of its speed\n",
+              paired_plain.runs, paired_plain.Fps(), paired_ba.Fps(),
+              paired_plain.Fps() > 0 ? paired_ba.Fps() / paired_plain.Fps() : 0.0);
   return 0;
 }

@@ -19,6 +19,7 @@ maskfarm_library(maskfarm_orbvo
   pose_estimation.cc
   triangulation.cc
   initialization.cc
+  local_bundle_adjustment.cc
   local_mapping.cc
   tracking.cc
   shared_prefixes.cc

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +24,17 @@ struct KeyframeFeature {
   bool mapped = false;  // already observes a map point
 };
 
+// What a keyframe measured of a map point (ORB-SLAM2's KeyFrame::mvpMapPoints with the keypoint,
+// for its local bundle adjustment). The point is named by its maker keyframe's id and its index
+// there, not by address: a copy of the map (a shared prefix's checkpoint) refers to its own points.
+struct KeyframeObservation {
+  int maker = 0;
+  uint32_t index = 0;
+  Eigen::Vector2d pixel;
+  double right_u = -1;  // u - bf / depth (ORB-SLAM2's mvuRight); < 0 without depth
+  uint8_t octave = 0;
+};
+
 struct Keyframe {
   int id = 0;  // keyframes made since the run started
   int frame = 0;
@@ -34,7 +46,13 @@ struct Keyframe {
   // Map points it tracked when it was made (0 for a map's first keyframe); it observes those and
   // its own.
   int tracked = 0;
+  // With local_bundle_adjustment: its observations of those points and of its own.
+  std::vector<KeyframeObservation> observations;
 };
+
+// Feature i of `features` as an observation of point `index` of keyframe `maker`.
+KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures& features,
+                                   uint32_t i, double bf);
 
 // Distance between a keyframe's camera centre and that of the pose `world_to_camera`, in map
 // units (monocular maps start with a median depth of 1, so this is also a parallax measure).

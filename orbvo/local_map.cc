@@ -25,4 +25,15 @@ size_t LocalMap::Points() const {
   return n;
 }
 
+bool LocalMap::Locate(const MapPoint* point, int& maker, uint32_t& index) const {
+  for (const Keyframe& k : keyframes_) {
+    const MapPoint* first = k.points.data();
+    if (k.points.empty() || point < first || point >= first + k.points.size()) continue;
+    maker = k.id;
+    index = static_cast<uint32_t>(point - k.points.data());
+    return true;
+  }
+  return false;
+}
+
 }  // namespace maskfarm

@@ -8,6 +8,7 @@
 #include "orbvo/keyframe.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 
 namespace maskfarm {
@@ -30,6 +31,8 @@ class LocalMap {
   std::deque<Keyframe>& Keyframes() { return keyframes_; }
   const Keyframe& Newest() const { return keyframes_.back(); }
   size_t Points() const;
+  // The keyframe that holds `point` and its index there; false for a point of no keyframe here.
+  bool Locate(const MapPoint* point, int& maker, uint32_t& index) const;
 
  private:
   int window_;

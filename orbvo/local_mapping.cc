@@ -1,5 +1,6 @@
 #include "orbvo/local_mapping.h"
 
+#include "orbvo/local_bundle_adjustment.h"
 #include "orbvo/triangulation.h"
 
 #include <algorithm>
@@ -34,6 +35,7 @@ LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& option
 }
 
 void LocalMapping::AddKeyFrame(Keyframe keyframe) {
+  if (options_.local_bundle_adjustment) SetKeyframePose(keyframe);
   map_.Add(std::move(keyframe));
   ++keyframes_made_;
   frames_since_keyframe_ = 0;
@@ -109,6 +111,14 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
     if (estimate.inlier[k]) matches[k].point->last_seen = next_keyframe_id_;
   }
   Keyframe keyframe = NewKeyFrame(frame.id, pose);
+  const bool adjust = options_.local_bundle_adjustment && mode_ != SensorMode::kMono;
+  for (size_t k = 0; adjust && k < matches.size(); ++k) {
+    int maker = 0;
+    uint32_t index = 0;
+    if (!estimate.inlier[k] || !map_.Locate(matches[k].point, maker, index)) continue;
+    keyframe.observations.push_back(
+        ObserveFeature(maker, index, *frame.features, matches[k].feature, camera_.bf));
+  }
   if (mode_ == SensorMode::kMono) {
     CreateNewMapPointsMonocular(frame, pose, matched, keyframe);
     keyframe.features = frame.Views(matched);
@@ -122,6 +132,15 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
   }
   keyframe.tracked = estimate.inliers;
   AddKeyFrame(std::move(keyframe));
+  if (!adjust) return;
+  LocalBundleAdjustment(map_, camera_, LocalBundleAdjustmentOptions{});
+  for (const Keyframe& k : map_.Keyframes()) SetKeyframePose(k);
+}
+
+void LocalMapping::SetKeyframePose(const Keyframe& keyframe) {
+  const auto id = static_cast<size_t>(keyframe.id);
+  if (keyframe_poses_.size() <= id) keyframe_poses_.resize(id + 1);
+  keyframe_poses_[id] = keyframe.world_to_camera;
 }
 
 // An RGB-D/stereo keyframe's new points (ORB-SLAM2's Tracking::CreateNewKeyFrame): of its
@@ -143,6 +162,10 @@ void LocalMapping::CreateClosePoints(const Frame& frame, const Eigen::Isometry3d
     const uint32_t i = by_depth[k].second;
     if (mapped[i]) continue;  // tracked: counted among the 100, not made again
     keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_)));
+    if (options_.local_bundle_adjustment) {
+      keyframe.observations.push_back(
+          ObserveFeature(keyframe.id, keyframe.points.size() - 1, *frame.features, i, camera_.bf));
+    }
     mapped[i] = 1;
   }
 }
@@ -178,6 +201,18 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
       mapped[*i] = 1;
       keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, *i, world));
       keyframe.points.back().tracked_frame = -1;  // made by local mapping: not the frame's
+      if (options_.local_bundle_adjustment) {  // observed by both keyframes
+        const size_t index = keyframe.points.size() - 1;
+        keyframe.observations.push_back(
+            ObserveFeature(keyframe.id, index, *frame.features, *i, camera_.bf));
+        KeyframeObservation o;
+        o.maker = keyframe.id;
+        o.index = static_cast<uint32_t>(index);
+        o.pixel = seen.pixel;
+        o.right_u = seen.pixel.x() - camera_.bf / seen.depth;
+        o.octave = seen.octave;
+        it->observations.push_back(o);
+      }
     }
   }
 }

@@ -7,9 +7,10 @@
 //   - InsertKeyFrame: the keyframe's close points (CreateNewKeyFrame's ThDepth rule), far points
 //     (CreateNewMapPoints for RGB-D/stereo) or triangulated points (CreateNewMapPoints,
 //     monocular); the map's window then drops old keyframes (its culling, local_map.h).
-// Departs: run in the tracking thread, frame by frame, so a run is a function of its seed; no
-// local bundle adjustment, no map point culling (measured: it costs fidelity, docs/orbvo.md), no
-// fusion of duplicate points (SearchInNeighbors).
+// Departs: run in the tracking thread, frame by frame, so a run is a function of its seed; local
+// bundle adjustment only with local_bundle_adjustment (off, local_bundle_adjustment.h), no map
+// point culling (measured: it costs fidelity, docs/orbvo.md), no fusion of duplicate points
+// (SearchInNeighbors).
 
 #include "core/sensor_mode.h"
 #include "orbvo/camera.h"
@@ -66,6 +67,11 @@ class LocalMapping {
   bool NeedNewKeyFrame(const Frame& frame, const Eigen::Isometry3d& pose, const PnpResult& estimate,
                        const std::vector<Match>& matches);
   const KeyFrameDecision& LastDecision() const { return last_decision_; }
+  // With local_bundle_adjustment: keyframe `id`'s pose as last adjusted (null for an unknown id).
+  const Eigen::Isometry3d* KeyframePose(int id) const {
+    const auto at = static_cast<size_t>(id);
+    return id >= 0 && at < keyframe_poses_.size() ? &keyframe_poses_[at] : nullptr;
+  }
   // Makes the tracked frame a keyframe with its new points.
   void InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, const PnpResult& estimate,
                       const std::vector<Match>& matches);
@@ -82,6 +88,7 @@ class LocalMapping {
   std::optional<uint32_t> SearchForFarPoint(const Frame& frame, const KeyframeFeature& seen,
                                             const Eigen::Isometry3d& neighbour_to_camera,
                                             const std::vector<uint8_t>& mapped) const;
+  void SetKeyframePose(const Keyframe& keyframe);
   void CreateNewMapPointsMonocular(const Frame& frame, const Eigen::Isometry3d& pose,
                                    const std::vector<uint8_t>& matched, Keyframe& keyframe) const;
 
@@ -95,6 +102,7 @@ class LocalMapping {
   int frames_since_keyframe_ = 0;
   std::vector<uint8_t> inlier_features_;
   KeyFrameDecision last_decision_;
+  std::vector<Eigen::Isometry3d> keyframe_poses_;  // by keyframe id, with local_bundle_adjustment
 };
 
 }  // namespace maskfarm

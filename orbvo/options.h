@@ -94,6 +94,12 @@ struct OrbvoOptions {
   // With th_depth: a keyframe also maps a far feature that a local keyframe at least a baseline
   // away saw too (ORB-SLAM2's local mapping, CreateNewMapPoints, for RGB-D and stereo).
   bool far_points = true;
+  // RGB-D/stereo: ORB-SLAM2's local bundle adjustment after each keyframe
+  // (local_bundle_adjustment.h), over the observations keyframes then keep, and each frame's pose
+  // reported relative to the newest keyframe when it was tracked, as ORB-SLAM2 saves its
+  // trajectory. Off: on the validation half it ranks as the default does, and it costs 13 % of a
+  // tracked run's speed (docs/orbvo.md, "ORB-SLAM2's local bundle adjustment").
+  bool local_bundle_adjustment = false;
   int frames_before_new_map = 3;      // kReinit: lost frames with enough features before a new map
   // Monocular initialisation: the two views need this median parallax and this many inliers.
   double mono_init_parallax_px = 12.0;

@@ -65,6 +65,11 @@ void Tracking::TraceFrame() {
 }
 
 RunResult Tracking::Finish() {
+  for (size_t f = 0; f < references_.size(); ++f) {
+    const Eigen::Isometry3d* keyframe = local_mapping_.KeyframePose(references_[f].keyframe);
+    if (!keyframe || !result_.frames[f].tracked) continue;
+    result_.frames[f].camera_to_world = (references_[f].relative * *keyframe).inverse();
+  }
   if (failed_) result_.frames.assign(result_.frames.size(), FrameResult{});
   result_.map_resets = map_resets_;
   return std::move(result_);
@@ -75,15 +80,24 @@ size_t Tracking::Bytes() const {
                  first_stage_feature_.capacity() * sizeof(int) + frame_.selected.capacity() * sizeof(uint32_t);
   for (const Keyframe& keyframe : local_mapping_.Map().Keyframes()) {
     bytes += sizeof(Keyframe) + keyframe.points.capacity() * sizeof(MapPoint) +
-             keyframe.features.capacity() * sizeof(KeyframeFeature);
+             keyframe.features.capacity() * sizeof(KeyframeFeature) +
+             keyframe.observations.capacity() * sizeof(KeyframeObservation);
   }
-  return bytes;
+  return bytes + references_.capacity() * sizeof(FrameReference);
 }
 
 void Tracking::MarkTracked(int frame, const Eigen::Isometry3d& world_to_camera) {
   auto& r = result_.frames[static_cast<size_t>(frame)];
   r.tracked = true;
   r.camera_to_world = world_to_camera.inverse();
+  if (!options_.local_bundle_adjustment || Mono() || local_mapping_.Map().Empty()) return;
+  references_.resize(result_.frames.size());
+  const Keyframe& newest = local_mapping_.Map().Newest();
+  // The frame that became a keyframe is the keyframe (ORB-SLAM2's CreateNewKeyFrame).
+  const Eigen::Isometry3d relative = newest.frame == frame
+                                         ? Eigen::Isometry3d::Identity()
+                                         : world_to_camera * newest.world_to_camera.inverse();
+  references_[static_cast<size_t>(frame)] = {newest.id, relative};
 }
 
 void Tracking::Track() {
@@ -114,6 +128,12 @@ void Tracking::Track() {
     }
     if (local_mapping_.NeedNewKeyFrame(frame_, pose_, estimate, matches_)) {
       local_mapping_.InsertKeyFrame(frame_, pose_, estimate, matches_);
+      if (options_.local_bundle_adjustment && !Mono()) {
+        // The keyframe it became, as BA left it: the next prediction starts there (ORB-SLAM2's
+        // UpdateLastFrame), and the frame is reported as the keyframe.
+        pose_ = local_mapping_.Map().Newest().world_to_camera;
+        MarkTracked(frame_.id, pose_);
+      }
     }
     return;
   }

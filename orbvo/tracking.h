@@ -84,6 +84,13 @@ class Tracking {
   LocalMapping local_mapping_;
   MonocularInitializer mono_initializer_;
   RunResult result_;
+  // With local_bundle_adjustment, per tracked frame: the keyframe its pose is reported relative
+  // to (ORB-SLAM2's mpReferenceKF and mlRelativeFramePoses), so that BA's later moves carry over.
+  struct FrameReference {
+    int keyframe = -1;
+    Eigen::Isometry3d relative = Eigen::Isometry3d::Identity();
+  };
+  std::vector<FrameReference> references_;
 
   Frame frame_;
   std::vector<int> first_stage_feature_;  // per pool feature: the frame whose first stage matched it

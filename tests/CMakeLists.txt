@@ -29,7 +29,8 @@ add_executable(maskfarm_tests
   euroc_test.cc
   user_data_test.cc
   export_test.cc
-  orbslam2_test.cc)
+  orbslam2_test.cc
+  local_bundle_adjustment_test.cc)
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner maskfarm_annotator Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json
