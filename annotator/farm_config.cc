@@ -268,10 +268,15 @@ void FarmConfig::Check() const {
   }
 }
 
-std::string FarmConfig::Hash() const {
+std::string FarmConfig::Hash() const { return Hash(kOrbvoResultsVersion); }
+
+std::string FarmConfig::Hash(int orbvo_results_version) const {
+  // orbvo's runs change with its code, not only with the config: its results version too.
+  const std::string orbvo =
+      backend == "orbvo" ? "orbvo-results-" + std::to_string(orbvo_results_version) + "|" : "";
   char text[17];
   std::snprintf(text, sizeof text, "%016llx",
-                static_cast<unsigned long long>(StableHash(kConfigFormat + [&] {
+                static_cast<unsigned long long>(StableHash(kConfigFormat + orbvo + [&] {
                   nlohmann::json j = ToJson();
                   j.erase("max_planned_runs");
                   j.erase("share_prefixes");

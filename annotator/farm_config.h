@@ -93,8 +93,10 @@ struct FarmConfig {
   static FarmConfig FromFile(const std::string& path);
   nlohmann::json ToJson() const;
   void Check() const;
-  // A digest of everything that changes the result (all of it: there is no cosmetic key).
+  // A digest of everything that changes the result (all of it: there is no cosmetic key), and for
+  // the orbvo backend of orbvo's results version (kOrbvoResultsVersion unless given).
   std::string Hash() const;
+  std::string Hash(int orbvo_results_version) const;
 };
 
 }  // namespace maskfarm

@@ -21,7 +21,8 @@ std::string ConfigDifference(const std::string& recorded, const std::string& cur
   for (const auto& [key, value] : b.items()) {
     if (!a.contains(key) || a.at(key) != value) keys += (keys.empty() ? "" : ", ") + key;
   }
-  return keys.empty() ? "the config" : keys;
+  // The same config hashed otherwise: the code's results changed (orbvo's results version).
+  return keys.empty() ? "version of maskfarm, whose runs differ for the same config" : keys;
 }
 
 }  // namespace

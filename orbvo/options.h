@@ -8,6 +8,12 @@
 
 namespace maskfarm {
 
+// orbvo's results version: raised whenever the same options give other runs (a default or the
+// code changed). The orbvo backend's config hash carries it (annotator/farm_config.cc), so that a
+// database is never resumed across such a change. 2 (2026-12-21): the defaults since 2026-12-17,
+// min_init_keypoints 500 among them, had changed runs without it.
+constexpr int kOrbvoResultsVersion = 2;
+
 struct OrbvoOptions {
   int features = 1000;                // per frame, spread over the grid (ORB-SLAM2 uses 1000-3000)
   int min_tracking_inliers = 30;      // fewer: the frame is lost

@@ -34,7 +34,8 @@ add_executable(maskfarm_tests
 target_link_libraries(maskfarm_tests PRIVATE
   maskfarm_core maskfarm_sampler maskfarm_aggregator maskfarm_db maskfarm_evaluation maskfarm_synth
   maskfarm_dataset maskfarm_orbvo maskfarm_slam_runner maskfarm_annotator Catch2::Catch2 TBB::tbb Boost::boost nlohmann_json::nlohmann_json
-  opencv_imgcodecs)  # the tests read and write images directly
+  opencv_imgcodecs  # the tests read and write images directly
+  SQLite::SQLite3)  # and a database's rows, to make one as an older version left it
 target_compile_definitions(maskfarm_tests PRIVATE
   MASKFARM_BINARY="$<TARGET_FILE:maskfarm>"
   MASKFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

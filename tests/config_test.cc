@@ -2,6 +2,7 @@
 // integer, one JSON value with no key twice, and a bound on the runs a config plans.
 #include "annotator/farm_config.h"
 #include "annotator/sequence_noise.h"
+#include "orbvo/options.h"
 
 #include <cmath>
 
@@ -132,4 +133,17 @@ TEST_CASE("config: the extractor is pool unless set, in the hash when set, refus
   CHECK(orbslam2.Hash() != pool.Hash());
   CHECK_THAT(ErrorOf(R"({"extractor": "sift"})"),
              Catch::Contains("unknown extractor 'sift' (pool or orbslam2)"));
+}
+
+// orbvo's runs change with its code: a database made before its results last changed must not
+// resume with the runs of today's orbvo (farm_test: "a database from another orbvo results
+// version ..."). An external SLAM's runs do not depend on orbvo's code.
+TEST_CASE("config: the orbvo backend's hash carries orbvo's results version, an external backend's does not",
+          "[config]") {
+  const FarmConfig orbvo = Read("{}");
+  CHECK(orbvo.Hash() == orbvo.Hash(kOrbvoResultsVersion));
+  CHECK(orbvo.Hash(kOrbvoResultsVersion - 1) != orbvo.Hash());
+  const FarmConfig command =
+      Read(R"({"backend": {"type": "command", "command": "slam {sequence} {output}"}})");
+  CHECK(command.Hash(kOrbvoResultsVersion - 1) == command.Hash());
 }

@@ -1,10 +1,12 @@
 // The farm end to end: `maskfarm annotate` as a user runs it, killed, resumed, fed bad input and
 // bad SLAMs.
+#include "annotator/farm_config.h"
 #include "db/database.h"
 #include "run_command.h"
 #include "skip.h"
 #include "slam_runner/command_backend.h"
 #include "slam_runner/masked_view.h"
+#include "orbvo/options.h"
 #include "dataset/sequence_reader.h"
 #include "farm_fixture.h"
 #include "test_data.h"
@@ -15,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <signal.h>
+#include <sqlite3.h>
 #include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -427,6 +430,30 @@ TEST_CASE("a view made with relative folders leads to its files: no mask silentl
     REQUIRE(links >= 2 * sequence.Frames());  // rgb and depth
     if (mask_files) REQUIRE(masks > 20);
   }
+}
+
+TEST_CASE("a database from another orbvo results version is refused on resume, saying so, and left as it was",
+          "[farm]") {
+  const FarmDir dir("orbvo_results_version", {"late-mover"}, kSmallConfig);
+  REQUIRE(RunMaskfarm(dir.Args(dir.Db())).exit_code == 0);
+  // What a database made before orbvo's results last changed records: the same config, another
+  // hash (FarmConfig::Hash with the older kOrbvoResultsVersion).
+  const FarmConfig config = FarmConfig::FromFile((dir.root / "farm.json").string());
+  const std::string older = config.Hash(kOrbvoResultsVersion - 1);
+  {
+    sqlite3* db = nullptr;
+    REQUIRE(sqlite3_open(dir.Db().c_str(), &db) == SQLITE_OK);
+    const std::string sql = "UPDATE sequences SET config_hash = '" + older + "'";
+    REQUIRE(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const std::string fingerprint = Fingerprint(dir.Db());
+  const CommandResult r = RunMaskfarm(dir.Args(dir.Db()));
+  INFO(r.out);
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.out, Catch::Contains("late-mover was annotated with another version of maskfarm, "
+                                      "whose runs differ for the same config; give --redo late-mover"));
+  REQUIRE(Fingerprint(dir.Db()) == fingerprint);
 }
 
 TEST_CASE("a full disk stops the job with a clear message, and the database stays as it was", "[farm]") {
