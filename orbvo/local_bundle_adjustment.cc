@@ -342,7 +342,8 @@ LocalBundleAdjustmentSummary LocalBundleAdjustment(LocalMap& map, const CameraMo
   summary.initial_chi2 = Evaluate(camera, problem, false);
   Optimize(camera, problem, options.second_iterations, false, workspace);
   summary.final_chi2 = Evaluate(camera, problem, false);
-  // Write back, and erase the observations still over the gate (ORB-SLAM2: from both sides).
+  // Write back, and erase the observations still over the gate (ORB-SLAM2 erases them from the
+  // keyframe and from the point; here the keyframes hold them).
   for (size_t k = 0; k < problem.local.size(); ++k)
     problem.local[k]->world_to_camera = problem.poses[k];
   for (size_t i = 0; i < problem.points.size(); ++i)
