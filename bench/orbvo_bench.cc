@@ -51,15 +51,19 @@ struct Tally {
   }
 };
 
+// A fully tracked default run and the same run another way, on the runs both track fully.
+struct Pairing {
+  Tally default_run, other_run;
+  double Ratio() const { return default_run.Fps() > 0 ? other_run.Fps() / default_run.Fps() : 0.0; }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string work = argc > 1 ? argv[1] : (std::filesystem::temp_directory_path() / "maskfarm_orbvo_bench").string();
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   Tally tracked, lost, uncached;
-  Tally paired_default, paired_other;  // the runs both settings track fully
-  Tally paired_pool, paired_orbslam2;  // the runs both caches track fully
-  Tally paired_plain, paired_ba;       // the runs both track fully, without and with local BA
+  Pairing refinement, extractor, bundle_adjustment;  // the other refinement, cache, local BA
   double pool_build = 0, orbslam2_build = 0;
   int frames_built = 0;
   FeatureCacheOptions orbslam2_options;
@@ -92,27 +96,20 @@ int main(int argc, char** argv) {
                     all ? "all" : "none", static_cast<unsigned long long>(seed), run.TrackedFrames(),
                     sequence.Frames(), sequence.Frames() / seconds);
         if (!whole) continue;
-        start = Clock::now();
-        const RunResult orbslam2_run =
-            RunOrbvo(orbslam2_cache, sequence.calibration, mask, seed, OrbvoOptions{});
-        const double orbslam2_seconds = Seconds(start);
-        if (orbslam2_run.TrackedFrames() == sequence.Frames()) {
-          paired_pool.Add(sequence.Frames(), seconds);
-          paired_orbslam2.Add(sequence.Frames(), orbslam2_seconds);
-        }
-        start = Clock::now();
-        const RunResult ba_run = RunOrbvo(cache, sequence.calibration, mask, seed, with_ba);
-        const double ba_seconds = Seconds(start);
-        if (ba_run.TrackedFrames() == sequence.Frames()) {
-          paired_plain.Add(sequence.Frames(), seconds);
-          paired_ba.Add(sequence.Frames(), ba_seconds);
-        }
-        start = Clock::now();
-        const RunResult other_run = RunOrbvo(cache, sequence.calibration, mask, seed, other);
-        const double other_seconds = Seconds(start);
-        if (other_run.TrackedFrames() != sequence.Frames()) continue;
-        paired_default.Add(sequence.Frames(), seconds);
-        paired_other.Add(sequence.Frames(), other_seconds);
+        // The same run right after with another cache or other options, timed beside it.
+        auto pair_with = [&](const FeatureCache& other_cache, const OrbvoOptions& options,
+                             Pairing& pairing) {
+          const auto other_start = Clock::now();
+          const RunResult other_run =
+              RunOrbvo(other_cache, sequence.calibration, mask, seed, options);
+          const double other_seconds = Seconds(other_start);
+          if (other_run.TrackedFrames() != sequence.Frames()) return;
+          pairing.default_run.Add(sequence.Frames(), seconds);
+          pairing.other_run.Add(sequence.Frames(), other_seconds);
+        };
+        pair_with(orbslam2_cache, OrbvoOptions{}, extractor);
+        pair_with(cache, with_ba, bundle_adjustment);
+        pair_with(cache, other, refinement);
       }
     }
   }
@@ -122,8 +119,8 @@ int main(int argc, char** argv) {
               tracked.Fps(), tracked.runs, lost.Fps(), lost.runs, uncached.Fps(),
               tracked.Fps() >= 2000 ? "met" : "MISSED");
   const bool lm = other.pnp.orbslam2_pose_optimization;
-  const Tally& with_lm = lm ? paired_other : paired_default;
-  const Tally& without = lm ? paired_default : paired_other;
+  const Tally& with_lm = lm ? refinement.other_run : refinement.default_run;
+  const Tally& without = lm ? refinement.default_run : refinement.other_run;
   std::printf("on the %ld fully tracked runs both settings track: ORB-SLAM2's PoseOptimization%s %.0f frames/s, "
               "Gauss-Newton%s %.0f: %.3f of its speed\n",
               with_lm.runs, lm ? "" : " (the default)", with_lm.Fps(), lm ? " (the default)" : "", without.Fps(),
@@ -132,12 +129,11 @@ int main(int argc, char** argv) {
       "on the %ld fully tracked runs both caches track: orbvo's pool (the default) %.0f frames/s, "
       "ORB-SLAM2's extractor %.0f: %.3f of its speed; cache builds %.2f s and %.2f s for the %d "
       "frames\n",
-      paired_pool.runs, paired_pool.Fps(), paired_orbslam2.Fps(),
-      paired_pool.Fps() > 0 ? paired_orbslam2.Fps() / paired_pool.Fps() : 0.0, pool_build,
-      orbslam2_build, frames_built);
+      extractor.default_run.runs, extractor.default_run.Fps(), extractor.other_run.Fps(),
+      extractor.Ratio(), pool_build, orbslam2_build, frames_built);
   std::printf("on the %ld fully tracked runs both track: without local BA (the default) %.0f "
               "frames/s, with it %.0f: %.3f of its speed\n",
-              paired_plain.runs, paired_plain.Fps(), paired_ba.Fps(),
-              paired_plain.Fps() > 0 ? paired_ba.Fps() / paired_plain.Fps() : 0.0);
+              bundle_adjustment.default_run.runs, bundle_adjustment.default_run.Fps(),
+              bundle_adjustment.other_run.Fps(), bundle_adjustment.Ratio());
   return 0;
 }

@@ -8,15 +8,21 @@ double Baseline(const Keyframe& keyframe, const Eigen::Isometry3d& world_to_came
   return (keyframe.world_to_camera.inverse().translation() - world_to_camera.inverse().translation()).norm();
 }
 
-KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures& features,
-                                   uint32_t i, double bf) {
+KeyframeObservation Observe(int maker, size_t index, const Eigen::Vector2d& pixel, double depth,
+                            uint8_t octave, double bf) {
   KeyframeObservation o;
   o.maker = maker;
   o.index = static_cast<uint32_t>(index);
-  o.pixel = {features.x[i], features.y[i]};
-  o.right_u = features.depth[i] > 0 ? features.x[i] - bf / features.depth[i] : -1.0;
-  o.octave = features.octave[i];
+  o.pixel = pixel;
+  o.right_u = depth > 0 ? pixel.x() - bf / depth : -1.0;
+  o.octave = octave;
   return o;
+}
+
+KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures& features,
+                                   uint32_t i, double bf) {
+  return Observe(maker, index, {features.x[i], features.y[i]}, features.depth[i], features.octave[i],
+                 bf);
 }
 
 }  // namespace maskfarm

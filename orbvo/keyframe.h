@@ -50,7 +50,10 @@ struct Keyframe {
   std::vector<KeyframeObservation> observations;
 };
 
-// Feature i of `features` as an observation of point `index` of keyframe `maker`.
+// A measurement (pixel, depth or 0 for none, level) as an observation of point `index` of keyframe
+// `maker`; ObserveFeature takes it from feature i of `features`.
+KeyframeObservation Observe(int maker, size_t index, const Eigen::Vector2d& pixel, double depth,
+                            uint8_t octave, double bf);
 KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures& features,
                                    uint32_t i, double bf);
 

@@ -152,7 +152,6 @@ bool Step(const CameraModel& camera, const Problem& problem, bool robust, double
     hcp[k] = weight * jc.transpose() * jp;
     w.used[k] = 1;
   }
-  const Eigen::VectorXd bc_undamped = bc;
   if (max_diagonal) {
     *max_diagonal = poses > 0 ? hcc.diagonal().maxCoeff() : 0.0;
     for (const Eigen::Matrix3d& h : hpp)
@@ -183,7 +182,7 @@ bool Step(const CameraModel& camera, const Problem& problem, bool robust, double
   pose_step = poses > 0 ? Eigen::VectorXd(schur.ldlt().solve(g)) : Eigen::VectorXd();
   if (poses > 0 && !pose_step.allFinite()) return false;
   point_step.assign(points, Eigen::Vector3d::Zero());
-  double gain = poses > 0 ? pose_step.dot(lambda * pose_step + bc_undamped) : 0.0;
+  double gain = poses > 0 ? pose_step.dot(lambda * pose_step + bc) : 0.0;  // bc is never damped
   for (size_t i = 0; i < points; ++i) {
     Eigen::Vector3d rhs = bp[i];
     for (size_t a = problem.first_edge[i]; a < problem.first_edge[i + 1]; ++a) {

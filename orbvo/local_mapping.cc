@@ -205,13 +205,8 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
         const size_t index = keyframe.points.size() - 1;
         keyframe.observations.push_back(
             ObserveFeature(keyframe.id, index, *frame.features, *i, camera_.bf));
-        KeyframeObservation o;
-        o.maker = keyframe.id;
-        o.index = static_cast<uint32_t>(index);
-        o.pixel = seen.pixel;
-        o.right_u = seen.pixel.x() - camera_.bf / seen.depth;
-        o.octave = seen.octave;
-        it->observations.push_back(o);
+        it->observations.push_back(
+            Observe(keyframe.id, index, seen.pixel, seen.depth, seen.octave, camera_.bf));
       }
     }
   }
