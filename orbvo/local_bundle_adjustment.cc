@@ -23,8 +23,16 @@ struct Edge {
   int point = 0;
   Keyframe* keyframe = nullptr;
   size_t observation = 0;  // index into keyframe->observations
+  // The observation's measurement (u, v, right u; -1: none), its level's information and gate,
+  // copied here so the loops over the edges read them without following the keyframe.
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();
+  bool stereo = false;
+  double information = 1, gate = kChi2Mono;
   bool inlier = true;
   double chi2 = 0;
+  // At the current estimates, from Evaluate: the point in the camera and the residual, which the
+  // next step linearises at.
+  Eigen::Vector3d camera_point = Eigen::Vector3d::Zero(), residual = Eigen::Vector3d::Zero();
 };
 
 struct Problem {
@@ -46,39 +54,40 @@ struct Workspace {
   std::vector<uint8_t> used;                     // per edge: a local pose's inlier
 };
 
-bool Stereo(const KeyframeObservation& o) { return o.right_u >= 0; }
-
 const Eigen::Isometry3d& PoseOf(const Problem& problem, const Edge& e) {
   return e.pose >= 0 ? problem.poses[static_cast<size_t>(e.pose)] : *e.fixed_pose;
 }
 
-// The residual, predicted minus measured (u, v and, with depth, ORB-SLAM2's right-camera u); false
-// when the point is behind the camera.
+// The edge's point in the camera and its residual, predicted minus measured (u, v and, with depth,
+// ORB-SLAM2's right-camera u); false when the point is behind the camera.
 bool Residual(const CameraModel& camera, const Eigen::Isometry3d& pose,
-              const Eigen::Vector3d& world, const KeyframeObservation& o,
-              Eigen::Vector3d& camera_point, Eigen::Vector3d& r) {
-  camera_point = pose * world;
-  if (camera_point.z() <= 0) return false;
-  const Eigen::Vector2d uv = camera.pinhole.Project(camera_point);
-  r.x() = uv.x() - o.pixel.x();
-  r.y() = uv.y() - o.pixel.y();
-  r.z() = Stereo(o) ? uv.x() - camera.bf / camera_point.z() - o.right_u : 0.0;
+              const Eigen::Vector3d& world, Edge& e) {
+  e.camera_point = pose * world;
+  if (e.camera_point.z() <= 0) return false;
+  const Eigen::Vector2d uv = camera.pinhole.Project(e.camera_point);
+  e.residual.x() = uv.x() - e.measured.x();
+  e.residual.y() = uv.y() - e.measured.y();
+  e.residual.z() = e.stereo ? uv.x() - camera.bf / e.camera_point.z() - e.measured.z() : 0.0;
   return true;
 }
 
-// d residual / d (rotation, translation) of a left perturbation, and d residual / d world point.
-void Jacobians(const CameraModel& camera, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& p,
-               Eigen::Matrix<double, 3, 6>& pose, Eigen::Matrix3d& point) {
+// d residual / d camera point, for a point p in the camera.
+Eigen::Matrix3d ProjectionJacobian(const CameraModel& camera, const Eigen::Vector3d& p) {
   const double fx = camera.pinhole.fx, fy = camera.pinhole.fy;
   const double iz = 1.0 / p.z(), iz2 = iz * iz;
   Eigen::Matrix3d projection;
   projection << fx * iz, 0, -fx * p.x() * iz2, 0, fy * iz, -fy * p.y() * iz2, fx * iz, 0,
       -fx * p.x() * iz2 + camera.bf * iz2;
+  return projection;
+}
+
+// d residual / d (rotation, translation) of a left perturbation of the pose.
+Eigen::Matrix<double, 3, 6> PoseJacobian(const Eigen::Matrix3d& projection,
+                                         const Eigen::Vector3d& p) {
   Eigen::Matrix<double, 3, 6> motion;
   motion.leftCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;  // -[p]x
   motion.rightCols<3>().setIdentity();
-  pose = projection * motion;
-  point = projection * rotation;
+  return projection * motion;
 }
 
 // Chi-square of every edge at the current estimates (inf behind the camera); the total over
@@ -86,17 +95,14 @@ void Jacobians(const CameraModel& camera, const Eigen::Matrix3d& rotation, const
 double Evaluate(const CameraModel& camera, Problem& problem, bool robust) {
   double cost = 0;
   for (Edge& e : problem.edges) {
-    const KeyframeObservation& o = e.keyframe->observations[e.observation];
-    Eigen::Vector3d p, r;
-    if (!Residual(camera, PoseOf(problem, e), problem.positions[static_cast<size_t>(e.point)], o, p,
-                  r)) {
+    if (!Residual(camera, PoseOf(problem, e), problem.positions[static_cast<size_t>(e.point)], e)) {
       e.chi2 = INFINITY;
     } else {
-      const double squared = Stereo(o) ? r.squaredNorm() : r.head<2>().squaredNorm();
-      e.chi2 = squared * camera.information[o.octave];
+      const Eigen::Vector3d& r = e.residual;
+      e.chi2 = (e.stereo ? r.squaredNorm() : r.head<2>().squaredNorm()) * e.information;
     }
     if (!e.inlier) continue;
-    const double gate = Stereo(o) ? kChi2Stereo : kChi2Mono;
+    const double gate = e.gate;
     if (!std::isfinite(e.chi2)) {
       cost = INFINITY;  // an inlier behind the camera: a step that puts one there is refused
     } else if (robust && e.chi2 > gate) {
@@ -129,27 +135,23 @@ bool Step(const CameraModel& camera, const Problem& problem, bool robust, double
   for (size_t k = 0; k < problem.edges.size(); ++k) {
     const Edge& e = problem.edges[k];
     if (!e.inlier || !std::isfinite(e.chi2)) continue;
-    const KeyframeObservation& o = e.keyframe->observations[e.observation];
-    const Eigen::Isometry3d& pose = PoseOf(problem, e);
-    Eigen::Vector3d p, r;
-    Residual(camera, pose, problem.positions[static_cast<size_t>(e.point)], o, p, r);
-    Eigen::Matrix<double, 3, 6> jc;
-    Eigen::Matrix3d jp;
-    Jacobians(camera, pose.linear(), p, jc, jp);
-    if (!Stereo(o)) {
-      jc.row(2).setZero();
-      jp.row(2).setZero();
-    }
-    const double gate = Stereo(o) ? kChi2Stereo : kChi2Mono;
+    const Eigen::Vector3d& r = e.residual;
+    const Eigen::Matrix3d projection = ProjectionJacobian(camera, e.camera_point);
+    Eigen::Matrix3d jp = projection * PoseOf(problem, e).linear();
+    if (!e.stereo) jp.row(2).setZero();
     const double weight =
-        camera.information[o.octave] * (robust && e.chi2 > gate ? std::sqrt(gate / e.chi2) : 1.0);
+        e.information * (robust && e.chi2 > e.gate ? std::sqrt(e.gate / e.chi2) : 1.0);
     const auto i = static_cast<size_t>(e.point);
-    hpp[i] += weight * jp.transpose() * jp;
-    bp[i] -= weight * jp.transpose() * r;
-    if (e.pose < 0) continue;
-    hcc.block<6, 6>(6 * e.pose, 6 * e.pose) += weight * jc.transpose() * jc;
-    bc.segment<6>(6 * e.pose) -= weight * jc.transpose() * r;
-    hcp[k] = weight * jc.transpose() * jp;
+    const Eigen::Matrix3d weighted_jp = weight * jp.transpose();
+    hpp[i] += weighted_jp * jp;
+    bp[i] -= weighted_jp * r;
+    if (e.pose < 0) continue;  // a fixed keyframe's pose has no Jacobian
+    Eigen::Matrix<double, 3, 6> jc = PoseJacobian(projection, e.camera_point);
+    if (!e.stereo) jc.row(2).setZero();
+    const Eigen::Matrix<double, 6, 3> weighted_jc = weight * jc.transpose();
+    hcc.block<6, 6>(6 * e.pose, 6 * e.pose).noalias() += weighted_jc * jc;
+    bc.segment<6>(6 * e.pose).noalias() -= weighted_jc * r;
+    hcp[k].noalias() = weighted_jc * jp;
     w.used[k] = 1;
   }
   if (max_diagonal) {
@@ -171,11 +173,14 @@ bool Step(const CameraModel& camera, const Problem& problem, bool robust, double
     for (size_t a = problem.first_edge[i]; a < problem.first_edge[i + 1]; ++a) {
       if (!w.used[a]) continue;
       const int ka = problem.edges[a].pose;
-      const Eigen::Matrix<double, 6, 3> left = hcp[a] * hpp_inverse[i];
-      g.segment<6>(6 * ka) -= left * bp[i];
+      Eigen::Matrix<double, 6, 3> left;
+      left.noalias() = hcp[a] * hpp_inverse[i];
+      g.segment<6>(6 * ka).noalias() -= left * bp[i];
+      // The lower blocks only: the LDLT below reads the lower triangle alone.
       for (size_t b = problem.first_edge[i]; b < problem.first_edge[i + 1]; ++b) {
-        if (w.used[b])
-          schur.block<6, 6>(6 * ka, 6 * problem.edges[b].pose) -= left * hcp[b].transpose();
+        const int kb = problem.edges[b].pose;
+        if (w.used[b] && kb <= ka)
+          schur.block<6, 6>(6 * ka, 6 * kb).noalias() -= left * hcp[b].transpose();
       }
     }
   }
@@ -255,8 +260,8 @@ void Optimize(const CameraModel& camera, Problem& problem, int iterations, bool 
 
 // The problem of the newest `local_keyframes` keyframes: their poses, the points they observe,
 // and every observation of those points by a keyframe of the map.
-Problem BuildProblem(LocalMap& map, const LocalBundleAdjustmentOptions& options,
-                     int& fixed_keyframes) {
+Problem BuildProblem(LocalMap& map, const CameraModel& camera,
+                     const LocalBundleAdjustmentOptions& options, int& fixed_keyframes) {
   Problem problem;
   auto& keyframes = map.Keyframes();
   // A flat table of every map point's slot in the problem (-1: not in it), by keyframe position
@@ -302,6 +307,11 @@ Problem BuildProblem(LocalMap& map, const LocalBundleAdjustmentOptions& options,
       e.point = point_slot[at->second];
       e.keyframe = &keyframes[k];
       e.observation = j;
+      const KeyframeObservation& o = keyframes[k].observations[j];
+      e.measured = Eigen::Vector3d(o.pixel.x(), o.pixel.y(), o.right_u);
+      e.stereo = o.right_u >= 0;
+      e.information = camera.information[o.octave];
+      e.gate = e.stereo ? kChi2Stereo : kChi2Mono;
       problem.edges.push_back(e);
       observes = true;
     }
@@ -325,7 +335,7 @@ LocalBundleAdjustmentSummary LocalBundleAdjustment(LocalMap& map, const CameraMo
                                                    const LocalBundleAdjustmentOptions& options) {
   LocalBundleAdjustmentSummary summary;
   if (map.Keyframes().size() < 2) return summary;
-  Problem problem = BuildProblem(map, options, summary.fixed_keyframes);
+  Problem problem = BuildProblem(map, camera, options, summary.fixed_keyframes);
   summary.keyframes = static_cast<int>(problem.local.size());
   summary.points = static_cast<int>(problem.points.size());
   summary.observations = static_cast<int>(problem.edges.size());
@@ -335,8 +345,7 @@ LocalBundleAdjustmentSummary LocalBundleAdjustment(LocalMap& map, const CameraMo
   Workspace workspace;
   Optimize(camera, problem, options.first_iterations, true, workspace);
   for (Edge& e : problem.edges) {
-    const KeyframeObservation& o = e.keyframe->observations[e.observation];
-    e.inlier = std::isfinite(e.chi2) && e.chi2 <= (Stereo(o) ? kChi2Stereo : kChi2Mono);
+    e.inlier = std::isfinite(e.chi2) && e.chi2 <= e.gate;
   }
   summary.initial_chi2 = Evaluate(camera, problem, false);
   Optimize(camera, problem, options.second_iterations, false, workspace);
@@ -349,8 +358,7 @@ LocalBundleAdjustmentSummary LocalBundleAdjustment(LocalMap& map, const CameraMo
     problem.points[i]->position = problem.positions[i];
   std::unordered_map<Keyframe*, std::vector<uint8_t>> erase;
   for (const Edge& e : problem.edges) {
-    const KeyframeObservation& o = e.keyframe->observations[e.observation];
-    if (std::isfinite(e.chi2) && e.chi2 <= (Stereo(o) ? kChi2Stereo : kChi2Mono)) continue;
+    if (std::isfinite(e.chi2) && e.chi2 <= e.gate) continue;
     auto& flags = erase[e.keyframe];
     flags.resize(e.keyframe->observations.size(), 0);
     flags[e.observation] = 1;
