@@ -8,7 +8,8 @@
 // Gauss-Newton refinement), and the two are compared on the runs both track fully: a ratio measured
 // in one invocation, as the machine's speed drifts between invocations by up to a tenth. The same
 // is done for a cache of ORB-SLAM2's extractor (FeatureCacheOptions::extractor), whose build time
-// is printed beside the pool's, and for OrbvoOptions::local_bundle_adjustment.
+// is printed beside the pool's, and for OrbvoOptions::local_bundle_adjustment (the default's
+// speed against that without it).
 //   orbvo_bench [WORK_DIR]
 #include "dataset/sequence_reader.h"
 #include "orbvo/orbvo.h"
@@ -70,8 +71,8 @@ int main(int argc, char** argv) {
   orbslam2_options.extractor = FeatureCacheOptions::Extractor::kOrbSlam2;
   OrbvoOptions other;
   other.pnp.orbslam2_pose_optimization = !other.pnp.orbslam2_pose_optimization;
-  OrbvoOptions with_ba;
-  with_ba.local_bundle_adjustment = true;
+  OrbvoOptions without_ba;
+  without_ba.local_bundle_adjustment = false;
   for (const char* scenario : {"inversion", "late-mover-near", "late-mover"}) {
     const Sequence sequence = Scene(work, scenario);
     auto start = Clock::now();
@@ -108,7 +109,7 @@ int main(int argc, char** argv) {
           pairing.other_run.Add(sequence.Frames(), other_seconds);
         };
         pair_with(orbslam2_cache, OrbvoOptions{}, extractor);
-        pair_with(cache, with_ba, bundle_adjustment);
+        pair_with(cache, without_ba, bundle_adjustment);
         pair_with(cache, other, refinement);
       }
     }
@@ -131,9 +132,13 @@ int main(int argc, char** argv) {
       "frames\n",
       extractor.default_run.runs, extractor.default_run.Fps(), extractor.other_run.Fps(),
       extractor.Ratio(), pool_build, orbslam2_build, frames_built);
-  std::printf("on the %ld fully tracked runs both track: without local BA (the default) %.0f "
-              "frames/s, with it %.0f: %.3f of its speed\n",
-              bundle_adjustment.default_run.runs, bundle_adjustment.default_run.Fps(),
-              bundle_adjustment.other_run.Fps(), bundle_adjustment.Ratio());
+  // The ratio is the default's (with local BA) speed over that without it.
+  std::printf("on the %ld fully tracked runs both track: without local BA %.0f frames/s, with it "
+              "(the default) %.0f: %.3f of its speed\n",
+              bundle_adjustment.default_run.runs, bundle_adjustment.other_run.Fps(),
+              bundle_adjustment.default_run.Fps(),
+              bundle_adjustment.other_run.Fps() > 0
+                  ? bundle_adjustment.default_run.Fps() / bundle_adjustment.other_run.Fps()
+                  : 0.0);
   return 0;
 }

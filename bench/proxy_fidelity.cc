@@ -14,7 +14,7 @@
 // [--remember N] [--th-depth N] [--features N] [--init N] [--init-keypoints N] [--init-keypoints-stereo N]
 // [--restart N] [--far 0|1] [--ref-obs 0|1] [--ref-obs-stereo 0|1] [--close-count 0|1]
 // [--two-stage 0|1] [--orientation 0|1] [--stereo-window X] [--lm 0|1] [--hamming N] [--ratio X]
-// [--same-level 0|1] [--radius X] [--local-ba 0|1]
+// [--same-level 0|1] [--radius X] [--local-ba 0|1] [--local-ba-stereo 0|1]
 // (orbvo) [--extractor pool|orbslam2] [--pool N] [--cell N] [--levels N] [--margin N] (its
 // feature cache) [--seed N] [--runs R], then
 // [maskfarm binary] [scores.jsonl].
@@ -346,6 +346,7 @@ int main(int argc, char** argv) {
       {"--same-level", on_off(options.ratio_same_level)},
       {"--radius", real(options.match_radius)},
       {"--local-ba", on_off(options.local_bundle_adjustment)},
+      {"--local-ba-stereo", on_off(options.local_bundle_adjustment_stereo)},
       {"--pool", integer(cache_options.pool_per_cell)},
       {"--extractor", [&](const std::string& v) { cache_options.extractor = ParseExtractor(v); }},
       {"--cell", integer(cache_options.cell_size)},

@@ -43,7 +43,7 @@ bool CreateInitialMapWithDepth(const Frame& frame, const CameraModel& camera, co
   for (uint32_t i : frame.selected) {
     if (frame.features->depth[i] > 0) {
       keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera)));
-      if (options.local_bundle_adjustment) {
+      if (options.LocalBundleAdjustment(mode)) {
         keyframe.observations.push_back(
             ObserveFeature(keyframe.id, keyframe.points.size() - 1, *frame.features, i, camera.bf));
       }

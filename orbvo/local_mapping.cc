@@ -35,7 +35,7 @@ LocalMapping::LocalMapping(const CameraModel& camera, const OrbvoOptions& option
 }
 
 void LocalMapping::AddKeyFrame(Keyframe keyframe) {
-  if (options_.local_bundle_adjustment) SetKeyframePose(keyframe);
+  if (options_.LocalBundleAdjustment(mode_)) SetKeyframePose(keyframe);
   map_.Add(std::move(keyframe));
   ++keyframes_made_;
   frames_since_keyframe_ = 0;
@@ -111,7 +111,7 @@ void LocalMapping::InsertKeyFrame(Frame& frame, const Eigen::Isometry3d& pose, c
     if (estimate.inlier[k]) matches[k].point->last_seen = next_keyframe_id_;
   }
   Keyframe keyframe = NewKeyFrame(frame.id, pose);
-  const bool adjust = options_.local_bundle_adjustment && mode_ != SensorMode::kMono;
+  const bool adjust = options_.LocalBundleAdjustment(mode_);
   for (size_t k = 0; adjust && k < matches.size(); ++k) {
     int maker = 0;
     uint32_t index = 0;
@@ -162,7 +162,7 @@ void LocalMapping::CreateClosePoints(const Frame& frame, const Eigen::Isometry3d
     const uint32_t i = by_depth[k].second;
     if (mapped[i]) continue;  // tracked: counted among the 100, not made again
     keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_)));
-    if (options_.local_bundle_adjustment) {
+    if (options_.LocalBundleAdjustment(mode_)) {
       keyframe.observations.push_back(
           ObserveFeature(keyframe.id, keyframe.points.size() - 1, *frame.features, i, camera_.bf));
     }
@@ -201,7 +201,7 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
       mapped[*i] = 1;
       keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, *i, world));
       keyframe.points.back().tracked_frame = -1;  // made by local mapping: not the frame's
-      if (options_.local_bundle_adjustment) {  // observed by both keyframes
+      if (options_.LocalBundleAdjustment(mode_)) {  // observed by both keyframes
         const size_t index = keyframe.points.size() - 1;
         keyframe.observations.push_back(
             ObserveFeature(keyframe.id, index, *frame.features, *i, camera_.bf));

@@ -8,7 +8,7 @@
 //     (CreateNewMapPoints for RGB-D/stereo) or triangulated points (CreateNewMapPoints,
 //     monocular); the map's window then drops old keyframes (its culling, local_map.h).
 // Departs: run in the tracking thread, frame by frame, so a run is a function of its seed; local
-// bundle adjustment only with local_bundle_adjustment (off, local_bundle_adjustment.h), no map
+// bundle adjustment for RGB-D, and for stereo only with its switch (options.h), no map
 // point culling (measured: it costs fidelity, docs/orbvo.md), no fusion of duplicate points
 // (SearchInNeighbors).
 

@@ -32,4 +32,9 @@ void OrbvoOptions::Check() const {
   if (!(first_stage_tolerance > 0)) throw std::invalid_argument("orbvo first_stage_tolerance must be > 0");
 }
 
+bool OrbvoOptions::LocalBundleAdjustment(SensorMode mode) const {
+  if (mode == SensorMode::kRgbd) return local_bundle_adjustment;
+  return mode == SensorMode::kStereo && local_bundle_adjustment_stereo;
+}
+
 }  // namespace maskfarm

@@ -90,7 +90,7 @@ void Tracking::MarkTracked(int frame, const Eigen::Isometry3d& world_to_camera) 
   auto& r = result_.frames[static_cast<size_t>(frame)];
   r.tracked = true;
   r.camera_to_world = world_to_camera.inverse();
-  if (!options_.local_bundle_adjustment || Mono() || local_mapping_.Map().Empty()) return;
+  if (!options_.LocalBundleAdjustment(cache_.Mode()) || local_mapping_.Map().Empty()) return;
   references_.resize(result_.frames.size());
   const Keyframe& newest = local_mapping_.Map().Newest();
   // The frame that became a keyframe is the keyframe (ORB-SLAM2's CreateNewKeyFrame).
@@ -128,7 +128,7 @@ void Tracking::Track() {
     }
     if (local_mapping_.NeedNewKeyFrame(frame_, pose_, estimate, matches_)) {
       local_mapping_.InsertKeyFrame(frame_, pose_, estimate, matches_);
-      if (options_.local_bundle_adjustment && !Mono()) {
+      if (options_.LocalBundleAdjustment(cache_.Mode())) {
         // The keyframe it became, as BA left it: the next prediction starts there (ORB-SLAM2's
         // UpdateLastFrame), and the frame is reported as the keyframe.
         pose_ = local_mapping_.Map().Newest().world_to_camera;
