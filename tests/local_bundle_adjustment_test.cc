@@ -143,16 +143,32 @@ TEST_CASE(
 
 TEST_CASE("orbvo with local BA tracks a static scene, every frame, ATE well under 1 cm",
           "[orbvo][ba]") {
+  // On by default for RGB-D (2026-12-22), behind its own switch for stereo, never for monocular.
+  const OrbvoOptions defaults;
+  REQUIRE(defaults.LocalBundleAdjustment(SensorMode::kRgbd));
+  REQUIRE_FALSE(defaults.LocalBundleAdjustment(SensorMode::kStereo));
+  REQUIRE_FALSE(defaults.LocalBundleAdjustment(SensorMode::kMono));
   const Sequence sequence = ReadSequence(SyntheticSequence("static", "rgbd"));
   FeatureCacheOptions cache_options;
   cache_options.mode = sequence.default_mode;
   const FeatureCache cache = FeatureCache::Build(sequence, cache_options);
-  OrbvoOptions options;
-  options.local_bundle_adjustment = true;
   const TemporalMask none(sequence.Frames(), sequence.Classes(), 0);
-  const RunResult run = RunOrbvo(cache, sequence.calibration, none, 1, options);
+  const RunResult run = RunOrbvo(cache, sequence.calibration, none, 1, defaults);
   const RunScore score = ScoreRun(sequence, ReadGroundTruth(sequence), run, ScoringOptions{});
   INFO("ATE " << (score.ate_rmse ? *score.ate_rmse : -1));
   REQUIRE(score.tracked == 300);
   REQUIRE(*score.ate_rmse < 0.007);
+  // The default adjusts: without BA the same run reports other poses.
+  OrbvoOptions without = defaults;
+  without.local_bundle_adjustment = false;
+  const RunResult unadjusted = RunOrbvo(cache, sequence.calibration, none, 1, without);
+  REQUIRE(unadjusted.TrackedFrames() == 300);
+  double largest_difference = 0;
+  for (size_t i = 0; i < run.frames.size(); ++i) {
+    const Eigen::Vector3d d = run.frames[i].camera_to_world.translation() -
+                              unadjusted.frames[i].camera_to_world.translation();
+    largest_difference = std::max(largest_difference, d.norm());
+  }
+  INFO("largest position difference " << largest_difference);
+  REQUIRE(largest_difference > 1e-6);
 }
