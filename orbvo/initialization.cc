@@ -42,11 +42,8 @@ bool CreateInitialMapWithDepth(const Frame& frame, const CameraModel& camera, co
   const Eigen::Isometry3d camera_to_world = world_to_camera.inverse();
   for (uint32_t i : frame.selected) {
     if (frame.features->depth[i] > 0) {
-      keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera)));
-      if (options.LocalBundleAdjustment(mode)) {
-        keyframe.observations.push_back(
-            ObserveFeature(keyframe.id, keyframe.points.size() - 1, *frame.features, i, camera.bf));
-      }
+      AddOwnPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera),
+                  options.LocalBundleAdjustment(mode), camera.bf);
     }
   }
   mapping.AddKeyFrame(std::move(keyframe));

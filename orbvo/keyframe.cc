@@ -25,4 +25,12 @@ KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures&
                  bf);
 }
 
+size_t AddOwnPoint(Keyframe& keyframe, const FrameFeatures& features, uint32_t i,
+                   const Eigen::Vector3d& world, bool observe, double bf) {
+  keyframe.points.push_back(NewMapPoint(keyframe, features, i, world));
+  const size_t index = keyframe.points.size() - 1;
+  if (observe) keyframe.observations.push_back(ObserveFeature(keyframe.id, index, features, i, bf));
+  return index;
+}
+
 }  // namespace maskfarm

@@ -56,6 +56,10 @@ KeyframeObservation Observe(int maker, size_t index, const Eigen::Vector2d& pixe
                             uint8_t octave, double bf);
 KeyframeObservation ObserveFeature(int maker, size_t index, const FrameFeatures& features,
                                    uint32_t i, double bf);
+// Adds the point `keyframe` makes of its feature i at `world` and, with `observe` (local bundle
+// adjustment), its observation of it; returns the point's index.
+size_t AddOwnPoint(Keyframe& keyframe, const FrameFeatures& features, uint32_t i,
+                   const Eigen::Vector3d& world, bool observe, double bf);
 
 // Distance between a keyframe's camera centre and that of the pose `world_to_camera`, in map
 // units (monocular maps start with a median depth of 1, so this is also a parallax measure).

@@ -102,11 +102,10 @@ double Evaluate(const CameraModel& camera, Problem& problem, bool robust) {
       e.chi2 = (e.stereo ? r.squaredNorm() : r.head<2>().squaredNorm()) * e.information;
     }
     if (!e.inlier) continue;
-    const double gate = e.gate;
     if (!std::isfinite(e.chi2)) {
       cost = INFINITY;  // an inlier behind the camera: a step that puts one there is refused
-    } else if (robust && e.chi2 > gate) {
-      cost += 2 * std::sqrt(gate * e.chi2) - gate;
+    } else if (robust && e.chi2 > e.gate) {
+      cost += 2 * std::sqrt(e.gate * e.chi2) - e.gate;
     } else {
       cost += e.chi2;
     }
@@ -229,13 +228,14 @@ void Optimize(const CameraModel& camera, Problem& problem, int iterations, bool 
     for (int tries = 0; tries < 10 && !accepted; ++tries) {
       double gain = 0, max_diagonal = 0;
       const bool first = it == 0 && tries == 0;  // lambda from the system's largest diagonal entry
-      if (!Step(camera, problem, robust, lambda, w, pose_step, point_step, gain,
-                first ? &max_diagonal : nullptr)) {
+      const bool solved = Step(camera, problem, robust, lambda, w, pose_step, point_step, gain,
+                               first ? &max_diagonal : nullptr);
+      if (first) lambda = 1e-5 * max_diagonal;  // also when that first step is singular
+      if (!solved) {
         lambda *= grow;
         grow *= 2;
         continue;
       }
-      if (first) lambda = 1e-5 * max_diagonal;
       poses = problem.poses;
       positions = problem.positions;
       Apply(problem, pose_step, point_step);

@@ -161,11 +161,8 @@ void LocalMapping::CreateClosePoints(const Frame& frame, const Eigen::Isometry3d
     if (by_depth[k].first > camera_.close_depth && k >= 100) break;
     const uint32_t i = by_depth[k].second;
     if (mapped[i]) continue;  // tracked: counted among the 100, not made again
-    keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_)));
-    if (options_.LocalBundleAdjustment(mode_)) {
-      keyframe.observations.push_back(
-          ObserveFeature(keyframe.id, keyframe.points.size() - 1, *frame.features, i, camera_.bf));
-    }
+    AddOwnPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_),
+                options_.LocalBundleAdjustment(mode_), camera_.bf);
     mapped[i] = 1;
   }
 }
@@ -199,12 +196,10 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
       }
       seen.mapped = true;
       mapped[*i] = 1;
-      keyframe.points.push_back(NewMapPoint(keyframe, *frame.features, *i, world));
-      keyframe.points.back().tracked_frame = -1;  // made by local mapping: not the frame's
-      if (options_.LocalBundleAdjustment(mode_)) {  // observed by both keyframes
-        const size_t index = keyframe.points.size() - 1;
-        keyframe.observations.push_back(
-            ObserveFeature(keyframe.id, index, *frame.features, *i, camera_.bf));
+      const bool observe = options_.LocalBundleAdjustment(mode_);
+      const size_t index = AddOwnPoint(keyframe, *frame.features, *i, world, observe, camera_.bf);
+      keyframe.points[index].tracked_frame = -1;  // made by local mapping: not the frame's
+      if (observe) {  // the partner keyframe observes it too
         it->observations.push_back(
             Observe(keyframe.id, index, seen.pixel, seen.depth, seen.octave, camera_.bf));
       }
