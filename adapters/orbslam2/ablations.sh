@@ -11,9 +11,10 @@
 #   kfculling  LocalMapping::KeyFrameCulling
 #   outliers   the pose optimisation's outliers dropped from the frame before the keyframe
 #              decision (ORB-SLAM2 keeps them in an RGB-D keyframe for bundle adjustment)
-# and OUT/server-NAME.json, a farm config per switch (and "none") that runs DEST's adapter on that
-# library: the adapter finds it first through LD_LIBRARY_PATH (its RUNPATH yields to it). The other
-# objects are DEST's own, so with ORBSLAM2_ABLATE unset it is the kit's ORB-SLAM2.
+# and OUT/server-NAME.json, a farm config per switch (and "none", and "orbvo-like": the four steps
+# orbvo leaves out, all at once) that runs DEST's adapter on that library: the adapter finds it
+# first through LD_LIBRARY_PATH (its RUNPATH yields to it). The other objects are DEST's own, so
+# with ORBSLAM2_ABLATE unset it is the kit's ORB-SLAM2.
 #   build/bench/orbslam2_scores --config OUT/server-fusion.json --masks-from REF.jsonl --out F.jsonl
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: ablations.sh DEST OUT" >&2; exit 2; }
@@ -85,12 +86,14 @@ link=$(sed "s#-o [^ ]*libORB_SLAM2.so#-o $out/lib/libORB_SLAM2.so#;
 (cd "$orb/build" && eval "$link") 2>> "$out/build.log" ||
   { echo "ablations.sh: the library did not link: $out/build.log" >&2; exit 1; }
 
-for name in none mpculling newpoints fusion localba kfculling outliers; do
+for name in none mpculling newpoints fusion localba kfculling outliers orbvo-like; do
+  switches=$name
+  [ "$name" = orbvo-like ] && switches=fusion,mpculling,kfculling,outliers
   cat > "$out/server-$name.json" <<JSON
 {
   "backend": {
     "type": "server",
-    "command": "env LD_LIBRARY_PATH=$out/lib ORBSLAM2_ABLATE=$name $server",
+    "command": "env LD_LIBRARY_PATH=$out/lib ORBSLAM2_ABLATE=$switches $server",
     "mask_files": true,
     "mask_margin": 0
   },
