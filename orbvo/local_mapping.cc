@@ -157,12 +157,13 @@ void LocalMapping::CreateClosePoints(const Frame& frame, const Eigen::Isometry3d
   }
   if (options_.th_depth > 0) std::sort(by_depth.begin(), by_depth.end());
   const Eigen::Isometry3d camera_to_world = pose.inverse();
+  const bool observe = options_.LocalBundleAdjustment(mode_);
   for (size_t k = 0; k < by_depth.size(); ++k) {
     if (by_depth[k].first > camera_.close_depth && k >= 100) break;
     const uint32_t i = by_depth[k].second;
     if (mapped[i]) continue;  // tracked: counted among the 100, not made again
-    AddOwnPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_),
-                options_.LocalBundleAdjustment(mode_), camera_.bf);
+    AddOwnPoint(keyframe, *frame.features, i, camera_to_world * frame.Unproject(i, camera_), observe,
+                camera_.bf);
     mapped[i] = 1;
   }
 }
@@ -178,6 +179,7 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
   frame.AssignFeaturesToGrid(camera_);
   const Eigen::Isometry3d camera_to_world = pose.inverse();
   const double baseline = camera_.bf / camera_.pinhole.fx;
+  const bool observe = options_.LocalBundleAdjustment(mode_);
   int neighbours = 0;
   auto& keyframes = map_.Keyframes();
   for (auto it = keyframes.rbegin(); it != keyframes.rend() && neighbours < 10; ++it) {
@@ -196,7 +198,6 @@ void LocalMapping::CreateNewMapPoints(Frame& frame, const Eigen::Isometry3d& pos
       }
       seen.mapped = true;
       mapped[*i] = 1;
-      const bool observe = options_.LocalBundleAdjustment(mode_);
       const size_t index = AddOwnPoint(keyframe, *frame.features, *i, world, observe, camera_.bf);
       keyframe.points[index].tracked_frame = -1;  // made by local mapping: not the frame's
       if (observe) {  // the partner keyframe observes it too

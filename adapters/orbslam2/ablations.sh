@@ -23,7 +23,8 @@ mkdir -p "$2/obj" "$2/lib"
 out=$(cd "$2" && pwd)
 orb="$dest/src/ORB_SLAM2"
 build="$orb/build/CMakeFiles/ORB_SLAM2.dir"
-server=$(grep -o '"command": "[^"]*"' "$dest/maskfarm/server.json" | sed 's/"command": "//; s/"$//')
+server=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["backend"]["command"])' \
+         "$dest/maskfarm/server.json" 2>/dev/null || true)
 [ -f "$build/link.txt" ] && [ -n "$server" ] ||
   { echo "ablations.sh: $dest: no ORB-SLAM2 build or server.json (run bench/orbslam2_kit.sh first)" >&2; exit 1; }
 
