@@ -14,7 +14,9 @@
 # and OUT/server-NAME.json, a farm config per switch (and "none", and "orbvo-like": the four steps
 # orbvo leaves out, all at once) that runs DEST's adapter on that library: the adapter finds it
 # first through LD_LIBRARY_PATH (its RUNPATH yields to it). The other objects are DEST's own, so
-# with ORBSLAM2_ABLATE unset it is the kit's ORB-SLAM2.
+# with ORBSLAM2_ABLATE unset it is the kit's ORB-SLAM2. OUT/server-features-950.json and
+# -1050.json run the kit's ORB-SLAM2 with 5 % fewer or more features (ORBSLAM2_SERVER_FEATURES):
+# how far its ranking moves under a change that leaves every step in place.
 #   build/bench/orbslam2_scores --config OUT/server-fusion.json --masks-from REF.jsonl --out F.jsonl
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: ablations.sh DEST OUT" >&2; exit 2; }
@@ -87,14 +89,15 @@ link=$(sed "s#-o [^ ]*libORB_SLAM2.so#-o $out/lib/libORB_SLAM2.so#;
 (cd "$orb/build" && eval "$link") 2>> "$out/build.log" ||
   { echo "ablations.sh: the library did not link: $out/build.log" >&2; exit 1; }
 
-for name in none mpculling newpoints fusion localba kfculling outliers orbvo-like; do
-  switches=$name
-  [ "$name" = orbvo-like ] && switches=fusion,mpculling,kfculling,outliers
+for name in none mpculling newpoints fusion localba kfculling outliers orbvo-like features-950 features-1050; do
+  setting="ORBSLAM2_ABLATE=$name"
+  [ "$name" = orbvo-like ] && setting=ORBSLAM2_ABLATE=fusion,mpculling,kfculling,outliers
+  [ "${name%-*}" = features ] && setting="ORBSLAM2_SERVER_FEATURES=${name#features-}"
   cat > "$out/server-$name.json" <<JSON
 {
   "backend": {
     "type": "server",
-    "command": "env LD_LIBRARY_PATH=$out/lib ORBSLAM2_ABLATE=$switches $server",
+    "command": "env LD_LIBRARY_PATH=$out/lib $setting $server",
     "mask_files": true,
     "mask_margin": 0
   },

@@ -8,6 +8,8 @@
 //   SETTINGS: an ORB-SLAM2 settings YAML, or "auto": written from each run's view's
 //   calibration.json with the ORB parameters of the kit's calib_to_yaml.py (1000 features,
 //   scale 1.2, 8 levels, FAST 20/7, ThDepth 40, bf 40 for RGB-D, baseline x fx for stereo).
+//   ORBSLAM2_SERVER_FEATURES=N: N features instead of 1000, to measure how far ORB-SLAM2's own
+//   ranking of masks moves under a small change (ablations.sh writes such configs).
 //
 // The vocabulary is loaded and ORB-SLAM2's threads started once (at the first run with "auto");
 // between runs the system is reset as a fresh one starts: map, keyframe database, local mapping,
@@ -159,6 +161,11 @@ std::string SettingsFromCalibration(const std::string& calibration, ORB_SLAM2::S
   };
   const double fx = number("fx", 0), baseline = number("baseline", 0);
   if (!(fx > 0)) throw std::runtime_error(calibration + ": no fx");
+  int features = 1000;
+  if (const char* n = std::getenv("ORBSLAM2_SERVER_FEATURES")) {
+    features = std::atoi(n);
+    if (features <= 0) throw std::runtime_error(std::string("ORBSLAM2_SERVER_FEATURES: not a count: ") + n);
+  }
   std::ostringstream yaml;
   yaml << "%YAML:1.0\n"
        << "Camera.fx: " << fx << "\nCamera.fy: " << number("fy", 0) << "\nCamera.cx: " << number("cx", 0)
@@ -167,7 +174,7 @@ std::string SettingsFromCalibration(const std::string& calibration, ORB_SLAM2::S
        << "\nCamera.fps: " << number("fps", 30)
        << "\nCamera.bf: " << (sensor == ORB_SLAM2::System::STEREO ? baseline * fx : 40.0)
        << "\nCamera.RGB: 0\nThDepth: 40.0\nDepthMapFactor: " << number("depth_factor", 5000)
-       << "\nORBextractor.nFeatures: 1000\nORBextractor.scaleFactor: 1.2\nORBextractor.nLevels: 8"
+       << "\nORBextractor.nFeatures: " << features << "\nORBextractor.scaleFactor: 1.2\nORBextractor.nLevels: 8"
        << "\nORBextractor.iniThFAST: 20\nORBextractor.minThFAST: 7\n";
   return yaml.str();
 }
