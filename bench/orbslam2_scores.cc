@@ -226,6 +226,16 @@ int main(int argc, char** argv) {
     partial.close();
     fs::remove(partial_path);
     std::fprintf(stderr, "orbslam2_scores: %zu masks x %d runs in %s\n", items.size(), a.runs, a.out.c_str());
+    // Most runs not ok: the SLAM did not run as configured (proxy_fidelity refuses such a file).
+    size_t runs = 0, not_ok = 0;
+    for (const Item& item : items) {
+      for (const auto& run : item.runs) ++runs, not_ok += run.value("status", "ok") != "ok";
+    }
+    if (2 * not_ok > runs) {
+      std::fprintf(stderr, "orbslam2_scores: %s: %zu of %zu runs not ok; their logs are under %s\n", a.out.c_str(),
+                   not_ok, runs, a.work.c_str());
+      return 1;
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "orbslam2_scores: %s\n", e.what());

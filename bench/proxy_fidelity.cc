@@ -25,6 +25,8 @@
 // left out. Against a file of ORB-SLAM2's runs with other seeds (orbslam2_scores --seed 4) it
 // gives what a stand-in ranking exactly as ORB-SLAM2 does, with as many runs, would score: the
 // benchmark's ceiling.
+// A sequence in which more than half of a file's runs did not end ok (crashed, failed, timeout) is
+// left out with its count, as the farm's max_failure_rate stops it: its zeros would rank as scores.
 // --more-runs FILE: the reference is the scores file's runs pooled with FILE's runs of the same
 // masks (medians over 6 runs with two files of 3, say), which narrows the reference's own noise; a
 // mask FILE lacks keeps the reference's runs alone, and what FILE holds beyond the reference's
@@ -92,7 +94,10 @@ struct MaskScores {
 // The median figures of every (sequence, mask) of the first scores file (the shared format), with
 // the runs the other files hold of the same masks pooled in (the same mask under the same name, or
 // an error), so that a second file of other seeds makes a reference of more runs.
-std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std::string>& paths) {
+// A sequence in which more than half of one file's runs are not ok is left out, and `left_out`
+// says why.
+std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std::string>& paths,
+                                                          std::map<std::string, std::string>& left_out) {
   struct Runs {
     std::string mask;
     RunFigures figures;
@@ -103,6 +108,7 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
     std::ifstream in(path);
     if (!in) throw std::runtime_error(path + ": cannot read the scores");
     const bool first = &path == &paths.front();
+    std::map<std::string, std::pair<int, int>> not_ok;  // per sequence: runs not ok, runs
     for (std::string line; std::getline(in, line);) {
       if (line.empty()) continue;
       const auto j = nlohmann::json::parse(line);
@@ -119,12 +125,24 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
                                  " is another mask than in the files before");
       }
       for (const auto& run : j.at("runs")) {
+        auto& [failed, runs] = not_ok[j.at("sequence")];
+        ++runs;
+        if (run.value("status", "ok") != "ok") ++failed;
         it->second.figures.Add(run.at("usm").get<double>(), run.at("tracking_rate").get<double>(),
                                run.at("ate_rmse").is_null() ? -1.0 : run.at("ate_rmse").get<double>());
         it->second.usms.push_back(run.at("usm").get<double>());
       }
     }
+    // A crashed run scores 0, as the farm scores it; but where most of a sequence's runs did not
+    // end ok, its zeros are no ranking, and the sequence is left out, as the farm's
+    // max_failure_rate stops it.
+    for (const auto& [sequence, counts] : not_ok) {
+      if (2 * counts.first <= counts.second) continue;
+      left_out[sequence] = path + " has " + std::to_string(counts.first) + " of its " +
+                           std::to_string(counts.second) + " runs not ok";
+    }
   }
+  for (const auto& [sequence, why] : left_out) read.erase(sequence);
   std::map<std::string, std::vector<MaskScores>> sequences;
   for (const auto& [sequence, masks] : read) {
     for (const auto& [name, runs] : masks) {
@@ -385,11 +403,12 @@ int main(int argc, char** argv) {
   const std::string scores_path = args.size() > 1 ? args[1] : std::string(MASKFARM_SOURCE_DIR) +
                                                                  "/../shared/refdata/orbslam2_scores/scores.jsonl";
   std::map<std::string, std::vector<MaskScores>> sequences, others;
+  std::map<std::string, std::string> left_out;  // sequence -> why
   try {
     std::vector<std::string> reference = {scores_path};
     reference.insert(reference.end(), more_runs.begin(), more_runs.end());
-    sequences = ReadScores(reference);
-    if (!against.empty()) others = ReadScores({against});
+    sequences = ReadScores(reference, left_out);
+    if (!against.empty()) others = ReadScores({against}, left_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "proxy_fidelity: %s\n", e.what());
     return 1;
@@ -409,7 +428,9 @@ int main(int argc, char** argv) {
               SensorModeName(mode).c_str(), LostRuleName(options.lost).c_str(), options.local_keyframes,
               static_cast<unsigned long long>(first_seed),
               static_cast<unsigned long long>(first_seed + runs_per_mask - 1));
+  for (const auto& [name, why] : left_out) std::printf("  %-20s left out: %s\n", name.c_str(), why.c_str());
   for (auto& [name, masks] : sequences) {
+    if (left_out.count(name)) continue;
     if (!against.empty()) {  // the second file's scores in orbvo's place
       size_t found = 0;
       const std::vector<MaskScores>& other = others[name];
