@@ -113,6 +113,12 @@ std::string Render(const std::string& name, size_t frames, const Arguments& a) {
   return path.string();
 }
 
+// The last non-empty line of a run's log tail: what a failed run said last.
+std::string LastLine(std::string text) {
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text.substr(text.rfind('\n') + 1);  // npos + 1 is 0: a single line whole
+}
+
 CommandBackendOptions BackendOptions(const FarmConfig& config, const std::string& work, SensorMode mode) {
   CommandBackendOptions options;
   options.mode = mode;  // the view's lists: RGB-D's association file, or rgb.txt (+ right.txt)
@@ -169,6 +175,7 @@ int main(int argc, char** argv) {
     }
     std::atomic<size_t> next{0}, done{0};
     std::mutex print;
+    std::string first_failure;  // the last line of the first run that did not end ok, under `print`
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::thread> workers;
     for (int w = 0; w < a.jobs; ++w) {
@@ -196,6 +203,10 @@ int main(int argc, char** argv) {
             const RunResult run = backend->Run(sequence, mask, static_cast<uint64_t>(seed));
             const RunScore score = ScoreRun(sequence, groundtruth.at(item.sequence), run, scoring);
             if (!a.trajectories.empty()) WriteRunFrames(a.trajectories, item.sequence, item.mask_name, seed, run);
+            if (run.status != RunStatus::kOk) {
+              std::lock_guard<std::mutex> lock(print);
+              if (first_failure.empty()) first_failure = LastLine(run.log_tail);
+            }
             item.runs.push_back({{"seed", seed},
                                  {"usm", score.Value()},
                                  {"tracking_rate", score.tracking_rate},
@@ -226,14 +237,14 @@ int main(int argc, char** argv) {
     partial.close();
     fs::remove(partial_path);
     std::fprintf(stderr, "orbslam2_scores: %zu masks x %d runs in %s\n", items.size(), a.runs, a.out.c_str());
-    // Most runs not ok: the SLAM did not run as configured (proxy_fidelity refuses such a file).
+    // Most runs not ok: the SLAM did not run as configured (proxy_fidelity leaves such sequences out).
     size_t runs = 0, not_ok = 0;
     for (const Item& item : items) {
       for (const auto& run : item.runs) ++runs, not_ok += run.value("status", "ok") != "ok";
     }
     if (2 * not_ok > runs) {
-      std::fprintf(stderr, "orbslam2_scores: %s: %zu of %zu runs not ok; their logs are under %s\n", a.out.c_str(),
-                   not_ok, runs, a.work.c_str());
+      std::fprintf(stderr, "orbslam2_scores: %s: %zu of %zu runs not ok (the first: %s)\n", a.out.c_str(), not_ok,
+                   runs, first_failure.empty() ? "no message" : first_failure.c_str());
       return 1;
     }
     return 0;
