@@ -42,6 +42,13 @@ target_compile_definitions(maskfarm_tests PRIVATE
   MASKFARM_TEST_DATA_DIR="${CMAKE_BINARY_DIR}/test-data"
   MASKFARM_ORBSLAM2_KIT_FILE="${CMAKE_BINARY_DIR}/orbslam2-kit.txt")
 add_dependencies(maskfarm_tests maskfarm)
+# The benchmark programs' own refusals, where they are built (bench/ comes after tests/; CMake
+# resolves the target at generation).
+if(MASKFARM_BUILD_BENCH)
+  target_sources(maskfarm_tests PRIVATE proxy_fidelity_test.cc)
+  target_compile_definitions(maskfarm_tests PRIVATE MASKFARM_PROXY_FIDELITY="$<TARGET_FILE:proxy_fidelity>")
+  add_dependencies(maskfarm_tests proxy_fidelity)
+endif()
 add_test(NAME synthetic_test_data
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_test_data.sh $<TARGET_FILE:maskfarm>
           ${CMAKE_BINARY_DIR}/test-data)
