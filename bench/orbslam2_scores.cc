@@ -237,12 +237,13 @@ int main(int argc, char** argv) {
     partial.close();
     fs::remove(partial_path);
     std::fprintf(stderr, "orbslam2_scores: %zu masks x %d runs in %s\n", items.size(), a.runs, a.out.c_str());
-    // Most runs not ok: the SLAM did not run as configured (proxy_fidelity leaves such sequences out).
+    // More runs not ok than the config's max_failure_rate allows: the SLAM did not run as
+    // configured (proxy_fidelity leaves such sequences out).
     size_t runs = 0, not_ok = 0;
     for (const Item& item : items) {
       for (const auto& run : item.runs) ++runs, not_ok += run.value("status", "ok") != "ok";
     }
-    if (2 * not_ok > runs) {
+    if (static_cast<double>(not_ok) > config.max_failure_rate * static_cast<double>(runs)) {
       std::fprintf(stderr, "orbslam2_scores: %s: %zu of %zu runs not ok (the first: %s)\n", a.out.c_str(), not_ok,
                    runs, first_failure.empty() ? "no message" : first_failure.c_str());
       return 1;

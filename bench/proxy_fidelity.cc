@@ -26,7 +26,8 @@
 // gives what a stand-in ranking exactly as ORB-SLAM2 does, with as many runs, would score: the
 // benchmark's ceiling.
 // A sequence in which more than half of a file's runs did not end ok (crashed, failed, timeout) is
-// left out with its count, as the farm's max_failure_rate stops it: its zeros would rank as scores.
+// left out with its count, as the farm's default max_failure_rate stops it: its zeros would rank
+// as scores.
 // --more-runs FILE: the reference is the scores file's runs pooled with FILE's runs of the same
 // masks (medians over 6 runs with two files of 3, say), which narrows the reference's own noise; a
 // mask FILE lacks keeps the reference's runs alone, and what FILE holds beyond the reference's
@@ -38,6 +39,7 @@
 // Each sequence's line also gives the reference's run-vs-run rho (its runs 1, 2, 3 ranked against
 // one another, min-max over the pairs): how much one run of ORB-SLAM2 agrees with another. A
 // median of 3 runs is steadier than one run, so this is not the ceiling; --against is.
+#include "annotator/farm_config.h"
 #include "annotator/run_scoring.h"
 #include "bench/run_frames.h"
 #include "core/sensor_mode.h"
@@ -94,8 +96,8 @@ struct MaskScores {
 // The median figures of every (sequence, mask) of the first scores file (the shared format), with
 // the runs the other files hold of the same masks pooled in (the same mask under the same name, or
 // an error), so that a second file of other seeds makes a reference of more runs.
-// A sequence in which more than half of one file's runs are not ok is left out, and `left_out`
-// says why.
+// A sequence in which more than max_failure_rate of one file's runs are not ok is left out, and
+// `left_out` says why.
 std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std::string>& paths,
                                                           std::map<std::string, std::string>& left_out) {
   struct Runs {
@@ -135,9 +137,10 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
     }
     // A crashed run scores 0, as the farm scores it; but where most of a sequence's runs did not
     // end ok, its zeros are no ranking, and the sequence is left out, as the farm's
-    // max_failure_rate stops it.
+    // max_failure_rate (its default) stops it.
+    const double max_failure_rate = FarmConfig{}.max_failure_rate;
     for (const auto& [sequence, counts] : not_ok) {
-      if (2 * counts.first <= counts.second) continue;
+      if (counts.first <= max_failure_rate * counts.second) continue;
       left_out[sequence] = path + " has " + std::to_string(counts.first) + " of its " +
                            std::to_string(counts.second) + " runs not ok";
     }
