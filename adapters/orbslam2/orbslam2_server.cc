@@ -26,9 +26,11 @@
 // local mapping accepts keyframes, as the next frame will find it; reference: the frame's
 // reference keyframe, its points seen by enough keyframes, nRefMatches, and all its points; then
 // those of its points it made itself, by CreateNewKeyFrame or local mapping's CreateNewMapPoints,
-// how many of them nRefMatches counts, and how many of those lie beyond ThDepth), to see where
-// orbvo and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do). orbvo's trace has
-// the first twelve columns.
+// how many of them nRefMatches counts, and how many of those lie beyond ThDepth), then
+// `local_keyframes local_points in_view first_stage_inliers local_search_inliers outliers`, the local
+// map TrackLocalMap searched and what its matches came from (LocalMapCounts), to see where orbvo
+// and ORB-SLAM2 part (bench/compare_runs.py shows where their poses do). orbvo's trace
+// (proxy_fidelity --trajectories) has the same columns, local mapping always idle.
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -67,6 +69,14 @@ struct NewKeyFramesOf { using type = bool (ORB_SLAM2::LocalMapping::*)(); friend
 struct ResetRequestedOf { using type = bool ORB_SLAM2::System::*; friend type Get(ResetRequestedOf); };
 struct SensorOf { using type = ORB_SLAM2::System::eSensor ORB_SLAM2::System::*; friend type Get(SensorOf); };
 struct TrackerMapOf { using type = ORB_SLAM2::Map* ORB_SLAM2::Tracking::*; friend type Get(TrackerMapOf); };
+struct LocalPointsOf {
+  using type = std::vector<ORB_SLAM2::MapPoint*> ORB_SLAM2::Tracking::*;
+  friend type Get(LocalPointsOf);
+};
+struct LocalKeyFramesOf {
+  using type = std::vector<ORB_SLAM2::KeyFrame*> ORB_SLAM2::Tracking::*;
+  friend type Get(LocalKeyFramesOf);
+};
 template struct Expose<TrackerOf, &ORB_SLAM2::System::mpTracker>;
 template struct Expose<LocalMapperOf, &ORB_SLAM2::System::mpLocalMapper>;
 template struct Expose<LoopCloserOf, &ORB_SLAM2::System::mpLoopCloser>;
@@ -77,6 +87,8 @@ template struct Expose<NewKeyFramesOf, &ORB_SLAM2::LocalMapping::CheckNewKeyFram
 template struct Expose<ResetRequestedOf, &ORB_SLAM2::System::mbReset>;
 template struct Expose<SensorOf, &ORB_SLAM2::System::mSensor>;
 template struct Expose<TrackerMapOf, &ORB_SLAM2::Tracking::mpMap>;
+template struct Expose<LocalPointsOf, &ORB_SLAM2::Tracking::mvpLocalMapPoints>;
+template struct Expose<LocalKeyFramesOf, &ORB_SLAM2::Tracking::mvpLocalKeyFrames>;
 
 struct Frame {
   double stamp = 0;
@@ -288,7 +300,35 @@ class Server {
     }
     trace_ << i << ' ' << f.N << ' ' << inliers << ' ' << tracked_close << ' ' << untracked_close << ' ' << made << ' '
            << ORB_SLAM2::KeyFrame::nNextId << ' ' << tracker->mState << ' '
-           << (((*slam_).*Get(LocalMapperOf()))->AcceptKeyFrames() ? 1 : 0) << ' ' << ReferenceCounts(*tracker) << '\n';
+           << (((*slam_).*Get(LocalMapperOf()))->AcceptKeyFrames() ? 1 : 0) << ' ' << ReferenceCounts(*tracker) << ' '
+           << LocalMapCounts(*tracker) << '\n';
+  }
+
+  // The frame's local map as TrackLocalMap searched it: its keyframes, its points that are not bad,
+  // those of them SearchLocalPoints found in the frustum (isInFrustum: image, scale range and
+  // viewing angle; the first stage's matches are not searched again), and of the frame's inliers
+  // with observations, those the first stage matched, those the local search added, and the matches
+  // PoseOptimization flagged outliers.
+  static std::string LocalMapCounts(const ORB_SLAM2::Tracking& tracker) {
+    const ORB_SLAM2::Frame& f = tracker.mCurrentFrame;
+    if (tracker.mState != ORB_SLAM2::Tracking::OK) return "0 0 0 0 0 0";
+    int points = 0, in_view = 0, first = 0, local = 0, outliers = 0;
+    for (ORB_SLAM2::MapPoint* point : tracker.*Get(LocalPointsOf())) {
+      if (!point || point->isBad()) continue;
+      ++points;
+      if (point->mnLastFrameSeen != f.mnId && point->mbTrackInView) ++in_view;
+    }
+    for (int k = 0; k < f.N; ++k) {
+      // Track() drops the outliers' points from the frame at its end and leaves their flags.
+      ORB_SLAM2::MapPoint* point = f.mvpMapPoints[k];
+      if (f.mvbOutlier[k]) ++outliers;
+      if (!point || f.mvbOutlier[k] || point->Observations() < 1) continue;
+      if (static_cast<unsigned long>(point->mnFirstFrame) == f.mnId) continue;  // made by a keyframe here
+      (point->mnLastFrameSeen == f.mnId ? first : local)++;
+    }
+    return std::to_string((tracker.*Get(LocalKeyFramesOf())).size()) + ' ' + std::to_string(points) + ' ' +
+           std::to_string(in_view) + ' ' + std::to_string(first) + ' ' + std::to_string(local) + ' ' +
+           std::to_string(outliers);
   }
 
   // The frame's reference keyframe (UpdateLocalKeyFrames: the one that observes the most of its
