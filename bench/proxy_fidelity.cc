@@ -230,16 +230,18 @@ double Regret(const std::vector<MaskScores>& masks) {
   return best - chosen->orbslam2.usm;
 }
 
-// DIR/<sequence>/<mask>-<seed>.trace beside the poses: per frame the first twelve columns of the
-// ORB-SLAM2 server adapter's ORBSLAM2_SERVER_TRACE (local mapping always idle), so that one reader
-// serves both.
+// DIR/<sequence>/<mask>-<seed>.trace beside the poses: per frame the columns of the ORB-SLAM2
+// server adapter's ORBSLAM2_SERVER_TRACE (local mapping always idle), so that one reader serves
+// both.
 void WriteTrackingTrace(const std::string& dir, const std::string& sequence, const std::string& mask, uint64_t seed,
                         const TrackingTrace& trace) {
   std::ofstream out(RunFile(dir, sequence, mask, seed, ".trace"));
   for (const TrackingTraceFrame& t : trace) {
     out << t.frame << ' ' << t.keypoints << ' ' << t.inliers << ' ' << t.tracked_close << ' ' << t.untracked_close
         << ' ' << t.points_made << ' ' << t.keyframes_made << ' ' << t.state << " 1 " << t.reference << ' '
-        << t.ref_matches << ' ' << t.ref_points << '\n';
+        << t.ref_matches << ' ' << t.ref_points << ' ' << t.ref_own << ' ' << t.ref_own_counted << ' ' << t.ref_own_far
+        << ' ' << t.local_keyframes << ' ' << t.local_points << ' ' << t.in_view << ' ' << t.first_stage_inliers << ' '
+        << t.local_search_inliers << ' ' << t.outliers << '\n';
   }
 }
 

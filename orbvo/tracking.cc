@@ -35,12 +35,13 @@ void Tracking::TrackFrame(int frame, uint32_t applied_classes) {
   frame_.applied_classes = applied_classes;
   SelectFeatures(*frame_.features, cache_.Cells(), applied_classes, options_.features, frame_.selected);
   inliers_ = 0;
+  local_search_ = TrackingTraceFrame{};
   Track();
   if (trace_) TraceFrame();
 }
 
 void Tracking::TraceFrame() {
-  TrackingTraceFrame t;
+  TrackingTraceFrame t = local_search_;
   t.frame = frame_.id;
   t.keypoints = static_cast<int>(frame_.selected.size());
   t.inliers = inliers_;
@@ -55,13 +56,43 @@ void Tracking::TraceFrame() {
   if (newest.frame == frame_.id) t.points_made = static_cast<int>(newest.points.size());
   t.reference = newest.id;
   t.ref_points = newest.tracked + static_cast<int>(newest.points.size());
+  t.ref_own = static_cast<int>(newest.points.size());
   const KeyFrameDecision& decision = local_mapping_.LastDecision();
   if (decision.frame == frame_.id) {
     t.tracked_close = decision.tracked_close;
     t.untracked_close = decision.untracked_close;
     t.ref_matches = decision.ref_matches;
+    // The decision counts the reference's own points only while it counts every point.
+    if (decision.ref_matches == t.ref_points) {
+      t.ref_own_counted = t.ref_own;
+      for (const MapPoint& point : newest.points) {
+        t.ref_own_far += (newest.world_to_camera * point.position).z() > camera_.close_depth ? 1 : 0;
+      }
+    }
   }
   trace_->push_back(t);
+}
+
+// The trace's local map columns for the search from `searched_from`, whose first `first_stage`
+// matches came from the first stage; only with a trace, as it projects the local map once more.
+void Tracking::TraceLocalSearch(const Eigen::Isometry3d& searched_from, size_t first_stage,
+                                const std::vector<Match>& matches, const PnpResult& estimate) {
+  TrackingTraceFrame& t = local_search_;
+  const LocalMap& map = local_mapping_.Map();
+  t.local_keyframes = static_cast<int>(map.Keyframes().size());
+  for (const Keyframe& keyframe : map.Keyframes()) {
+    for (const MapPoint& point : keyframe.points) {
+      ++t.local_points;
+      if (point.matched_frame != frame_.id && camera_.ProjectIntoImage(searched_from, point.position)) ++t.in_view;
+    }
+  }
+  for (size_t k = 0; k < matches.size() && k < estimate.inlier.size(); ++k) {
+    if (!estimate.inlier[k]) {
+      ++t.outliers;
+    } else {
+      (k < first_stage ? t.first_stage_inliers : t.local_search_inliers)++;
+    }
+  }
 }
 
 RunResult Tracking::Finish() {
@@ -258,12 +289,13 @@ bool Tracking::TrackLocalMap(std::vector<Match>& first, const PnpResult& first_p
     first[k].point->matched_frame = frame_.id;
     first_stage_feature_[first[k].feature] = frame_.id;
   }
+  const size_t first_stage = matches.size();
   matcher_.SearchLocalPoints(frame_, local_mapping_.Map(), first_pose.world_to_camera, 1.0, first_stage_feature_,
                              matches);
-  if (!pose_estimator_.PoseOptimization(frame_, matches, first_pose.world_to_camera, options_.pnp,
-                                        options_.min_tracking_inliers, estimate)) {
-    return false;
-  }
+  const bool tracked = pose_estimator_.PoseOptimization(frame_, matches, first_pose.world_to_camera, options_.pnp,
+                                                        options_.min_tracking_inliers, estimate);
+  if (trace_) TraceLocalSearch(first_pose.world_to_camera, first_stage, matches, estimate);
+  if (!tracked) return false;
   matches_ = matches;
   return true;
 }

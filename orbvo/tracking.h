@@ -75,6 +75,8 @@ class Tracking {
   void Reset();
   bool RestartTooLate() const;
   void TraceFrame();
+  void TraceLocalSearch(const Eigen::Isometry3d& searched_from, size_t first_stage, const std::vector<Match>& matches,
+                        const PnpResult& estimate);
 
   const FeatureCache& cache_;
   const OrbvoOptions& options_;
@@ -106,6 +108,7 @@ class Tracking {
   int reset_frame_ = -1;  // the frame of the last reset, until a new map starts
   bool failed_ = false;   // the run gives no trajectory
   TrackingTrace* trace_ = nullptr;
+  TrackingTraceFrame local_search_;  // with a trace: the frame's local map columns, the rest unset
   int inliers_ = 0;  // the frame's, when tracked (for the trace)
 };
 

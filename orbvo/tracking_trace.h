@@ -20,6 +20,21 @@ struct TrackingTraceFrame {
   int reference = -1;       // reference keyframe (orbvo's: the newest), -1 without a map
   int ref_matches = 0;      // nRefMatches: the reference's points the decision compared with
   int ref_points = 0;       // all the points the reference observes
+  // Of the reference's points, those it made itself, those of them ref_matches counts, and those
+  // of the counted beyond ThDepth (ORB-SLAM2: local mapping's triangulated far points).
+  int ref_own = 0;
+  int ref_own_counted = 0;
+  int ref_own_far = 0;
+  // The local map TrackLocalMap searched: its keyframes and points, the points the local search
+  // projected into the image (the first stage's matches are not searched again), and of the pose's
+  // matches the inliers the first stage found, the inliers the local search added, and the
+  // outliers. All 0 on a frame the local map was not searched for.
+  int local_keyframes = 0;
+  int local_points = 0;
+  int in_view = 0;
+  int first_stage_inliers = 0;
+  int local_search_inliers = 0;
+  int outliers = 0;
 };
 
 using TrackingTrace = std::vector<TrackingTraceFrame>;

@@ -487,7 +487,7 @@ TEST_CASE("the tracking trace says frame by frame what tracking decided on, and 
   REQUIRE(trace[0].keyframes_made == 1);
   REQUIRE(trace[0].points_made > 200);
   REQUIRE(trace[0].reference == 0);
-  int keyframes = 1;
+  int keyframes = 1, searched = 0, added = 0, relocalised = 0;
   for (size_t i = 0; i < trace.size(); ++i) {
     const TrackingTraceFrame& t = trace[i];
     INFO("frame " << i << ": state " << t.state << ", " << t.inliers << " inliers, " << t.points_made << " made");
@@ -499,13 +499,29 @@ TEST_CASE("the tracking trace says frame by frame what tracking decided on, and 
       REQUIRE(t.inliers >= mature.min_tracking_inliers);
       REQUIRE(t.ref_matches > 0);  // a keyframe decision on every tracked frame
       REQUIRE(t.tracked_close + t.untracked_close <= t.keypoints);
+      REQUIRE(t.ref_own <= t.ref_points);
+      REQUIRE(t.ref_own_far <= t.ref_own_counted);
     } else {
       REQUIRE(t.inliers == 0);
+    }
+    // A frame tracked through the local map has its columns, and its inliers are the first stage's
+    // and the local search's; relocalisation does not search it.
+    if (t.local_points > 0) {
+      ++searched;
+      REQUIRE(t.local_keyframes >= 1);
+      REQUIRE(t.in_view <= t.local_points);
+      if (t.state == 2) REQUIRE(t.first_stage_inliers + t.local_search_inliers == t.inliers);
+      added += t.local_search_inliers > 0 ? 1 : 0;
+    } else if (t.state == 2) {
+      ++relocalised;
     }
     if (t.points_made > 0) ++keyframes;
     REQUIRE(t.keyframes_made == keyframes);  // one more exactly where a keyframe made points
   }
   REQUIRE(keyframes > 1);
+  REQUIRE(searched > 100);
+  REQUIRE(added > searched / 2);  // the local search finds points the first stage did not
+  REQUIRE(relocalised >= 1);      // the frame that comes back after the mask
 }
 
 TEST_CASE("with close_points_count_tracked a keyframe's 100 closest count what it tracks, as ORB-SLAM2's do",
