@@ -7,9 +7,13 @@ run a file) and prints, per SLAM:
   - for a map's fourth keyframe and later (nRefMatches then counts points with 3 observations, an
     RGB-D keyframe giving 2), 1, 2, 3, 5 and 8 frames later while no other keyframe was made: the
     frame's inliers over nRefMatches (NeedNewKeyFrame makes one under 0.75), and nRefMatches over
-    the keyframe's own inliers; for the adapter's trace, nRefMatches split into the points the
-    keyframe tracked or was given by local mapping (older), those it made itself that a second
-    keyframe observes, and those of them beyond ThDepth (its triangulated far points).
+    the keyframe's own inliers; nRefMatches split into the points the keyframe tracked or was given
+    by local mapping (older), those it made itself that a second keyframe observes, and those of
+    them beyond ThDepth (ORB-SLAM2's triangulated far points; orbvo counts its own points only
+    while it counts every point);
+  - with the local map columns (2026-12-25), a tracked frame's means: inliers, of them those the
+    first stage found and those the local search added, outliers, and the local map searched
+    (keyframes, points, points looked for).
 Medians over keyframes. Only the standard library, as the figures must come from a bare checkout.
 
   trace_keyframes.py ADAPTER_TRACE [--orbvo DIR ...] [--sequences REGEX]
@@ -60,10 +64,16 @@ def summarise(name, runs):
                 a = after[d]
                 a['inliers / nRefMatches'].append(x[2] / x[10])
                 a['nRefMatches / inliers at the keyframe'].append(x[10] / kf[2])
-                if len(x) >= 15 and x[9] == kf[6] - 1:  # the adapter's, still referring to the keyframe
+                if len(x) >= 15 and x[9] == kf[6] - 1:  # still referring to the keyframe
                     a['  older'].append((x[10] - x[13]) / kf[2])
                     a['  own, seen twice'].append(x[13] / kf[2])
                     a['  own far, seen twice'].append(x[14] / kf[2])
+    tracked = [r for rows in runs for r in rows if len(r) >= 21 and r[7] == 2 and r[16] > 0]
+    if tracked:
+        mean = lambda c: statistics.mean(r[c] for r in tracked)
+        print('  a tracked frame (%d): inliers %.0f (first stage %.0f, local search %.0f), outliers %.0f; '
+              'local map %.1f keyframes, %.0f points, %.0f looked for' %
+              (len(tracked), mean(2), mean(18), mean(19), mean(20), mean(15), mean(16), mean(17)))
     for d in sorted(after):
         print('  +%d frames (%d keyframes): ' % (d, len(after[d]['inliers / nRefMatches'])) +
               ', '.join('%s %.2f' % (k.strip(), statistics.median(v)) for k, v in after[d].items()))
