@@ -35,7 +35,7 @@ void Tracking::TrackFrame(int frame, uint32_t applied_classes) {
   frame_.applied_classes = applied_classes;
   SelectFeatures(*frame_.features, cache_.Cells(), applied_classes, options_.features, frame_.selected);
   inliers_ = 0;
-  local_search_ = TrackingTraceFrame{};
+  if (trace_) local_search_ = TrackingTraceFrame{};
   Track();
   if (trace_) TraceFrame();
 }
