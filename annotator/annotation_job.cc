@@ -41,7 +41,7 @@ int Telling(const RunRecord& r) {
 
 // Why a stage's recorded runs do not let the sequence go on, or nothing.
 std::optional<std::string> StageFailure(const Stage& stage, const std::vector<PlannedRun>& planned,
-                                        const SequenceState& state, double max_failure_rate) {
+                                        const SequenceState& state, const FarmConfig& config) {
   std::map<Database::RunKey, const RunRecord*> recorded;
   for (const RunRecord& r : state.runs) recorded[{r.kind, r.item, r.repetition}] = &r;
   long errors = 0, not_ok = 0, baseline_runs = 0, baseline_evidence = 0;
@@ -69,9 +69,9 @@ std::optional<std::string> StageFailure(const Stage& stage, const std::vector<Pl
   const std::string counts = std::to_string(planned.size()) + " runs of stage " + stage.name;
   if (errors > 0) {
     reason = std::to_string(errors) + " of " + counts + " could not be done";
-  } else if (not_ok > max_failure_rate * static_cast<double>(planned.size())) {
+  } else if (config.TooManyNotOk(static_cast<size_t>(not_ok), planned.size())) {
     reason = std::to_string(not_ok) + " of " + counts + " did not end ok (max_failure_rate " +
-             std::to_string(max_failure_rate).substr(0, 4) + ")";
+             std::to_string(config.max_failure_rate).substr(0, 4) + ")";
   } else {
     for (const auto& [item, count] : baselines) {
       if (count.first > 0 && count.second == count.first) reason = "the baseline " + item + " never ran ok";
@@ -141,7 +141,7 @@ std::optional<std::string> AdvanceSequence(Database& db, const StageContext& con
     }
     const auto planned = DoPlannedRuns(db, context, stage, execute, takes_round, state);
     if (!planned) return std::nullopt;  // runs to do, and none to be done here
-    if (auto failure = StageFailure(stage, *planned, state, context.config.max_failure_rate)) {
+    if (auto failure = StageFailure(stage, *planned, state, context.config)) {
       db.SetFailure(context.Name(), *failure);
       return failure;
     }

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -63,6 +64,11 @@ struct FarmConfig {
   // More than this fraction of a stage's runs not ok (crashed, timed out, failed, error) stops the
   // sequence as failed instead of labelling it from what little ran.
   double max_failure_rate = 0.5;
+  // Whether `not_ok` of `runs` are more than max_failure_rate allows: the farm stops a stage so,
+  // and the benchmarks leave out a reference's sequence so.
+  bool TooManyNotOk(size_t not_ok, size_t runs) const {
+    return static_cast<double>(not_ok) > max_failure_rate * static_cast<double>(runs);
+  }
   // Repetitions of the held-out evaluation (label, never, always, oracle, on seeds no other run
   // used); absent: `runs`.
   std::optional<int> eval_runs;

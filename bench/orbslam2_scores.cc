@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
     for (const Item& item : items) {
       for (const auto& run : item.runs) ++runs, not_ok += run.value("status", "ok") != "ok";
     }
-    if (static_cast<double>(not_ok) > config.max_failure_rate * static_cast<double>(runs)) {
+    if (config.TooManyNotOk(not_ok, runs)) {
       std::fprintf(stderr, "orbslam2_scores: %s: %zu of %zu runs not ok (the first: %s)\n", a.out.c_str(), not_ok,
                    runs, first_failure.empty() ? "no message" : first_failure.c_str());
       return 1;

@@ -138,9 +138,9 @@ std::map<std::string, std::vector<MaskScores>> ReadScores(const std::vector<std:
     // A crashed run scores 0, as the farm scores it; but where most of a sequence's runs did not
     // end ok, its zeros are no ranking, and the sequence is left out, as the farm's
     // max_failure_rate (its default) stops it.
-    const double max_failure_rate = FarmConfig{}.max_failure_rate;
+    const FarmConfig defaults;
     for (const auto& [sequence, counts] : not_ok) {
-      if (counts.first <= max_failure_rate * counts.second) continue;
+      if (!defaults.TooManyNotOk(static_cast<size_t>(counts.first), static_cast<size_t>(counts.second))) continue;
       left_out[sequence] = path + " has " + std::to_string(counts.first) + " of its " +
                            std::to_string(counts.second) + " runs not ok";
     }
