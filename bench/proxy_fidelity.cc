@@ -310,9 +310,12 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
     return std::abs(m.orbslam2.tracking_rate - m.orbvo.tracking_rate) <= kSameTracking + 1e-9;
   }));
   for (Fidelity* fidelity : into) fidelity->Add(rho, regret, masks.size(), same);
+  // A file of a few masks (one looked at closely) may leave a baseline out.
   auto both = [&](const char* key) {
+    const auto it = named.find(key);
+    if (it == named.end()) return std::string("-");
     char text[64];
-    std::snprintf(text, sizeof text, "%.3f / %.3f", named.at(key)->orbslam2.usm, named.at(key)->orbvo.usm);
+    std::snprintf(text, sizeof text, "%.3f / %.3f", it->second->orbslam2.usm, it->second->orbvo.usm);
     return std::string(text);
   };
   std::string run_vs_run;
