@@ -1,7 +1,8 @@
 // bench/proxy_fidelity on scores files in which ORB-SLAM2 did not run: a sequence whose runs are
 // mostly not `ok` is left out, saying so, as the farm's max_failure_rate stops one; with nothing
-// left it exits 1. Its crashed runs score 0, and zeros would otherwise rank as scores. --against
-// runs no orbvo, so these need no rendering.
+// left it exits 1. Its crashed runs score 0, and zeros would otherwise rank as scores. A file of a
+// few masks, without the baselines, is compared too. --against runs no orbvo, so these need no
+// rendering.
 #include "run_command.h"
 
 #include <catch2/catch.hpp>
@@ -84,5 +85,27 @@ TEST_CASE("proxy_fidelity leaves out a sequence whose runs mostly crashed, and w
     CHECK(result.out.find("inversion-901        left out") != std::string::npos);
     CHECK(result.out.find("no sequence to compare") != std::string::npos);
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle, and marks those missing") {
+  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity_few_masks_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
+    const std::vector<std::string> masks = {"1100", "0110", "0011"};
+    for (size_t m = 0; m < masks.size(); ++m) {
+      const double usm = 0.2 + 0.2 * static_cast<double>(m);
+      const std::string name = "s" + std::to_string(m);
+      reference << ScoresLine("late-mover-near-903", name, masks[m], {usm, usm, usm}, 0);
+      against << ScoresLine("late-mover-near-903", name, masks[m], {usm, usm + 0.01, usm}, 0);
+    }
+  }
+  const CommandResult result = ProxyFidelity(dir);
+  INFO(result.out);
+  CHECK(result.exit_code == 0);
+  CHECK(result.out.find("late-mover-near-903  rho 1.000") != std::string::npos);
+  CHECK(result.out.find("never -, always -, oracle -") != std::string::npos);
   fs::remove_all(dir);
 }
