@@ -31,22 +31,27 @@ std::string ScoresLine(const std::string& sequence, const std::string& name, con
   return nlohmann::json{{"sequence", sequence}, {"mask_name", name}, {"mask", mask}, {"runs", runs}}.dump() + "\n";
 }
 
-// Five masks (named as the benchmark's) of each of two sequences; in `against`, `crashed_b` of each mask's three runs of
-// the second sequence crashed.
+// A sequence's masks in both files, scored in rising order: the reference's three runs alike,
+// `against`'s second a little higher and its first `crashed` crashed.
+void WriteSequence(std::ofstream& reference, std::ofstream& against, const std::string& sequence,
+                   const std::vector<std::string>& names, const std::vector<std::string>& masks, int crashed) {
+  for (size_t m = 0; m < masks.size(); ++m) {
+    const double usm = 0.1 + 0.15 * static_cast<double>(m);
+    reference << ScoresLine(sequence, names[m], masks[m], {usm, usm, usm}, 0);
+    against << ScoresLine(sequence, names[m], masks[m], {usm, usm + 0.01, usm}, crashed);
+  }
+}
+
+// Five masks (named as the benchmark's) of each of two sequences; in `against`, `crashed_a` and
+// `crashed_b` of each mask's three runs of the first and the second sequence crashed.
 void WriteFiles(const fs::path& dir, int crashed_a, int crashed_b) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
   const std::vector<std::string> names = {"never", "always", "oracle", "s0", "s1"};
   const std::vector<std::string> masks = {"0000", "1111", "0011", "1100", "0110"};
-  for (const std::string sequence : {"inversion-901", "late-mover-902"}) {
-    const int crashed = sequence == "inversion-901" ? crashed_a : crashed_b;
-    for (size_t m = 0; m < masks.size(); ++m) {
-      const double usm = 0.1 + 0.15 * static_cast<double>(m);
-      reference << ScoresLine(sequence, names[m], masks[m], {usm, usm, usm}, 0);
-      against << ScoresLine(sequence, names[m], masks[m], {usm, usm + 0.01, usm}, crashed);
-    }
-  }
+  WriteSequence(reference, against, "inversion-901", names, masks, crashed_a);
+  WriteSequence(reference, against, "late-mover-902", names, masks, crashed_b);
 }
 
 CommandResult ProxyFidelity(const fs::path& dir) {
@@ -94,13 +99,7 @@ TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle,
   fs::create_directories(dir);
   {
     std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
-    const std::vector<std::string> masks = {"1100", "0110", "0011"};
-    for (size_t m = 0; m < masks.size(); ++m) {
-      const double usm = 0.2 + 0.2 * static_cast<double>(m);
-      const std::string name = "s" + std::to_string(m);
-      reference << ScoresLine("late-mover-near-903", name, masks[m], {usm, usm, usm}, 0);
-      against << ScoresLine("late-mover-near-903", name, masks[m], {usm, usm + 0.01, usm}, 0);
-    }
+    WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
   }
   const CommandResult result = ProxyFidelity(dir);
   INFO(result.out);
