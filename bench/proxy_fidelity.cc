@@ -4,7 +4,8 @@
 // samples) with seeds 1-3 (or N to N+2 with --seed N: the spread of rho between seed triples
 // is the benchmark's own noise; --runs R: R runs per mask, seeds N to N+R-1, as the farm's runs
 // per mask), and this prints per sequence:
-//   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties);
+//   - Spearman's rho between the two SLAMs' median USM over the masks (average ranks for ties;
+//     "-" for a sequence of one mask, which the medians leave out);
 //   - the regret of orbvo's best mask: ORB-SLAM2's median USM of its own best mask minus that of
 //     the mask orbvo scores best (ties: the one masking more frames, as the farm's labels);
 //   - never / always / oracle for both;
@@ -193,7 +194,15 @@ double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
 }
 
-double Spearman(const std::vector<MaskScores>& masks) {
+std::string Fixed3(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", value);
+  return text;
+}
+
+// Over one mask there is no ranking to compare: no rho, rather than 0 in the medians.
+std::optional<double> Spearman(const std::vector<MaskScores>& masks) {
+  if (masks.size() < 2) return std::nullopt;
   std::vector<double> a, b;
   for (const auto& m : masks) a.push_back(m.orbslam2.usm), b.push_back(m.orbvo.usm);
   return Spearman(a, b);
@@ -292,12 +301,15 @@ constexpr double kSameTracking = 0.02;
 
 // One sequence's line (and its masks): rho, regret, never / always / oracle of both.
 struct Fidelity {
-  std::vector<double> rhos;
+  size_t sequences = 0;
+  std::vector<double> rhos;  // of the sequences with a rho
   double worst_regret = 0;
   size_t masks = 0, same_tracking = 0;
-  void Add(double rho, double regret, size_t n, size_t same) {
-    rhos.push_back(rho), worst_regret = std::max(worst_regret, regret), masks += n, same_tracking += same;
+  void Add(std::optional<double> rho, double regret, size_t n, size_t same) {
+    ++sequences, worst_regret = std::max(worst_regret, regret), masks += n, same_tracking += same;
+    if (rho) rhos.push_back(*rho);
   }
+  std::string MedianRho() const { return rhos.empty() ? "-" : Fixed3(Median(rhos)); }
 };
 
 // Adds the sequence's rho and regret to each of `into` (all sequences, and its half).
@@ -305,7 +317,8 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
             std::initializer_list<Fidelity*> into) {
   std::map<std::string, const MaskScores*> named;
   for (const auto& m : masks) named[m.name] = &m;
-  const double rho = Spearman(masks), regret = Regret(masks);
+  const std::optional<double> rho = Spearman(masks);
+  const double regret = Regret(masks);
   const auto same = static_cast<size_t>(std::count_if(masks.begin(), masks.end(), [](const MaskScores& m) {
     return std::abs(m.orbslam2.tracking_rate - m.orbvo.tracking_rate) <= kSameTracking + 1e-9;
   }));
@@ -324,10 +337,10 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
     std::snprintf(text, sizeof text, "; run-vs-run rho %.2f-%.2f", range->first, range->second);
     run_vs_run = text;
   }
-  std::printf("  %-20s rho %.3f, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s; same tracking "
+  std::printf("  %-20s rho %s, regret %.3f; ORB-SLAM2 / orbvo: never %s, always %s, oracle %s%s; same tracking "
               "rate %zu/%zu\n",
-              name.c_str(), rho, regret, both("never").c_str(), both("always").c_str(), both("oracle").c_str(),
-              run_vs_run.c_str(), same, masks.size());
+              name.c_str(), rho ? Fixed3(*rho).c_str() : "-", regret, both("never").c_str(), both("always").c_str(),
+              both("oracle").c_str(), run_vs_run.c_str(), same, masks.size());
   if (print_masks) PrintMasks(masks);
 }
 
@@ -476,20 +489,20 @@ int main(int argc, char** argv) {
     }
     Report(name, masks, print_masks, {&all, &half(name)});
   }
-  if (all.rhos.empty()) {
+  if (all.sequences == 0) {
     std::fprintf(stderr, "proxy_fidelity: no sequence to compare\n");
     return 1;
   }
   if (!validation_seeds.empty()) {
     for (const auto& [what, f] : {std::pair<const char*, const Fidelity*>{"tuning", &tuning}, {"validation", &validation}}) {
-      if (f->rhos.empty()) continue;
-      std::printf("proxy_fidelity: %s half (%zu sequences): median rho %.3f, worst regret %.3f, same tracking rate on "
+      if (f->sequences == 0) continue;
+      std::printf("proxy_fidelity: %s half (%zu sequences): median rho %s, worst regret %.3f, same tracking rate on "
                   "%zu of %zu masks\n",
-                  what, f->rhos.size(), Median(f->rhos), f->worst_regret, f->same_tracking, f->masks);
+                  what, f->sequences, f->MedianRho().c_str(), f->worst_regret, f->same_tracking, f->masks);
     }
   }
-  std::printf("proxy_fidelity: median rho %.3f (target >= 0.9), worst regret %.3f (target <= 0.02), same tracking rate "
+  std::printf("proxy_fidelity: median rho %s (target >= 0.9), worst regret %.3f (target <= 0.02), same tracking rate "
               "(within %.2f) on %zu of %zu masks\n",
-              Median(all.rhos), all.worst_regret, kSameTracking, all.same_tracking, all.masks);
+              all.MedianRho().c_str(), all.worst_regret, kSameTracking, all.same_tracking, all.masks);
   return 0;
 }

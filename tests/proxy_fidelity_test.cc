@@ -1,8 +1,8 @@
 // bench/proxy_fidelity on scores files in which ORB-SLAM2 did not run: a sequence whose runs are
 // mostly not `ok` is left out, saying so, as the farm's max_failure_rate stops one; with nothing
 // left it exits 1. Its crashed runs score 0, and zeros would otherwise rank as scores. A file of a
-// few masks, without the baselines, is compared too. --against runs no orbvo, so these need no
-// rendering.
+// few masks, without the baselines, is compared too, and a sequence of a single mask has no rho.
+// --against runs no orbvo, so these need no rendering.
 #include "run_command.h"
 
 #include <catch2/catch.hpp>
@@ -106,5 +106,23 @@ TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle,
   CHECK(result.exit_code == 0);
   CHECK(result.out.find("late-mover-near-903  rho 1.000") != std::string::npos);
   CHECK(result.out.find("never -, always -, oracle -") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("proxy_fidelity gives a sequence of one mask no rho and leaves it out of the median") {
+  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity_one_mask_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
+    WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
+    WriteSequence(reference, against, "static-start-904", {"s0"}, {"1100"}, 0);
+  }
+  const CommandResult result = ProxyFidelity(dir);
+  INFO(result.out);
+  CHECK(result.exit_code == 0);
+  CHECK(result.out.find("static-start-904     rho -, regret 0.000") != std::string::npos);
+  // 0 for the one-mask sequence would have made the median 0.500.
+  CHECK(result.out.find("proxy_fidelity: median rho 1.000 (target") != std::string::npos);
   fs::remove_all(dir);
 }
