@@ -42,11 +42,17 @@ void WriteSequence(std::ofstream& reference, std::ofstream& against, const std::
   }
 }
 
+// `dir`, emptied or made.
+fs::path EmptyDir(const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 // Five masks (named as the benchmark's) of each of two sequences; in `against`, `crashed_a` and
 // `crashed_b` of each mask's three runs of the first and the second sequence crashed.
 void WriteFiles(const fs::path& dir, int crashed_a, int crashed_b) {
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  EmptyDir(dir);
   std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
   const std::vector<std::string> names = {"never", "always", "oracle", "s0", "s1"};
   const std::vector<std::string> masks = {"0000", "1111", "0011", "1100", "0110"};
@@ -94,9 +100,7 @@ TEST_CASE("proxy_fidelity leaves out a sequence whose runs mostly crashed, and w
 }
 
 TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle, and marks those missing") {
-  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity_few_masks_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = EmptyDir(fs::temp_directory_path() / "maskfarm_proxy_fidelity_few_masks_test");
   {
     std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
     WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
@@ -110,9 +114,7 @@ TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle,
 }
 
 TEST_CASE("proxy_fidelity gives a sequence of one mask no rho and leaves it out of the median") {
-  const fs::path dir = fs::temp_directory_path() / "maskfarm_proxy_fidelity_one_mask_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = EmptyDir(fs::temp_directory_path() / "maskfarm_proxy_fidelity_one_mask_test");
   {
     std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
     WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
