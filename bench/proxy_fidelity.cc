@@ -299,7 +299,7 @@ void PrintMasks(const std::vector<MaskScores>& masks) {
 // the two SLAMs do (where a map starts, which switch loses it) rather than how they rank.
 constexpr double kSameTracking = 0.02;
 
-// One sequence's line (and its masks): rho, regret, never / always / oracle of both.
+// The sequences of a file or of one half, summed up: their rhos, worst regret and masks.
 struct Fidelity {
   size_t sequences = 0;
   std::vector<double> rhos;  // of the sequences with a rho
@@ -327,9 +327,7 @@ void Report(const std::string& name, const std::vector<MaskScores>& masks, bool 
   auto both = [&](const char* key) {
     const auto it = named.find(key);
     if (it == named.end()) return std::string("-");
-    char text[64];
-    std::snprintf(text, sizeof text, "%.3f / %.3f", it->second->orbslam2.usm, it->second->orbvo.usm);
-    return std::string(text);
+    return Fixed3(it->second->orbslam2.usm) + " / " + Fixed3(it->second->orbvo.usm);
   };
   std::string run_vs_run;
   if (const auto range = RunVsRun(masks)) {

@@ -99,32 +99,28 @@ TEST_CASE("proxy_fidelity leaves out a sequence whose runs mostly crashed, and w
   fs::remove_all(dir);
 }
 
-TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle, and marks those missing") {
+TEST_CASE("proxy_fidelity compares a few masks without never, always and oracle, and gives one mask no rho") {
   const fs::path dir = EmptyDir(fs::temp_directory_path() / "maskfarm_proxy_fidelity_few_masks_test");
-  {
-    std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
-    WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
-  }
-  const CommandResult result = ProxyFidelity(dir);
-  INFO(result.out);
-  CHECK(result.exit_code == 0);
-  CHECK(result.out.find("late-mover-near-903  rho 1.000") != std::string::npos);
-  CHECK(result.out.find("never -, always -, oracle -") != std::string::npos);
-  fs::remove_all(dir);
-}
+  std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
+  WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
 
-TEST_CASE("proxy_fidelity gives a sequence of one mask no rho and leaves it out of the median") {
-  const fs::path dir = EmptyDir(fs::temp_directory_path() / "maskfarm_proxy_fidelity_one_mask_test");
-  {
-    std::ofstream reference(dir / "reference.jsonl"), against(dir / "against.jsonl");
-    WriteSequence(reference, against, "late-mover-near-903", {"s0", "s1", "s2"}, {"1100", "0110", "0011"}, 0);
-    WriteSequence(reference, against, "static-start-904", {"s0"}, {"1100"}, 0);
+  SECTION("the baselines missing are marked") {
+    reference.close(), against.close();
+    const CommandResult result = ProxyFidelity(dir);
+    INFO(result.out);
+    CHECK(result.exit_code == 0);
+    CHECK(result.out.find("late-mover-near-903  rho 1.000") != std::string::npos);
+    CHECK(result.out.find("never -, always -, oracle -") != std::string::npos);
   }
-  const CommandResult result = ProxyFidelity(dir);
-  INFO(result.out);
-  CHECK(result.exit_code == 0);
-  CHECK(result.out.find("static-start-904     rho -, regret 0.000") != std::string::npos);
-  // 0 for the one-mask sequence would have made the median 0.500.
-  CHECK(result.out.find("proxy_fidelity: median rho 1.000 (target") != std::string::npos);
+  SECTION("a sequence of one mask has no rho and stays out of the median") {
+    WriteSequence(reference, against, "static-start-904", {"s0"}, {"1100"}, 0);
+    reference.close(), against.close();
+    const CommandResult result = ProxyFidelity(dir);
+    INFO(result.out);
+    CHECK(result.exit_code == 0);
+    CHECK(result.out.find("static-start-904     rho -, regret 0.000") != std::string::npos);
+    // 0 for the one-mask sequence would have made the median 0.500.
+    CHECK(result.out.find("proxy_fidelity: median rho 1.000 (target") != std::string::npos);
+  }
   fs::remove_all(dir);
 }
